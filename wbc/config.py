@@ -1,0 +1,743 @@
+"""YAML task stacks and scenarios: loading, validation with precise messages, and building.
+
+Every user mistake raises `ConfigError`, whose message names the file, the line, the key path,
+what was found and what is allowed, e.g.::
+
+    scenarios/wam_circle.yaml:12: references.tool.radius: found -0.1; expected a number > 0
+
+The schema of a task is its class's constructor: the keys of a task entry are the keyword
+arguments of the registered class (`wbc.tasks.TASK_TYPES`), so a new task type needs no change
+here. The file formats are documented in docs/configuration.md.
+
+Relative paths (``robot``, ``scene``, ``stack``) are looked up from the directory of the file that
+names them, then from each parent directory in turn; the first match wins.
+"""
+
+from __future__ import annotations
+
+import copy
+import inspect
+import math
+import typing
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from wbc import references as refs
+from wbc.controller import Controller
+from wbc.formulations import FORMULATIONS, make_formulation
+from wbc.model import ModelError, RobotModel
+from wbc.qp import available_solvers
+from wbc.scenario import Expectation, Scenario
+from wbc.sim import Disturbance, Payload, Plant, PlantError
+from wbc.tasks import TASK_TYPES, Task
+from wbc.tasks.frame import FrameTask, PoseReference
+
+
+class ConfigError(ValueError):
+    """A user mistake in a YAML file: the message says where and what."""
+
+    def __init__(self, file: Path | str | None, line: int | None, path: str, message: str):
+        self.file, self.line, self.path = file, line, path
+        where = f"{file}" if file else "<input>"
+        if line:
+            where += f":{line}"
+        super().__init__(f"{where}: {path + ': ' if path else ''}{message}")
+
+
+# ---------------------------------------------------------------------------- YAML with lines
+class _Map(dict):
+    """A YAML mapping that remembers the line of each key."""
+
+    lines: dict[str, int]
+    line: int
+
+
+class _Seq(list):
+    lines: list[int]
+    line: int
+
+
+class _Loader(yaml.SafeLoader):
+    pass
+
+
+def _construct_mapping(loader: _Loader, node: yaml.MappingNode) -> _Map:
+    out = _Map()
+    out.lines, out.line = {}, node.start_mark.line + 1
+    for key_node, value_node in node.value:
+        key = loader.construct_object(key_node, deep=True)
+        if not isinstance(key, str):
+            raise ConfigError(loader.name, key_node.start_mark.line + 1, "",
+                              f"found key {key!r}; keys must be strings")
+        if key in out:
+            raise ConfigError(loader.name, key_node.start_mark.line + 1, key,
+                              "duplicate key")
+        out[key] = loader.construct_object(value_node, deep=True)
+        out.lines[key] = key_node.start_mark.line + 1
+    return out
+
+
+def _construct_sequence(loader: _Loader, node: yaml.SequenceNode) -> _Seq:
+    out = _Seq(loader.construct_object(n, deep=True) for n in node.value)
+    out.lines, out.line = [n.start_mark.line + 1 for n in node.value], node.start_mark.line + 1
+    return out
+
+
+_Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
+_Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_SEQUENCE_TAG, _construct_sequence)
+
+
+def load_yaml(path: Path) -> Any:
+    if not path.is_file():
+        raise ConfigError(path, None, "", "file not found")
+    try:
+        text = path.read_text()
+    except OSError as exc:
+        raise ConfigError(path, None, "", f"cannot read: {exc.strerror}") from None
+    loader = _Loader(text)
+    loader.name = str(path)
+    try:
+        return loader.get_single_data()
+    except yaml.MarkedYAMLError as exc:
+        line = exc.problem_mark.line + 1 if exc.problem_mark else None
+        raise ConfigError(path, line, "", f"invalid YAML: {exc.problem}") from None
+    except yaml.YAMLError as exc:
+        raise ConfigError(path, None, "", f"invalid YAML: {exc}") from None
+    finally:
+        loader.dispose()
+
+
+# ---------------------------------------------------------------------------- a cursor
+@dataclass
+class Node:
+    """A value in a YAML file with where it came from, and typed accessors that validate."""
+
+    value: Any
+    file: Path | None
+    line: int | None
+    path: str
+
+    def error(self, message: str) -> ConfigError:
+        return ConfigError(self.file, self.line, self.path, message)
+
+    def fail(self, expected: str) -> ConfigError:
+        return self.error(f"found {_show(self.value)}; expected {expected}")
+
+    # -- mappings
+    def mapping(self, allowed: set[str] | None = None, required: set[str] = frozenset()
+                ) -> Node:
+        if not isinstance(self.value, dict):
+            raise self.fail("a mapping (key: value)")
+        if allowed is not None:
+            for key in self.value:
+                if key not in allowed:
+                    raise self.child(key).error(
+                        f"unknown key; allowed here: {', '.join(sorted(allowed))}")
+        for key in sorted(required):
+            if key not in self.value:
+                raise self.error(f"missing required key {key!r}")
+        return self
+
+    def has(self, key: str) -> bool:
+        return isinstance(self.value, dict) and key in self.value
+
+    def child(self, key: str) -> Node:
+        lines = getattr(self.value, "lines", {})
+        path = f"{self.path}.{key}" if self.path else key
+        line = lines.get(key, self.line) if isinstance(lines, dict) else self.line
+        return Node(self.value.get(key) if isinstance(self.value, dict) else None,
+                    self.file, line, path)
+
+    def get(self, key: str, default: Any = None) -> Node | None:
+        return self.child(key) if self.has(key) else None
+
+    def items(self) -> list[tuple[str, Node]]:
+        return [(k, self.child(k)) for k in self.value]
+
+    # -- sequences
+    def sequence(self) -> list[Node]:
+        if not isinstance(self.value, list):
+            raise self.fail("a list")
+        lines = getattr(self.value, "lines", [self.line] * len(self.value))
+        return [Node(v, self.file, lines[i], f"{self.path}[{i}]")
+                for i, v in enumerate(self.value)]
+
+    # -- scalars
+    def number(self, minimum: float | None = None, maximum: float | None = None,
+               strict_min: bool = False) -> float:
+        v = self.value
+        if isinstance(v, bool) or not isinstance(v, int | float):
+            raise self.fail("a number")
+        v = float(v)
+        if not math.isfinite(v):
+            raise self.fail("a finite number")
+        if minimum is not None and (v < minimum or (strict_min and v <= minimum)):
+            raise self.fail(f"a number {'>' if strict_min else '>='} {minimum:g}")
+        if maximum is not None and v > maximum:
+            raise self.fail(f"a number <= {maximum:g}")
+        return v
+
+    def integer(self, minimum: int | None = None) -> int:
+        v = self.value
+        if isinstance(v, bool) or not isinstance(v, int):
+            raise self.fail("an integer")
+        if minimum is not None and v < minimum:
+            raise self.fail(f"an integer >= {minimum}")
+        return v
+
+    def string(self, choices: tuple[str, ...] | list[str] | None = None) -> str:
+        if not isinstance(self.value, str):
+            raise self.fail("a string" if not choices else f"one of {', '.join(choices)}")
+        if choices is not None and self.value not in choices:
+            raise self.fail(f"one of {', '.join(choices)}")
+        return self.value
+
+    def boolean(self) -> bool:
+        if not isinstance(self.value, bool):
+            raise self.fail("true or false")
+        return self.value
+
+    def vector(self, size: int | None = None, minimum: float | None = None) -> np.ndarray:
+        expected = f"a list of {size} numbers" if size else "a list of numbers"
+        if not isinstance(self.value, list):
+            raise self.fail(expected)
+        items = self.sequence()
+        if size is not None and len(items) != size:
+            raise self.fail(expected)
+        return np.array([n.number(minimum) for n in items])
+
+
+def _show(value: Any) -> str:
+    if value is None:
+        return "nothing (null)"
+    if isinstance(value, dict):
+        return "a mapping"
+    if isinstance(value, list):
+        return f"a list of {len(value)}"
+    return repr(value)
+
+
+def root(path: Path) -> Node:
+    data = load_yaml(path)
+    return Node(data, path, getattr(data, "line", 1), "")
+
+
+def resolve_path(node: Node) -> Path:
+    """A path relative to the naming file's directory or one of its parents."""
+    text = node.string()
+    candidate = Path(text)
+    if candidate.is_absolute():
+        if candidate.exists():
+            return candidate
+        raise node.error(f"file not found: {text}")
+    base = node.file.parent.resolve() if node.file else Path.cwd()
+    for directory in [base, *base.parents]:
+        if (directory / candidate).exists():
+            return directory / candidate
+    raise node.error(f"file not found: {text} (looked in {base} and its parents)")
+
+
+# ---------------------------------------------------------------------------- task stacks
+STACK_KEYS = {"description", "tasks"}
+
+
+def load_stack(path: Path) -> tuple[str, list[Node]]:
+    """The description and the task entries of a stack file, unbuilt."""
+    doc = root(path).mapping(STACK_KEYS, {"tasks"})
+    description = doc.child("description").string() if doc.has("description") else ""
+    entries = doc.child("tasks").sequence()
+    if not entries:
+        raise doc.child("tasks").error("found an empty list; expected at least one task")
+    return description, entries
+
+
+def _task_parameters(cls: type[Task]) -> dict[str, tuple[Any, Any]]:
+    """name → (type hint, default) of a task class's constructor (its YAML schema)."""
+    hints = typing.get_type_hints(cls.__init__)
+    params = {}
+    for name, p in inspect.signature(cls.__init__).parameters.items():
+        if name == "self":
+            continue
+        params[name] = (hints.get(name, Any), p.default)
+    return params
+
+
+def build_task(entry: Node, model: RobotModel, override: Node | None = None) -> Task:
+    entry.mapping(None, {"name", "type"})
+    type_node = entry.child("type")
+    type_name = type_node.string()
+    if type_name not in TASK_TYPES:
+        raise type_node.fail(f"a task type: {', '.join(sorted(TASK_TYPES))}")
+    cls = TASK_TYPES[type_name]
+    params = _task_parameters(cls)
+    allowed = set(params) | {"type"}
+    entry.mapping(allowed)
+    values: dict[str, Any] = {}
+    sources = [entry] + ([override] if override is not None else [])
+    for source in sources:
+        for key, node in source.items():
+            if key == "type":
+                continue
+            if key not in params:
+                raise node.error(f"unknown key for a {type_name} task; allowed: "
+                                 f"{', '.join(sorted(allowed))}")
+            values[key] = _convert(node, params[key][0], key, model)
+    missing = [k for k, (_, d) in params.items() if d is inspect.Parameter.empty
+               and k not in values]
+    if missing:
+        raise entry.error(f"missing required key(s) for a {type_name} task: {', '.join(missing)}")
+    try:
+        task = cls(**values)
+    except ValueError as exc:
+        raise entry.error(str(exc)) from None
+    try:
+        _check_task_names(task, model)
+    except ModelError as exc:
+        raise entry.error(str(exc).split(": ", 1)[-1]) from None
+    return task
+
+
+def _check_task_names(task: Task, model: RobotModel) -> None:
+    for attr in ("frame", "task_frame"):
+        name = getattr(task, attr, None)
+        if isinstance(name, str) and name not in ("world", "local"):
+            model.frame_id(name)
+    target = getattr(task, "target", None)
+    if isinstance(target, str) and target != "initial":
+        model.keyframe(target)
+
+
+def _convert(node: Node, hint: Any, key: str, model: RobotModel) -> Any:
+    """Validate a task parameter against its annotation and convert it."""
+    args = set(typing.get_args(hint)) or {hint}
+    is_gain = key in ("kp", "kd")
+    if node.value is None and type(None) in args:
+        return None
+    if isinstance(node.value, list):
+        if any(typing.get_origin(a) is list for a in args):
+            inner = [typing.get_args(a)[0] for a in args if typing.get_origin(a) is list][0]
+            items = node.sequence()
+            if inner is bool:
+                return [n.boolean() for n in items]
+            return [n.number(0.0 if is_gain else None) for n in items]
+        raise node.fail(_describe(args))
+    if bool in args and isinstance(node.value, bool):
+        return node.value
+    if int in args and float not in args:
+        return node.integer(0 if key == "level" else None)
+    if float in args:
+        minimum = 0.0 if (is_gain or key in ("weight", "margin", "max_acceleration",
+                                             "max_velocity", "acceleration", "force")) else None
+        return node.number(minimum)
+    if str in args:
+        return node.string()
+    raise node.fail(_describe(args))
+
+
+def _describe(args: set) -> str:
+    names = []
+    for a in args:
+        if a is type(None):
+            continue
+        if typing.get_origin(a) is list:
+            names.append(f"a list of {typing.get_args(a)[0].__name__}")
+        else:
+            names.append({float: "a number", int: "an integer", str: "a string",
+                          bool: "true or false"}.get(a, str(a)))
+    return " or ".join(sorted(names))
+
+
+def build_stack(entries: list[Node], model: RobotModel,
+                overrides: Node | None = None) -> list[Task]:
+    tasks, seen = [], {}
+    names = {e.value.get("name") for e in entries if isinstance(e.value, dict)}
+    if overrides is not None:
+        overrides.mapping()
+        for name, node in overrides.items():
+            if name not in names:
+                raise node.error(f"no task {name!r} in the stack; it has: "
+                                 f"{', '.join(sorted(str(n) for n in names))}")
+    for entry in entries:
+        entry.mapping(None, {"name", "type"})
+        name = entry.child("name").string()
+        if name in seen:
+            raise entry.child("name").error(
+                f"duplicate task name {name!r} (first at line {seen[name]})")
+        seen[name] = entry.line
+        override = overrides.child(name).mapping() if (overrides is not None
+                                                       and overrides.has(name)) else None
+        tasks.append(build_task(entry, model, override))
+    levels = sorted({t.level for t in tasks})
+    expected = list(range(levels[0], levels[0] + len(levels)))
+    if levels != expected and levels != list(range(len(levels))):
+        gap = next(k for k in range(levels[0], levels[-1] + 1) if k not in levels)
+        raise ConfigError(entries[0].file, None, "tasks",
+                          f"priority levels {levels} skip level {gap}; "
+                          "levels must be consecutive")
+    return tasks
+
+
+# ---------------------------------------------------------------------------- references
+def _initial_frame(model: RobotModel, q0: np.ndarray, frame: str) -> tuple[np.ndarray, np.ndarray]:
+    model.update(q0, np.zeros(model.nv))
+    return model.frame_position(frame).copy(), model.frame_rotation(frame).copy()
+
+
+def _point(node: Node, initial: np.ndarray) -> np.ndarray:
+    if node.value == "initial":
+        return initial.copy()
+    return node.vector(initial.size)
+
+
+def _rotation(node: Node, initial: np.ndarray) -> np.ndarray:
+    """An orientation: 'initial', {rpy: […]}, {rpy_deg: […]} or {quat_wxyz: […]}."""
+    if node.value == "initial":
+        return initial.copy()
+    node.mapping({"rpy", "rpy_deg", "quat_wxyz"})
+    if len(node.value) != 1:
+        raise node.fail("exactly one of rpy, rpy_deg, quat_wxyz, or 'initial'")
+    key = next(iter(node.value))
+    v = node.child(key).vector(4 if key == "quat_wxyz" else 3)
+    if key == "rpy":
+        return refs.rotation_from_rpy(v)
+    if key == "rpy_deg":
+        return refs.rotation_from_rpy(np.deg2rad(v))
+    norm = np.linalg.norm(v)
+    if norm < 1e-9:
+        raise node.child(key).fail("a non-zero quaternion")
+    w, x, y, z = v / norm
+    import pinocchio as pin
+
+    return pin.Quaternion(w, x, y, z).toRotationMatrix()
+
+
+TRAJECTORY_KEYS = {
+    "setpoint": ({"value"}, set()),
+    "min_jerk": ({"goal"}, {"start", "t0", "duration"}),
+    "circle": ({"center", "radius", "plane", "frequency_hz"}, {"phase"}),
+    "sinusoid": ({"amplitude", "frequency_hz"}, {"offset", "phase"}),
+    "waypoints": ({"points"}, set()),
+}
+
+
+def build_trajectory(node: Node, initial: np.ndarray, extra: set[str] = frozenset()
+                     ) -> refs.Trajectory:
+    """A vector trajectory of initial.size components from its YAML mapping."""
+    node.mapping(None, {"type"})
+    kind = node.child("type").string(tuple(TRAJECTORY_KEYS))
+    required, optional = TRAJECTORY_KEYS[kind]
+    node.mapping(required | optional | {"type"} | set(extra), required)
+    n = initial.size
+    if kind == "setpoint":
+        return refs.SetPoint(_point(node.child("value"), initial))
+    if kind == "min_jerk":
+        start = _point(node.child("start"), initial) if node.has("start") else initial.copy()
+        t0 = node.child("t0").number(0.0) if node.has("t0") else 0.0
+        duration = node.child("duration").number(0.0, strict_min=True) if node.has(
+            "duration") else 1.0
+        return refs.MinJerk(start, _point(node.child("goal"), initial), t0, duration)
+    if kind == "circle":
+        if n != 3:
+            raise node.error("a circle reference needs a 3-D quantity (a position)")
+        return refs.Circle(
+            _point(node.child("center"), initial),
+            node.child("radius").number(0.0, strict_min=True),
+            node.child("plane").string(("xy", "yz", "xz")),
+            node.child("frequency_hz").number(0.0),
+            node.child("phase").number() if node.has("phase") else 0.0,
+        )
+    if kind == "sinusoid":
+        offset = _point(node.child("offset"), initial) if node.has("offset") else initial.copy()
+        amp = _broadcast(node.child("amplitude"), n)
+        freq = _broadcast(node.child("frequency_hz"), n, minimum=0.0)
+        phase = _broadcast(node.child("phase"), n) if node.has("phase") else None
+        return refs.Sinusoid(offset, amp, freq, phase)
+    points = node.child("points").sequence()
+    if not points:
+        raise node.child("points").fail("a non-empty list of {t, value}")
+    times, values = [], []
+    for p in points:
+        p.mapping({"t", "value"}, {"t", "value"})
+        times.append(p.child("t").number(0.0))
+        values.append(_point(p.child("value"), initial))
+    if any(b <= a for a, b in zip(times, times[1:], strict=False)):
+        raise node.child("points").error(f"waypoint times must increase strictly, got {times}")
+    return refs.Waypoints(times, values)
+
+
+def _broadcast(node: Node, n: int, minimum: float | None = None) -> np.ndarray:
+    if isinstance(node.value, list):
+        return node.vector(n, minimum)
+    return np.full(n, node.number(minimum))
+
+
+POSE_KEYS = {"type", "orientation"}
+
+
+def build_pose_reference(node: Node, task: FrameTask, model: RobotModel,
+                         q0: np.ndarray) -> PoseReference:
+    """A frame task's reference: a position trajectory and/or an orientation."""
+    p0, R0 = _initial_frame(model, q0, task.frame)
+    node.mapping()
+    position = orientation = None
+    if node.has("type"):
+        kind = node.child("type").string((*TRAJECTORY_KEYS, "pose_waypoints"))
+        if kind == "pose_waypoints":
+            return _pose_waypoints(node, p0, R0)
+        if "linear" not in task.components:
+            raise node.child("type").error(
+                f"task {task.name!r} controls orientation only; give 'orientation' instead")
+        position = build_trajectory(node, p0, extra={"orientation"})
+    if node.has("orientation"):
+        if "angular" not in task.components:
+            raise node.child("orientation").error(f"task {task.name!r} controls no orientation")
+        orientation = refs.FixedOrientation(_rotation(node.child("orientation"), R0))
+    if position is None and orientation is None:
+        raise node.fail("a trajectory (with 'type') and/or an 'orientation'")
+    return PoseReference(position=position, orientation=orientation)
+
+
+def _pose_waypoints(node: Node, p0: np.ndarray, R0: np.ndarray) -> PoseReference:
+    node.mapping({"type", "points"}, {"points"})
+    points = node.child("points").sequence()
+    if not points:
+        raise node.child("points").fail("a non-empty list of {t, position, orientation}")
+    times, positions, rotations = [], [], []
+    for p in points:
+        p.mapping({"t", "position", "orientation"}, {"t"})
+        times.append(p.child("t").number(0.0))
+        positions.append(_point(p.child("position"), p0) if p.has("position")
+                         else (positions[-1] if positions else p0))
+        rotations.append(_rotation(p.child("orientation"), R0) if p.has("orientation")
+                         else (rotations[-1] if rotations else R0))
+    if any(b <= a for a, b in zip(times, times[1:], strict=False)):
+        raise node.child("points").error(f"waypoint times must increase strictly, got {times}")
+    return PoseReference(position=refs.Waypoints(times, positions),
+                         orientation=refs.OrientationWaypoints(times, rotations))
+
+
+def apply_reference(task: Task, node: Node, model: RobotModel, q0: np.ndarray) -> None:
+    if isinstance(task, FrameTask):
+        task.set_reference(build_pose_reference(node, task, model, q0))
+        return
+    if task.type_name == "com":
+        model.update(q0, np.zeros(model.nv))
+        task.set_reference(build_trajectory(node, model.com.copy()))
+        return
+    if task.type_name == "posture":
+        q_idx = [model.joint_index(j)[0] for j in model.actuated_names()]
+        task.set_reference(build_trajectory(node, np.asarray(q0)[q_idx]))
+        return
+    raise node.error(f"task {task.name!r} ({task.type_name}) takes no reference")
+
+
+# ---------------------------------------------------------------------------- scenarios
+SCENARIO_KEYS = {
+    "description", "robot", "scene", "stack", "overrides", "controller", "initial",
+    "references", "plant", "disturbances", "duration", "expect", "seed", "variants",
+}
+CONTROLLER_KEYS = {"formulation", "solver", "rate_hz", "metric", "safe_damping", "osc_damping"}
+PLANT_KEYS = {"payload", "mass_scale", "timestep"}
+
+
+def merge(base: Any, override: Any) -> Any:
+    """Deep merge of YAML data: mappings merge key by key, anything else is replaced."""
+    if isinstance(base, dict) and isinstance(override, dict):
+        out = copy.copy(base)
+        lines = dict(getattr(base, "lines", {}))
+        for key, value in override.items():
+            out[key] = merge(base[key], value) if key in base else value
+            lines[key] = getattr(override, "lines", {}).get(key, lines.get(key))
+        out.lines = lines
+        out.line = getattr(base, "line", 1)
+        return out
+    return override
+
+
+def scenario_variants(path: Path) -> list[str]:
+    """The names of a scenario file's variants (without building anything)."""
+    doc = root(path).mapping(SCENARIO_KEYS)
+    if not doc.has("variants"):
+        return []
+    return [k for k, _ in doc.child("variants").mapping().items()]
+
+
+def load_scenario(path: Path, variant: str | None = None, settings: list[str] | None = None,
+                  formulation: str | None = None, solver: str | None = None,
+                  duration: float | None = None, seed: int | None = None) -> Scenario:
+    """Build a runnable `Scenario` from a file (and one of its variants, and overrides)."""
+    path = Path(path)
+    doc = root(path)
+    doc.mapping(SCENARIO_KEYS, {"robot", "stack", "duration"})
+    data = doc.value
+    name = path.stem
+    if variant is not None:
+        variants = doc.child("variants").mapping() if doc.has("variants") else None
+        if variants is None or not variants.has(variant):
+            known = ", ".join(k for k, _ in variants.items()) if variants else "none"
+            raise doc.error(f"no variant {variant!r}; the file has: {known}")
+        vnode = variants.child(variant).mapping(SCENARIO_KEYS - {"variants"})
+        data = merge(data, vnode.value)
+        name = f"{name}[{variant}]"
+    for text in settings or []:
+        data = merge(data, _setting(text, path))
+    cli = {}
+    if formulation is not None:
+        cli.setdefault("controller", {})["formulation"] = formulation
+    if solver is not None:
+        cli.setdefault("controller", {})["solver"] = solver
+    if duration is not None:
+        cli["duration"] = duration
+    if seed is not None:
+        cli["seed"] = seed
+    if cli:
+        data = merge(data, cli)
+    doc = Node(data, path, getattr(data, "line", 1), "")
+    doc.mapping(SCENARIO_KEYS, {"robot", "stack", "duration"})
+    return _build_scenario(doc, name)
+
+
+def _setting(text: str, path: Path) -> dict:
+    """``key.path=value`` (value parsed as YAML) as a nested mapping."""
+    if "=" not in text:
+        raise ConfigError("--set", None, text, "expected key.path=value")
+    key, _, raw = text.partition("=")
+    try:
+        value = yaml.safe_load(raw)
+    except yaml.YAMLError:
+        raise ConfigError("--set", None, key, f"cannot parse value {raw!r}") from None
+    out: Any = value
+    for part in reversed(key.strip().split(".")):
+        if not part:
+            raise ConfigError("--set", None, key, "empty key in the path")
+        out = {part: out}
+    return out
+
+
+def _build_scenario(doc: Node, name: str) -> Scenario:
+    robot_path = resolve_path(doc.child("robot"))
+    scene_path = resolve_path(doc.child("scene")) if doc.has("scene") else robot_path
+    try:
+        model = RobotModel.from_mjcf(robot_path)
+    except ModelError as exc:
+        raise doc.child("robot").error(str(exc)) from None
+
+    ctrl = doc.child("controller").mapping(CONTROLLER_KEYS) if doc.has("controller") else None
+    formulation = _opt(ctrl, "formulation", lambda n: n.string(FORMULATIONS), "hierarchical")
+    solver = _opt(ctrl, "solver", lambda n: n.string(available_solvers()), "proxsuite")
+    rate = _opt(ctrl, "rate_hz", lambda n: n.number(0.0, strict_min=True), 1000.0)
+    metric = _opt(ctrl, "metric", lambda n: n.string(("dynamic", "kinematic")), "dynamic")
+    safe_damping = _opt(ctrl, "safe_damping", lambda n: n.number(0.0), 1.0)
+    osc_damping = _opt(ctrl, "osc_damping", lambda n: n.number(0.0), 1e-4)
+    duration = doc.child("duration").number(0.0, strict_min=True)
+    seed = doc.child("seed").integer(0) if doc.has("seed") else 0
+
+    q0 = _initial_configuration(doc.child("initial") if doc.has("initial") else None, model)
+
+    stack_node = doc.child("stack")
+    stack_path = resolve_path(stack_node)
+    _, entries = load_stack(stack_path)
+    overrides = doc.child("overrides") if doc.has("overrides") else None
+    tasks = build_stack(entries, model, overrides)
+    by_name = {t.name: t for t in tasks}
+
+    if doc.has("references"):
+        for task_name, node in doc.child("references").mapping().items():
+            if task_name not in by_name:
+                raise node.error(f"no task {task_name!r} in the stack; it has: "
+                                 f"{', '.join(by_name)}")
+            apply_reference(by_name[task_name], node, model, q0)
+
+    plant_node = doc.child("plant").mapping(PLANT_KEYS) if doc.has("plant") else None
+    payload = None
+    if plant_node is not None and plant_node.has("payload"):
+        pn = plant_node.child("payload").mapping({"body", "mass", "offset"}, {"body", "mass"})
+        payload = Payload(pn.child("body").string(), pn.child("mass").number(0.0),
+                          tuple(pn.child("offset").vector(3)) if pn.has("offset")
+                          else (0.0, 0.0, 0.0))
+    mass_scale = _opt(plant_node, "mass_scale", lambda n: n.number(0.0, strict_min=True), 1.0)
+    timestep = _opt(plant_node, "timestep", lambda n: n.number(0.0, strict_min=True), None)
+    try:
+        plant = Plant(scene_path, model, payload=payload, mass_scale=mass_scale,
+                      timestep=timestep)
+    except PlantError as exc:
+        raise (plant_node or doc).error(str(exc)) from None
+    except ValueError as exc:  # MuJoCo's compile errors
+        raise doc.child("scene" if doc.has("scene") else "robot").error(str(exc)) from None
+    if doc.has("disturbances"):
+        plant.disturbances = [_disturbance(n, plant) for n in doc.child("disturbances").sequence()]
+
+    dt = 1.0 / rate
+    substeps = dt / plant.timestep
+    if abs(substeps - round(substeps)) > 1e-6 or round(substeps) < 1:
+        node = ctrl.child("rate_hz") if ctrl is not None and ctrl.has("rate_hz") else doc
+        raise node.fail(f"a control rate whose period is a multiple of the plant timestep "
+                        f"{plant.timestep:g} s")
+    try:
+        form = make_formulation(formulation, solver, metric, osc_damping)
+        controller = Controller(model, tasks, form, dt=dt, safe_damping=safe_damping)
+        controller.initialize(q0)
+    except ValueError as exc:
+        raise doc.error(str(exc)) from None
+
+    expectations = []
+    if doc.has("expect"):
+        for metric_name, node in doc.child("expect").mapping().items():
+            node.mapping({"max", "min", "after_s"})
+            if not (node.has("max") or node.has("min")):
+                raise node.error("expected 'max' and/or 'min'")
+            lo = node.child("min").number() if node.has("min") else None
+            hi = node.child("max").number() if node.has("max") else None
+            if lo is not None and hi is not None and lo > hi:
+                raise node.error(f"min {lo:g} > max {hi:g}")
+            after = node.child("after_s").number(0.0) if node.has("after_s") else 0.0
+            if after >= duration:
+                raise node.child("after_s").fail(f"a time before the end of the run "
+                                                 f"({duration:g} s)")
+            expectations.append(Expectation(metric_name, hi, lo, after))
+    description = doc.child("description").string() if doc.has("description") else ""
+    return Scenario(name=name, description=description, source=doc.file, model=model,
+                    controller=controller, plant=plant, q0=q0, duration=duration,
+                    expectations=expectations, formulation=formulation, solver=solver,
+                    seed=seed, settings={"rate_hz": rate, "metric": metric})
+
+
+def _opt(node: Node | None, key: str, read, default):
+    return read(node.child(key)) if node is not None and node.has(key) else default
+
+
+def _initial_configuration(node: Node | None, model: RobotModel) -> np.ndarray:
+    if node is None:
+        return model.neutral()
+    node.mapping({"q"}, {"q"})
+    qn = node.child("q")
+    if isinstance(qn.value, str):
+        if qn.value not in model.keyframes:
+            raise qn.fail(f"a keyframe of the robot ({', '.join(model.keyframes) or 'none'}) "
+                          f"or a list of {model.nq} joint values")
+        return model.keyframe(qn.value)
+    q = qn.vector(model.nq)
+    for i, name in enumerate(model.joint_names):
+        if not model.q_min[i] - 1e-9 <= q[i] <= model.q_max[i] + 1e-9:
+            raise qn.error(f"joint {name} = {q[i]:g} is outside its range "
+                           f"[{model.q_min[i]:g}, {model.q_max[i]:g}]")
+    return q
+
+
+def _disturbance(node: Node, plant: Plant) -> Disturbance:
+    node.mapping({"body", "start", "duration", "force", "torque"}, {"body", "start", "duration"})
+    body = node.child("body").string()
+    try:
+        plant.body_id(body)
+    except PlantError as exc:
+        raise node.child("body").error(str(exc)) from None
+    return Disturbance(
+        body=body, start=node.child("start").number(0.0),
+        duration=node.child("duration").number(0.0, strict_min=True),
+        force=tuple(node.child("force").vector(3)) if node.has("force") else (0.0, 0.0, 0.0),
+        torque=tuple(node.child("torque").vector(3)) if node.has("torque") else (0.0, 0.0, 0.0),
+    )

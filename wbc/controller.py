@@ -1,0 +1,177 @@
+"""One control step: state in, joint torques out. No simulator here: this runs on a robot too.
+
+    (q, v) → model.update → every task's linear term → formulation (→ QP) → τ → guards → τ
+
+Guards, in order, with the cause recorded in the step's `ControlOutput`:
+
+1. a non-finite state (q or v) or a non-finite task term (a NaN reference or gain): the step
+   is not solved;
+2. a failed formulation (infeasible or failed QP): a hierarchical QP keeps the levels that did
+   solve; otherwise there is no solution;
+3. a non-finite torque.
+
+Without a usable solution the **safe torque** is sent: gravity compensation with joint damping,
+τ = S (g(q) − D v) with D = ``safe_damping`` [N·m·s/rad], clipped to the actuator limits, at
+the last finite state. A NaN or infinite torque never leaves `step`.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from wbc.constraints import base_dynamics
+from wbc.formulations.base import Formulation, Solution, StackTerms
+from wbc.model import RobotModel
+from wbc.tasks.base import Contact, LinearTerm, Task, TaskContext, VariableLayout
+
+log = logging.getLogger("wbc.controller")
+
+
+@dataclass
+class ControlOutput:
+    tau: np.ndarray
+    ok: bool
+    status: str
+    #: None when the formulation's torque was sent; else "partial" or "safe"
+    fallback: str | None
+    levels_solved: int
+    solution: Solution | None
+    timing_us: dict[str, float] = field(default_factory=dict)
+
+
+class Controller:
+    """Runs a task stack with a formulation at a fixed control period ``dt`` [s]."""
+
+    def __init__(self, model: RobotModel, tasks: list[Task], formulation: Formulation,
+                 dt: float = 1e-3, safe_damping: float | np.ndarray = 1.0) -> None:
+        names = [t.name for t in tasks]
+        duplicates = sorted({n for n in names if names.count(n) > 1})
+        if duplicates:
+            raise ValueError(f"duplicate task names: {', '.join(duplicates)}")
+        if not dt > 0:
+            raise ValueError(f"control period must be > 0, got {dt}")
+        self.model = model
+        self.tasks = list(tasks)
+        self.formulation = formulation
+        self.dt = float(dt)
+        self.safe_damping = np.broadcast_to(np.asarray(safe_damping, float), model.na).copy()
+        contacts: list[Contact] = [t.contact for t in tasks if getattr(t, "contact", None)]
+        self.layout = VariableLayout(model.nv, contacts)
+        self.step_count = 0
+        self.failures = 0
+        self._last_finite = (model.q.copy(), np.zeros(model.nv))
+
+    def task(self, name: str) -> Task:
+        for t in self.tasks:
+            if t.name == name:
+                return t
+        raise KeyError(f"no task {name!r}; the stack has: {', '.join(t.name for t in self.tasks)}")
+
+    def initialize(self, q0: np.ndarray) -> None:
+        """Give every task the initial configuration (targets 'initial', held poses)."""
+        for task in self.tasks:
+            task.initialize(self.model, q0)
+        self._last_finite = (np.asarray(q0, float).copy(), np.zeros(self.model.nv))
+        self.model.update(q0, np.zeros(self.model.nv))
+
+    # ------------------------------------------------------------------ one step
+    def step(self, t: float, q: np.ndarray, v: np.ndarray) -> ControlOutput:
+        self.step_count += 1
+        t_start = time.perf_counter()
+        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v))):
+            return self._safe(t_start, "non-finite state (q or v)")
+        model = self.model
+        model.update(q, v)
+        self._last_finite = (model.q.copy(), model.v.copy())
+        t_model = time.perf_counter()
+
+        ctx = TaskContext(model=model, layout=self.layout, t=t, dt=self.dt)
+        try:
+            terms = self._evaluate(ctx)
+        except FloatingPointError as exc:
+            return self._safe(t_start, str(exc), t_model)
+        t_tasks = time.perf_counter()
+
+        solution = self.formulation.solve(model, self.layout, terms)
+        t_solve = time.perf_counter()
+        for note in solution.notes:
+            log.warning("step %d: %s", self.step_count, note)
+
+        if solution.tau is None or not np.all(np.isfinite(solution.tau)):
+            cause = solution.status if solution.tau is None else "non-finite torque"
+            return self._safe(t_start, cause, t_model, t_tasks, t_solve)
+        fallback = None
+        if not solution.ok:
+            fallback = "partial"
+            self._count_failure(f"{solution.status} (kept {solution.levels_solved} levels)")
+        t_end = time.perf_counter()
+        return ControlOutput(
+            tau=solution.tau, ok=solution.ok, status=solution.status, fallback=fallback,
+            levels_solved=solution.levels_solved, solution=solution,
+            timing_us=_timing(t_start, t_model, t_tasks, t_solve, t_end),
+        )
+
+    def _evaluate(self, ctx: TaskContext) -> StackTerms:
+        hard: list[tuple[Task, LinearTerm]] = []
+        levels: dict[int, list[tuple[Task, LinearTerm]]] = {}
+        base = base_dynamics(ctx.model, ctx.layout)
+        if base is not None:
+            hard.append((_BASE_DYNAMICS, base))
+        for task in self.tasks:
+            term = task.compute(ctx)
+            if not term.is_finite():
+                raise FloatingPointError(f"task {task.name!r} produced a non-finite term "
+                                         "(check its reference and gains)")
+            if task.level == 0:
+                hard.append((task, term))
+            else:
+                levels.setdefault(task.level, []).append((task, term))
+        return StackTerms(hard=hard, levels=[levels[k] for k in sorted(levels)])
+
+    # ------------------------------------------------------------------ fallback
+    def safe_torque(self) -> np.ndarray:
+        """τ = S (g(q) − D v), clipped to the limits, at the last finite state."""
+        model = self.model
+        q, v = self._last_finite
+        model.update(q, v)
+        tau = model.g[model.actuated] - self.safe_damping * v[model.actuated]
+        return np.clip(tau, model.tau_min, model.tau_max)
+
+    def _safe(self, t_start: float, cause: str, *marks: float) -> ControlOutput:
+        self._count_failure(cause)
+        tau = self.safe_torque()
+        if not np.all(np.isfinite(tau)):  # cannot happen with a finite last state; be sure
+            tau = np.zeros(self.model.na)
+        t_end = time.perf_counter()
+        stamps = [*marks] + [t_end] * (4 - len(marks))
+        return ControlOutput(tau=tau, ok=False, status=cause, fallback="safe", levels_solved=0,
+                             solution=None, timing_us=_timing(t_start, *stamps))
+
+    def _count_failure(self, cause: str) -> None:
+        self.failures += 1
+        if self.failures <= 5 or self.failures % 1000 == 0:
+            log.warning("step %d: controller failure #%d: %s",
+                        self.step_count, self.failures, cause)
+
+
+class _BaseDynamicsMarker:
+    name = "base_dynamics"
+    level = 0
+    weight = 1.0
+
+
+_BASE_DYNAMICS = _BaseDynamicsMarker()
+
+
+def _timing(t0: float, t_model: float, t_tasks: float, t_solve: float,
+            t_end: float) -> dict[str, float]:
+    return {
+        "model": (t_model - t0) * 1e6,
+        "tasks": (t_tasks - t_model) * 1e6,
+        "solve": (t_solve - t_tasks) * 1e6,
+        "total": (t_end - t0) * 1e6,
+    }

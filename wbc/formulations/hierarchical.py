@@ -1,0 +1,140 @@
+"""Hierarchical QP: strict priorities, any number of levels, solved as a cascade.
+
+Level 0 holds the hard constraints. Its equalities are eliminated once: x = x₀ + Z z with
+x₀ a least-squares solution and Z an orthonormal basis of their null space. Then, for each
+task level k = 1, 2, … in priority order:
+
+    minimise_{z, w}  Σ_{tasks i at k} w_i ½ ‖A_i (x₀ + Z z) − b_i‖²_{W_i} + ½ ‖w‖²
+    subject to       l ≤ C (x₀ + Z z) ≤ u          (level-0 and frozen inequalities)
+                     l_k ≤ A_k (x₀ + Z z) − w ≤ u_k  (the level's own inequalities, slack w)
+
+and the level's optimum is frozen before the next one: its equalities by restricting the
+search to the null space of A_k Z (x₀ ← x*, Z ← Z null(A_k Z)), its inequalities by
+relaxing their bounds to include the slack reached. A lower level therefore searches only
+where every higher level keeps its optimum: it cannot change a higher one's result. When Z
+has no column left, the remaining levels cannot act and are skipped.
+
+If a level's QP fails, the solution of the levels above it is kept (``levels_solved`` says
+how many) and the failure is reported; if the first QP fails, there is no solution.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from wbc.formulations.base import (
+    Formulation,
+    Solution,
+    StackTerms,
+    least_squares_cost,
+    regularize,
+    residual_weight,
+    stack_rows,
+    torques_from_solution,
+)
+from wbc.model import RobotModel
+from wbc.qp import QPSolver
+from wbc.tasks.base import VariableLayout
+
+#: singular values below this (relative to the largest) count as zero when computing Z
+RANK_TOLERANCE = 1e-9
+#: largest violation of the level-0 equalities that still counts as consistent
+EQUALITY_TOLERANCE = 1e-6
+
+
+def null_space(A: np.ndarray) -> np.ndarray:
+    """Orthonormal basis of {z : A z = 0} (columns), from the SVD of A."""
+    if A.shape[0] == 0:
+        return np.eye(A.shape[1])
+    _, s, Vt = np.linalg.svd(A, full_matrices=True)
+    rank = int(np.sum(s > RANK_TOLERANCE * max(s[0], 1.0))) if s.size else 0
+    return Vt[rank:].T
+
+
+class HierarchicalQP(Formulation):
+    name = "hierarchical"
+
+    def __init__(self, solver_factory, metric="dynamic") -> None:
+        super().__init__(metric)
+        self._solver_factory = solver_factory
+        self._solvers: list[QPSolver] = []
+
+    def _solver(self, k: int) -> QPSolver:
+        while len(self._solvers) <= k:
+            self._solvers.append(self._solver_factory())
+        return self._solvers[k]
+
+    def solve(self, model: RobotModel, layout: VariableLayout, terms: StackTerms) -> Solution:
+        n = layout.n
+        A0, b0, _ = stack_rows([t for _, t in terms.hard if t.equality], n)
+        C, l, u = stack_rows([t for _, t in terms.hard if not t.equality], n)
+        if A0.shape[0]:
+            x0 = np.linalg.lstsq(A0, b0, rcond=None)[0]
+            violation = float(np.max(np.abs(A0 @ x0 - b0)))
+            if violation > EQUALITY_TOLERANCE * max(1.0, float(np.max(np.abs(b0)))):
+                return Solution(tau=None, x=None, ok=False,
+                                status=f"hard equality constraints are inconsistent "
+                                       f"(residual {violation:.3g})")
+            Z = null_space(A0)
+        else:
+            x0, Z = np.zeros(n), np.eye(n)
+
+        solved = 0
+        status = "solved"
+        for k, level in enumerate(terms.levels):
+            if Z.shape[1] == 0:
+                solved = len(terms.levels)  # fully determined: lower levels cannot act
+                break
+            result = self._solve_level(k, model, layout, level, x0, Z, C, l, u)
+            if result is None:
+                status = f"level {k + 1} failed: {self._last_status}"
+                if solved == 0:
+                    return Solution(tau=None, x=None, ok=False, status=status)
+                break
+            x0, Z, C, l, u = result
+            solved += 1
+        tau = torques_from_solution(model, layout, x0)
+        return Solution(tau=tau, x=x0, ok=solved == len(terms.levels), status=status,
+                        levels_solved=solved)
+
+    def _solve_level(self, k, model, layout, level, x0, Z, C, l, u):
+        r = Z.shape[1]
+        eq_terms = [(task, t) for task, t in level if t.equality]
+        in_terms = [t for _, t in level if not t.equality]
+        m_in = sum(t.rows for t in in_terms)
+        nz = r + m_in  # variables: z, then one slack per inequality row of this level
+        H = np.zeros((nz, nz))
+        g = np.zeros(nz)
+        for task, term in eq_terms:
+            W = residual_weight(model, layout, term.A, self.metric)
+            AZ = term.A @ Z
+            H_k, g_k = least_squares_cost(AZ, term.b - term.A @ x0, W, task.weight)
+            H[:r, :r] += H_k
+            g[:r] += g_k
+        H[r:, r:] += np.eye(m_in)
+        Ak, lk, uk = stack_rows(in_terms, layout.n)
+        # constraints on (z, w): previous inequalities, then this level's with their slacks
+        Cz = np.zeros((C.shape[0] + m_in, nz))
+        Cz[:C.shape[0], :r] = C @ Z
+        Cz[C.shape[0]:, :r] = Ak @ Z
+        Cz[C.shape[0]:, r:] = -np.eye(m_in)
+        offset = np.concatenate([C @ x0, Ak @ x0])
+        lz = np.concatenate([l, lk]) - offset
+        uz = np.concatenate([u, uk]) - offset
+        result = self._solver(k).solve(regularize(H), g, np.zeros((0, nz)), np.zeros(0),
+                                       Cz, lz, uz)
+        if not result.ok:
+            self._last_status = result.status
+            return None
+        z = result.x[:r]
+        x = x0 + Z @ z
+        # freeze this level: equalities through the null space, inequalities by relaxing
+        if eq_terms:
+            AZ_all = np.vstack([t.A @ Z for _, t in eq_terms])
+            Z = Z @ null_space(AZ_all)
+        if m_in:
+            reached = Ak @ x
+            C = np.vstack([C, Ak])
+            l = np.concatenate([l, np.minimum(lk, reached)])
+            u = np.concatenate([u, np.maximum(uk, reached)])
+        return x, Z, C, l, u

@@ -1,0 +1,367 @@
+"""The robot model: Pinocchio's rigid-body dynamics plus the actuator, limit and sensor metadata.
+
+One MJCF file describes each robot. Pinocchio reads it as the controller's model
+(`pinocchio.buildModelFromMJCF`); MuJoCo compiles the same file once at load time, only to read
+what Pinocchio does not keep (actuators and their torque limits, joint ranges as the plant enforces
+them, declared sensors). The two must agree on the joints, name for name and in order, or loading
+fails.
+
+Conventions (design.md §6): SI units, world frame z up. The equation of motion is
+
+    M(q) v̇ + h(q, v) = Sᵀ τ + J_cᵀ f,        h = C(q, v) v + g(q),
+
+with S (n_a × n_v) selecting the actuated joints. Frame quantities come in two references:
+``"world"`` (LOCAL_WORLD_ALIGNED: origin at the frame, axes of the world) and ``"local"``
+(axes of the frame itself). Spatial vectors are ordered (linear; angular).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Literal
+
+import numpy as np
+import pinocchio as pin
+
+Reference = Literal["world", "local"]
+BaseKind = Literal["fixed", "planar", "free"]
+
+_PIN_REFERENCE = {
+    "world": pin.ReferenceFrame.LOCAL_WORLD_ALIGNED,
+    "local": pin.ReferenceFrame.LOCAL,
+}
+
+
+class ModelError(ValueError):
+    """The robot description is unusable (a missing file, joints that disagree, an unknown frame)."""
+
+
+@dataclass(frozen=True)
+class Actuator:
+    """One joint-space actuator: torque τ on velocity index ``v_index``, within ±``limit``."""
+
+    name: str
+    joint: str
+    v_index: int
+    tau_min: float
+    tau_max: float
+
+
+@dataclass(frozen=True)
+class Sensor:
+    """A sensor the MJCF declares: what a real robot's driver would also report."""
+
+    name: str
+    kind: str  # MuJoCo sensor type name, e.g. "force", "torque", "jointactuatorfrc"
+    dim: int
+    site: str | None  # the site it is attached to (force/torque sensors), else None
+
+
+class RobotModel:
+    """Rigid-body model of one robot with every dynamics term computed once per control step.
+
+    Typical use::
+
+        model = RobotModel.from_mjcf("robots/wam/wam.xml")
+        model.update(q, v)
+        M, h = model.M, model.h
+        J = model.frame_jacobian("ee")          # 6 × n_v, world-aligned at the frame
+        a0 = model.frame_drift("ee")            # J̇ v, 6-vector (classical acceleration)
+    """
+
+    def __init__(
+        self,
+        pin_model: pin.Model,
+        actuators: list[Actuator],
+        sensors: list[Sensor],
+        q_min: np.ndarray,
+        q_max: np.ndarray,
+        v_max: np.ndarray,
+        source: Path | None = None,
+        keyframes: dict[str, np.ndarray] | None = None,
+    ) -> None:
+        self.pin_model = pin_model
+        self.pin_data = pin_model.createData()
+        self.source = source
+        self.nq = pin_model.nq
+        self.nv = pin_model.nv
+        self.actuators = actuators
+        self.sensors = {s.name: s for s in sensors}
+        self.keyframes = dict(keyframes or {})
+        self.joint_names: list[str] = list(pin_model.names)[1:]
+        self.actuated = np.array([a.v_index for a in actuators], dtype=int)
+        self.na = len(actuators)
+        self.S = np.zeros((self.na, self.nv))
+        self.S[np.arange(self.na), self.actuated] = 1.0
+        self.tau_min = np.array([a.tau_min for a in actuators])
+        self.tau_max = np.array([a.tau_max for a in actuators])
+        self.q_min = np.asarray(q_min, dtype=float)
+        self.q_max = np.asarray(q_max, dtype=float)
+        self.v_max = np.asarray(v_max, dtype=float)
+        self.base_kind: BaseKind = _base_kind(pin_model, set(self.actuated.tolist()))
+        self.mass = float(sum(inertia.mass for inertia in pin_model.inertias))
+        self._frame_ids = {f.name: i for i, f in enumerate(pin_model.frames)}
+        self._a_zero = np.zeros(self.nv)
+        self.q = pin.neutral(pin_model)
+        self.v = np.zeros(self.nv)
+        self.M = np.zeros((self.nv, self.nv))
+        self.h = np.zeros(self.nv)
+        self.g = np.zeros(self.nv)
+        self._minv: np.ndarray | None = None
+        self.update(self.q, self.v)
+
+    # ---------------------------------------------------------------- loading
+    @classmethod
+    def from_mjcf(cls, path: str | Path) -> RobotModel:
+        """Build from an MJCF file: Pinocchio for dynamics, MuJoCo's compiled model for metadata.
+
+        A scene file (one that ``<include>``s the robot next to a floor or a wall) is accepted
+        too: both libraries read the same file.
+        """
+        import mujoco  # metadata only; the per-step control path never touches MuJoCo
+
+        path = Path(path)
+        if not path.is_file():
+            raise ModelError(f"{path}: robot file not found")
+        try:
+            pin_model = pin.buildModelFromMJCF(str(path))
+            mj_model = mujoco.MjModel.from_xml_path(str(path))
+        except Exception as exc:  # both libraries raise bare exceptions with good messages
+            raise ModelError(f"{path}: cannot load the MJCF file: {exc}") from exc
+        return cls._from_mujoco_metadata(pin_model, mj_model, path)
+
+    @classmethod
+    def _from_mujoco_metadata(cls, pin_model: pin.Model, mj_model, path: Path) -> RobotModel:
+        import mujoco
+
+        mj_joints = [mujoco.mj_id2name(mj_model, mujoco.mjtObj.mjOBJ_JOINT, j)
+                     for j in range(mj_model.njnt)]
+        pin_joints = list(pin_model.names)[1:]
+        if mj_joints != pin_joints:
+            raise ModelError(
+                f"{path}: Pinocchio and MuJoCo disagree on the joints: Pinocchio has "
+                f"{pin_joints}, MuJoCo has {mj_joints}"
+            )
+        if pin_model.nv != mj_model.nv or pin_model.nq != mj_model.nq:
+            raise ModelError(
+                f"{path}: Pinocchio has nq={pin_model.nq}, nv={pin_model.nv}; "
+                f"MuJoCo has nq={mj_model.nq}, nv={mj_model.nv}"
+            )
+        actuators = []
+        for a in range(mj_model.nu):
+            name = mujoco.mj_id2name(mj_model, mujoco.mjtObj.mjOBJ_ACTUATOR, a)
+            if int(mj_model.actuator_trntype[a]) != int(mujoco.mjtTrn.mjTRN_JOINT):
+                raise ModelError(f"{path}: actuator {name!r} does not drive a joint")
+            joint_id = int(mj_model.actuator_trnid[a, 0])
+            gear = float(mj_model.actuator_gear[a, 0])
+            lo, hi = -np.inf, np.inf
+            if mj_model.actuator_ctrllimited[a]:
+                lo, hi = sorted(gear * mj_model.actuator_ctrlrange[a])
+            if mj_model.actuator_forcelimited[a]:
+                flo, fhi = mj_model.actuator_forcerange[a]
+                lo, hi = max(lo, flo), min(hi, fhi)
+            actuators.append(Actuator(
+                name=name, joint=mj_joints[joint_id],
+                v_index=int(mj_model.jnt_dofadr[joint_id]), tau_min=float(lo), tau_max=float(hi),
+            ))
+        actuators.sort(key=lambda act: act.v_index)
+        if len({a.v_index for a in actuators}) != len(actuators):
+            raise ModelError(f"{path}: two actuators drive the same joint")
+
+        q_min = np.full(pin_model.nq, -np.inf)
+        q_max = np.full(pin_model.nq, np.inf)
+        for j in range(mj_model.njnt):
+            if mj_model.jnt_limited[j] and int(mj_model.jnt_type[j]) in (
+                int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE)
+            ):
+                adr = int(mj_model.jnt_qposadr[j])
+                q_min[adr], q_max[adr] = mj_model.jnt_range[j]
+
+        v_max = np.full(pin_model.nv, np.inf)
+        numeric = _custom_numeric(mj_model, "wbc_velocity_limits")
+        if numeric is not None:
+            if numeric.size != len(actuators):
+                raise ModelError(
+                    f"{path}: custom numeric 'wbc_velocity_limits' has {numeric.size} values, "
+                    f"expected one per actuator ({len(actuators)})"
+                )
+            v_max[[a.v_index for a in actuators]] = numeric
+
+        sensors = []
+        for s in range(mj_model.nsensor):
+            site = None
+            if int(mj_model.sensor_objtype[s]) == int(mujoco.mjtObj.mjOBJ_SITE):
+                site = mujoco.mj_id2name(mj_model, mujoco.mjtObj.mjOBJ_SITE,
+                                         int(mj_model.sensor_objid[s]))
+            sensors.append(Sensor(
+                name=mujoco.mj_id2name(mj_model, mujoco.mjtObj.mjOBJ_SENSOR, s),
+                kind=mujoco.mjtSensor(int(mj_model.sensor_type[s])).name.removeprefix("mjSENS_")
+                .lower(),
+                dim=int(mj_model.sensor_dim[s]), site=site,
+            ))
+        keyframes = {
+            mujoco.mj_id2name(mj_model, mujoco.mjtObj.mjOBJ_KEY, k): mj_model.key_qpos[k].copy()
+            for k in range(mj_model.nkey)
+        }
+        return cls(pin_model, actuators, sensors, q_min, q_max, v_max, source=path,
+                   keyframes=keyframes)
+
+    def copy(self) -> RobotModel:
+        """A second model of the same robot with its own Pinocchio data (e.g. for metrics)."""
+        return RobotModel(self.pin_model, self.actuators, list(self.sensors.values()),
+                          self.q_min, self.q_max, self.v_max, self.source, self.keyframes)
+
+    # ---------------------------------------------------------------- per-step update
+    def update(self, q: np.ndarray, v: np.ndarray) -> None:
+        """Compute every term used in one control step at state (q, v).
+
+        One pass of Pinocchio's `computeAllTerms` (M, h, joint Jacobians, CoM and its Jacobian),
+        then one second-order forward kinematics with v̇ = 0 for the drift terms J̇ v, and the
+        gravity vector g(q). Afterwards the accessors below are cheap lookups.
+        """
+        model, data = self.pin_model, self.pin_data
+        self.q = np.asarray(q, dtype=float)
+        self.v = np.asarray(v, dtype=float)
+        pin.computeAllTerms(model, data, self.q, self.v)
+        pin.centerOfMass(model, data, self.q, self.v, self._a_zero)  # fills data.a with J̇ v
+        pin.updateFramePlacements(model, data)
+        M = data.M
+        self.M = np.triu(M) + np.triu(M, 1).T
+        self.h = data.nle.copy()
+        self.g = pin.computeGeneralizedGravity(model, data, self.q).copy()
+        self._minv = None
+
+    # ---------------------------------------------------------------- joint space
+    @property
+    def M_inv(self) -> np.ndarray:
+        """M⁻¹, computed on first use after each `update` (Cholesky of M)."""
+        if self._minv is None:
+            self._minv = np.linalg.inv(self.M)
+            self._minv = 0.5 * (self._minv + self._minv.T)
+        return self._minv
+
+    @property
+    def coriolis(self) -> np.ndarray:
+        """C(q, v) v = h − g: centrifugal and Coriolis joint torques [N·m or N]."""
+        return self.h - self.g
+
+    # ---------------------------------------------------------------- frames
+    def has_frame(self, name: str) -> bool:
+        return name in self._frame_ids
+
+    def frame_id(self, name: str) -> int:
+        try:
+            return self._frame_ids[name]
+        except KeyError:
+            raise ModelError(
+                f"{self.source}: no frame {name!r}; the model has: "
+                f"{', '.join(sorted(n for n in self._frame_ids if n != 'universe'))}"
+            ) from None
+
+    def frame_names(self) -> list[str]:
+        return [n for n in self._frame_ids if n != "universe"]
+
+    def frame_placement(self, name: str) -> pin.SE3:
+        """ᵂT_frame: the frame's pose in the world."""
+        return self.pin_data.oMf[self.frame_id(name)]
+
+    def frame_position(self, name: str) -> np.ndarray:
+        """Origin of the frame in the world [m]."""
+        return self.pin_data.oMf[self.frame_id(name)].translation
+
+    def frame_rotation(self, name: str) -> np.ndarray:
+        """ᵂR_frame."""
+        return self.pin_data.oMf[self.frame_id(name)].rotation
+
+    def frame_velocity(self, name: str, reference: Reference = "world") -> np.ndarray:
+        """Spatial velocity (v; ω) of the frame, 6-vector [m/s; rad/s], in ``reference`` axes."""
+        return pin.getFrameVelocity(
+            self.pin_model, self.pin_data, self.frame_id(name), _PIN_REFERENCE[reference]
+        ).vector
+
+    def frame_jacobian(self, name: str, reference: Reference = "world") -> np.ndarray:
+        """J with (v; ω) = J q̇, 6 × n_v, in ``reference`` axes (origin at the frame)."""
+        return pin.getFrameJacobian(
+            self.pin_model, self.pin_data, self.frame_id(name), _PIN_REFERENCE[reference]
+        )
+
+    def frame_drift(self, name: str, reference: Reference = "world") -> np.ndarray:
+        """J̇ v: the frame's classical acceleration (a; α) when v̇ = 0, 6-vector [m/s²; rad/s²].
+
+        With it, the frame's acceleration is (a; α) = J v̇ + J̇ v exactly; the linear part is
+        the acceleration of the frame's origin point (it includes ω × v), not the spatial one.
+        """
+        return pin.getFrameClassicalAcceleration(
+            self.pin_model, self.pin_data, self.frame_id(name), _PIN_REFERENCE[reference]
+        ).vector
+
+    # ---------------------------------------------------------------- centre of mass
+    @property
+    def com(self) -> np.ndarray:
+        """Centre of mass in the world [m]."""
+        return self.pin_data.com[0]
+
+    @property
+    def com_velocity(self) -> np.ndarray:
+        return self.pin_data.vcom[0]
+
+    @property
+    def com_jacobian(self) -> np.ndarray:
+        """J_com, 3 × n_v, with ċ = J_com v."""
+        return self.pin_data.Jcom
+
+    @property
+    def com_drift(self) -> np.ndarray:
+        """J̇_com v: the CoM acceleration when v̇ = 0 [m/s²]."""
+        return self.pin_data.acom[0]
+
+    # ---------------------------------------------------------------- joints
+    def joint_index(self, name: str) -> tuple[int, int]:
+        """(q index, v index) of a one-DOF joint."""
+        if not self.pin_model.existJointName(name):
+            raise ModelError(
+                f"{self.source}: no joint {name!r}; the model has: {', '.join(self.joint_names)}"
+            )
+        joint = self.pin_model.joints[self.pin_model.getJointId(name)]
+        return joint.idx_q, joint.idx_v
+
+    def actuated_names(self) -> list[str]:
+        return [a.joint for a in self.actuators]
+
+    def keyframe(self, name: str) -> np.ndarray:
+        try:
+            return self.keyframes[name].copy()
+        except KeyError:
+            raise ModelError(
+                f"{self.source}: no keyframe {name!r}; the model has: "
+                f"{', '.join(self.keyframes) or 'none'}"
+            ) from None
+
+    def neutral(self) -> np.ndarray:
+        return pin.neutral(self.pin_model)
+
+
+def _base_kind(model: pin.Model, actuated_v: set[int]) -> BaseKind:
+    """fixed: every joint actuated; free: a free-flyer root; planar: x/z/pitch root joints."""
+    if model.njoints > 1 and model.joints[1].shortname() == "JointModelFreeFlyer":
+        return "free"
+    unactuated = [i for i in range(model.nv) if i not in actuated_v]
+    if not unactuated:
+        return "fixed"
+    if unactuated == [0, 1, 2]:
+        return "planar"
+    raise ModelError(
+        f"unactuated velocity indices {unactuated}: wbc supports a fixed base, a planar "
+        "x/z/pitch base (the first three joints) or a free-flyer root"
+    )
+
+
+def _custom_numeric(mj_model, name: str) -> np.ndarray | None:
+    import mujoco
+
+    nid = mujoco.mj_name2id(mj_model, mujoco.mjtObj.mjOBJ_NUMERIC, name)
+    if nid < 0:
+        return None
+    adr, size = int(mj_model.numeric_adr[nid]), int(mj_model.numeric_size[nid])
+    return np.array(mj_model.numeric_data[adr:adr + size], dtype=float)

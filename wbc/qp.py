@@ -1,0 +1,148 @@
+"""QP back ends. Every formulation poses its problems in one form,
+
+    minimise  ½ xᵀ H x + gᵀ x   subject to   A x = b,   l ≤ C x ≤ u,
+
+and hands it to a `QPSolver`. The default, ``proxsuite``, calls ProxSuite's dense solver directly:
+created once per problem shape, then updated and warm-started from the previous step's solution
+while the shape is unchanged. Any other name is a solver of `qpsolvers` (``daqp``, ``osqp``,
+``quadprog``, …), called through `qpsolvers.solve_problem`. Every solve's status is checked; a
+failure is returned, never raised, so that the controller can fall back.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+#: accuracy asked of every solver (absolute, on primal and dual residuals)
+DEFAULT_TOLERANCE = 1e-9
+
+
+@dataclass
+class QPResult:
+    x: np.ndarray | None
+    ok: bool
+    status: str
+    iterations: int = 0
+
+    @classmethod
+    def failure(cls, status: str) -> QPResult:
+        return cls(x=None, ok=False, status=status)
+
+
+class QPSolver:
+    """A QP solver bound to one problem stream (e.g. one level of a hierarchy)."""
+
+    name = "abstract"
+
+    def solve(self, H: np.ndarray, g: np.ndarray, A: np.ndarray, b: np.ndarray,
+              C: np.ndarray, l: np.ndarray, u: np.ndarray) -> QPResult:
+        raise NotImplementedError
+
+
+class ProxSuiteSolver(QPSolver):
+    """ProxSuite dense (proxqp.dense.QP): warm-started from the previous solution."""
+
+    name = "proxsuite"
+
+    def __init__(self, tolerance: float = DEFAULT_TOLERANCE, max_iter: int = 1000) -> None:
+        from proxsuite import proxqp
+
+        self._proxqp = proxqp
+        self._qp = None
+        self._shape: tuple[int, int, int] | None = None
+        self.tolerance, self.max_iter = tolerance, max_iter
+
+    def _create(self, n: int, n_eq: int, n_in: int) -> None:
+        proxqp = self._proxqp
+        qp = proxqp.dense.QP(n, n_eq, n_in)
+        qp.settings.eps_abs = self.tolerance
+        qp.settings.eps_rel = 0.0
+        qp.settings.max_iter = self.max_iter
+        qp.settings.verbose = False
+        self._qp, self._shape = qp, (n, n_eq, n_in)
+
+    def solve(self, H, g, A, b, C, l, u) -> QPResult:
+        proxqp = self._proxqp
+        shape = (H.shape[0], A.shape[0], C.shape[0])
+        l = np.maximum(l, -1e20)  # ProxSuite wants finite bounds
+        u = np.minimum(u, 1e20)
+        if shape != self._shape:
+            self._create(*shape)
+            self._qp.settings.initial_guess = proxqp.InitialGuess.EQUALITY_CONSTRAINED_INITIAL_GUESS
+            self._qp.init(H, g, A, b, C, l, u)
+        else:
+            self._qp.settings.initial_guess = proxqp.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT
+            self._qp.update(H, g, A, b, C, l, u)
+        self._qp.solve()
+        info = self._qp.results.info
+        status = info.status
+        if status != proxqp.QPSolverOutput.PROXQP_SOLVED:
+            name = str(status).split(".")[-1]
+            self._shape = None  # start cold next time
+            return QPResult.failure(name)
+        x = self._qp.results.x.copy()
+        if not np.all(np.isfinite(x)):
+            self._shape = None
+            return QPResult.failure("non-finite solution")
+        return QPResult(x=x, ok=True, status="solved", iterations=int(info.iter))
+
+
+class QpsolversSolver(QPSolver):
+    """Any solver of the `qpsolvers` package, by its name there."""
+
+    def __init__(self, name: str, tolerance: float = DEFAULT_TOLERANCE) -> None:
+        import qpsolvers
+
+        if name not in qpsolvers.available_solvers:
+            raise ValueError(
+                f"QP solver {name!r} is not installed; available: proxsuite, "
+                f"{', '.join(sorted(qpsolvers.available_solvers))}"
+            )
+        self._qpsolvers = qpsolvers
+        self.name = name
+        self.tolerance = tolerance
+
+    def solve(self, H, g, A, b, C, l, u) -> QPResult:
+        qpsolvers = self._qpsolvers
+        # qpsolvers takes one-sided rows G x ≤ h: split l ≤ C x ≤ u, dropping infinite sides
+        upper = np.isfinite(u)
+        lower = np.isfinite(l)
+        G = np.vstack([C[upper], -C[lower]])
+        h = np.concatenate([u[upper], -l[lower]])
+        problem = qpsolvers.Problem(
+            0.5 * (H + H.T), g, G if G.size else None, h if h.size else None,
+            A if A.size else None, b if b.size else None,
+        )
+        kwargs = _tolerance_options(self.name, self.tolerance)
+        try:
+            solution = qpsolvers.solve_problem(problem, solver=self.name, **kwargs)
+        except Exception as exc:  # solvers raise their own types for infeasible or bad input
+            return QPResult.failure(f"{type(exc).__name__}: {exc}")
+        if not solution.found or solution.x is None or not np.all(np.isfinite(solution.x)):
+            return QPResult.failure("not found (infeasible or failed)")
+        return QPResult(x=np.asarray(solution.x, dtype=float), ok=True, status="solved")
+
+
+def _tolerance_options(name: str, tol: float) -> dict[str, float]:
+    if name == "osqp":
+        return {"eps_abs": tol, "eps_rel": 0.0, "polish": True, "max_iter": 200000}
+    if name == "daqp":
+        return {"primal_tol": tol, "dual_tol": tol}
+    if name in ("clarabel", "piqp", "proxqp"):
+        return {}
+    return {}
+
+
+def available_solvers() -> list[str]:
+    import qpsolvers
+
+    return ["proxsuite", *sorted(s for s in qpsolvers.available_solvers if s != "proxqp")]
+
+
+def make_solver(name: str = "proxsuite") -> QPSolver:
+    """The named solver: ``proxsuite`` (direct, warm-started) or any `qpsolvers` solver."""
+    if name == "proxsuite":
+        return ProxSuiteSolver()
+    return QpsolversSolver(name)

@@ -1,0 +1,225 @@
+"""Scenario runner: a controller against the MuJoCo plant for a duration, then its metrics.
+
+A `Scenario` is the fully built run (robot model, tasks with references, formulation, plant
+with its mismatch and disturbances, thresholds); `wbc.config` builds it from YAML. `run`
+executes it headless and returns a `RunResult` with every metric, and every expectation
+checked against its threshold.
+
+Metrics (names as used under ``expect:`` in a scenario file):
+
+- ``<task>.position_rms_mm``, ``<task>.position_max_mm``: frame-position or CoM error of a
+  task, from the plant's true state, against the task's reference at the same time;
+- ``<task>.orientation_rms_deg``, ``<task>.orientation_max_deg``: angle of R_d Rᵀ;
+- ``<task>.joint_rms_rad``: posture error norm;
+- ``joints.range_violation_max_rad``: largest excursion of a joint beyond its range;
+- ``torques.limit_ratio_max``: largest |τ| / limit of the torques the controller sent;
+- ``solver.failures``: control steps whose formulation failed (fallback used);
+- ``osc.clipped_steps``: steps where analytic OSC had to clip a torque;
+- ``controller.step_median_us``, ``controller.step_p99_us``, ``controller.step_max_us``:
+  wall time of one controller step (not a benchmark: see ``wbc bench``).
+
+Each expectation may give ``after_s``: the metric is then taken over t ≥ after_s only.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from wbc.controller import Controller
+from wbc.model import RobotModel
+from wbc.sim import Disturbance, Plant
+
+
+@dataclass(frozen=True)
+class Expectation:
+    metric: str
+    max: float | None = None
+    min: float | None = None
+    after_s: float = 0.0
+
+    def holds(self, value: float) -> bool:
+        if not math.isfinite(value):
+            return False
+        if self.max is not None and value > self.max:
+            return False
+        return not (self.min is not None and value < self.min)
+
+    def describe(self) -> str:
+        parts = []
+        if self.min is not None:
+            parts.append(f">= {self.min:g}")
+        if self.max is not None:
+            parts.append(f"<= {self.max:g}")
+        text = " and ".join(parts)
+        return text + (f" (t >= {self.after_s:g} s)" if self.after_s else "")
+
+
+@dataclass
+class Check:
+    expectation: Expectation
+    value: float
+    passed: bool
+
+
+@dataclass
+class Scenario:
+    name: str
+    description: str
+    source: Path | None
+    model: RobotModel
+    controller: Controller
+    plant: Plant
+    q0: np.ndarray
+    duration: float
+    expectations: list[Expectation]
+    formulation: str
+    solver: str
+    seed: int = 0
+    settings: dict[str, Any] = field(default_factory=dict)
+
+
+@dataclass
+class RunResult:
+    scenario: str
+    formulation: str
+    solver: str
+    seed: int
+    duration: float
+    steps: int
+    metrics: dict[str, float]
+    checks: list[Check]
+    series: dict[str, np.ndarray]
+    wall_time_s: float
+
+    @property
+    def passed(self) -> bool:
+        return all(c.passed for c in self.checks)
+
+    @property
+    def real_time_factor(self) -> float:
+        return self.duration / self.wall_time_s if self.wall_time_s > 0 else math.inf
+
+
+class Recorder:
+    """Per-control-step time series, preallocated."""
+
+    def __init__(self, steps: int) -> None:
+        self.steps = steps
+        self.k = 0
+        self.data: dict[str, np.ndarray] = {}
+
+    def put(self, name: str, value: float | np.ndarray) -> None:
+        arr = self.data.get(name)
+        if arr is None:
+            shape = (self.steps, *np.shape(value))
+            arr = self.data[name] = np.full(shape, np.nan)
+        arr[self.k] = value
+
+    def next(self) -> None:
+        self.k += 1
+
+    def series(self) -> dict[str, np.ndarray]:
+        return {name: arr[:self.k] for name, arr in self.data.items()}
+
+
+StepHook = Callable[[float, Plant, Controller, Any], None]
+
+
+def run(scenario: Scenario, on_step: StepHook | None = None,
+        progress: Callable[[float, float], None] | None = None) -> RunResult:
+    """Run ``scenario`` to its duration; ``on_step`` sees every control step (logging)."""
+    import time
+
+    controller, plant, model = scenario.controller, scenario.plant, scenario.model
+    dt = controller.dt
+    substeps = max(1, round(dt / plant.timestep))
+    if abs(substeps * plant.timestep - dt) > 1e-9:
+        raise ValueError(f"control period {dt} s is not a multiple of the plant timestep "
+                         f"{plant.timestep} s")
+    steps = round(scenario.duration / dt)
+    truth = model.copy()  # judged at the plant's true state
+    plant.reset(scenario.q0)
+    controller.initialize(scenario.q0)
+    tracked = [t for t in controller.tasks if hasattr(t, "tracking_errors")]
+    limit = np.maximum(np.abs(model.tau_min), np.abs(model.tau_max))
+    rec = Recorder(steps)
+    wall0 = time.perf_counter()
+    for k in range(steps):
+        t = k * dt
+        q, v = plant.joint_state()
+        out = controller.step(t, q, v)
+        plant.apply_torques(out.tau)
+        truth.update(q, v)
+        rec.put("t", t)
+        rec.put("q", q)
+        rec.put("tau", out.tau)
+        rec.put("tau_ratio", float(np.max(np.abs(out.tau) / limit)))
+        rec.put("ok", 1.0 if out.ok else 0.0)
+        rec.put("clipped", float(out.solution.clipped if out.solution else 0))
+        rec.put("step_us", out.timing_us.get("total", np.nan))
+        for task in tracked:
+            for component, value in task.tracking_errors(truth, t).items():
+                rec.put(f"{task.name}.{component}", value)
+        if on_step is not None:
+            on_step(t, plant, controller, out)
+        plant.step(substeps)
+        rec.next()
+        if progress is not None and (k % 250 == 0 or k == steps - 1):
+            progress((k + 1) * dt, time.perf_counter() - wall0)
+    wall = time.perf_counter() - wall0
+    series = rec.series()
+    metrics = compute_metrics(series, model, 0.0)
+    checks = []
+    for e in scenario.expectations:
+        value = compute_metrics(series, model, e.after_s).get(e.metric, math.nan)
+        checks.append(Check(e, value, e.holds(value)))
+    return RunResult(scenario=scenario.name, formulation=scenario.formulation,
+                     solver=scenario.solver, seed=scenario.seed, duration=steps * dt,
+                     steps=steps, metrics=metrics, checks=checks, series=series,
+                     wall_time_s=wall)
+
+
+_ERROR_UNITS = {"position": ("mm", 1e3), "orientation": ("deg", 180.0 / math.pi),
+                "joint": ("rad", 1.0)}
+
+
+def compute_metrics(series: dict[str, np.ndarray], model: RobotModel,
+                    after_s: float) -> dict[str, float]:
+    """Every metric over the samples with t ≥ after_s (see the module docstring)."""
+    t = series["t"]
+    sel = t >= after_s - 1e-12
+    out: dict[str, float] = {}
+    for name, values in series.items():
+        task, _, component = name.rpartition(".")
+        if not task or component not in _ERROR_UNITS:
+            continue
+        unit, scale = _ERROR_UNITS[component]
+        v = values[sel] * scale
+        out[f"{task}.{component}_rms_{unit}"] = _rms(v)
+        out[f"{task}.{component}_max_{unit}"] = float(np.max(v)) if v.size else math.nan
+    q = series["q"][sel]
+    excess = np.maximum(q - model.q_max, model.q_min - q)
+    out["joints.range_violation_max_rad"] = float(max(np.max(excess, initial=0.0), 0.0))
+    out["torques.limit_ratio_max"] = float(np.max(series["tau_ratio"][sel], initial=0.0))
+    out["solver.failures"] = float(np.sum(series["ok"][sel] == 0.0))
+    out["osc.clipped_steps"] = float(np.sum(series["clipped"][sel] > 0))
+    step_us = series["step_us"][sel]
+    if step_us.size:
+        out["controller.step_median_us"] = float(np.median(step_us))
+        out["controller.step_p99_us"] = float(np.percentile(step_us, 99))
+        out["controller.step_max_us"] = float(np.max(step_us))
+    return out
+
+
+def _rms(v: np.ndarray) -> float:
+    return float(np.sqrt(np.mean(v**2))) if v.size else math.nan
+
+
+__all__ = ["Check", "Disturbance", "Expectation", "RunResult", "Scenario", "compute_metrics",
+           "run"]

@@ -1,0 +1,155 @@
+"""The simulated plant: MuJoCo steps the robot; the controller sees only what a robot reports.
+
+The controller runs at its own rate and the torque is held between its updates (zero-order
+hold over ``substeps`` MuJoCo steps). What the controller may read: joint positions and
+velocities (encoders; for the planar biped the base coordinates stand for a state estimator's
+output) and the sensors declared in the MJCF (`Plant.sensor`). MuJoCo's contact forces and body
+poses are read only by the metrics (`Plant.truth_*`).
+
+Everything that differs between the plant and the controller's model lives here and changes only
+the plant: disturbances (a wrench on a body over a time window), an unmodelled payload on a
+body, scaled link masses.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from wbc.model import RobotModel
+
+
+@dataclass(frozen=True)
+class Disturbance:
+    """A wrench (force [N], torque [N·m], world axes, at the body's CoM) over [start, start+dur)."""
+
+    body: str
+    start: float
+    duration: float
+    force: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    torque: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+    def active(self, t: float) -> bool:
+        return self.start <= t < self.start + self.duration
+
+
+@dataclass(frozen=True)
+class Payload:
+    """A point-like mass [kg] rigidly attached to ``body`` at ``offset`` [m, body axes]."""
+
+    body: str
+    mass: float
+    offset: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+
+class PlantError(ValueError):
+    pass
+
+
+class Plant:
+    """A MuJoCo model of the robot in its scene, with the model mismatch applied."""
+
+    def __init__(self, scene: str | Path, robot: RobotModel, payload: Payload | None = None,
+                 mass_scale: float = 1.0, timestep: float | None = None) -> None:
+        spec = mujoco.MjSpec.from_file(str(scene))
+        bodies = {b.name: b for b in spec.bodies}
+        if mass_scale != 1.0:
+            for b in spec.bodies:
+                if b.name != "world" and b.mass > 0:
+                    b.mass *= mass_scale
+                    b.inertia = [x * mass_scale for x in b.inertia]
+                    b.fullinertia = [x * mass_scale for x in b.fullinertia]
+        if payload is not None and payload.mass > 0:
+            if payload.body not in bodies:
+                raise PlantError(f"payload body {payload.body!r} is not in {scene}")
+            child = bodies[payload.body].add_body(name="wbc_payload", pos=list(payload.offset))
+            child.mass = payload.mass
+            child.inertia = [1e-6, 1e-6, 1e-6]
+            child.explicitinertial = True
+        self.model = spec.compile()
+        if timestep is not None:
+            self.model.opt.timestep = timestep
+        self.data = mujoco.MjData(self.model)
+        self.robot = robot
+        self._check_joints(scene)
+        self._actuator_ids = np.array([self._id(mujoco.mjtObj.mjOBJ_ACTUATOR, a.name)
+                                       for a in robot.actuators])
+        self._gear = self.model.actuator_gear[self._actuator_ids, 0].copy()
+        self._body_ids: dict[str, int] = {}
+        self.disturbances: list[Disturbance] = []
+
+    def _id(self, kind, name: str) -> int:
+        i = mujoco.mj_name2id(self.model, kind, name)
+        if i < 0:
+            raise PlantError(f"the plant has no {kind.name.removeprefix('mjOBJ_').lower()} "
+                             f"{name!r}")
+        return i
+
+    def _check_joints(self, scene) -> None:
+        names = [mujoco.mj_id2name(self.model, mujoco.mjtObj.mjOBJ_JOINT, j)
+                 for j in range(self.model.njnt)]
+        if names[:len(self.robot.joint_names)] != self.robot.joint_names or \
+                self.model.nq != self.robot.nq:
+            raise PlantError(f"{scene}: the plant's joints {names} do not match the "
+                             f"controller model's {self.robot.joint_names}")
+
+    @property
+    def timestep(self) -> float:
+        return float(self.model.opt.timestep)
+
+    def body_id(self, name: str) -> int:
+        if name not in self._body_ids:
+            self._body_ids[name] = self._id(mujoco.mjtObj.mjOBJ_BODY, name)
+        return self._body_ids[name]
+
+    def reset(self, q: np.ndarray, v: np.ndarray | None = None) -> None:
+        mujoco.mj_resetData(self.model, self.data)
+        self.data.qpos[:] = q
+        self.data.qvel[:] = 0.0 if v is None else v
+        mujoco.mj_forward(self.model, self.data)
+
+    # ------------------------------------------------------------------ what a robot reports
+    def joint_state(self) -> tuple[np.ndarray, np.ndarray]:
+        """(q, v): the encoders' positions and velocities, in the controller's joint order."""
+        return self.data.qpos.copy(), self.data.qvel.copy()
+
+    def sensor(self, name: str) -> np.ndarray:
+        """The current reading of a sensor declared in the MJCF."""
+        sid = self._id(mujoco.mjtObj.mjOBJ_SENSOR, name)
+        adr, dim = self.model.sensor_adr[sid], self.model.sensor_dim[sid]
+        return self.data.sensordata[adr:adr + dim].copy()
+
+    # ------------------------------------------------------------------ actuation and time
+    def apply_torques(self, tau: np.ndarray) -> None:
+        """Send joint torques (controller order); MuJoCo clamps them to the actuator ranges."""
+        self.data.ctrl[self._actuator_ids] = tau / self._gear
+
+    def step(self, substeps: int = 1) -> None:
+        for _ in range(substeps):
+            self._apply_disturbances(self.data.time)
+            mujoco.mj_step(self.model, self.data)
+
+    def _apply_disturbances(self, t: float) -> None:
+        if not self.disturbances:
+            return
+        self.data.xfrc_applied[:] = 0.0
+        for d in self.disturbances:
+            if d.active(t):
+                self.data.xfrc_applied[self.body_id(d.body), :3] += d.force
+                self.data.xfrc_applied[self.body_id(d.body), 3:] += d.torque
+
+    # ------------------------------------------------------------------ truth, for metrics
+    def truth_site_pose(self, name: str) -> tuple[np.ndarray, np.ndarray]:
+        sid = self._id(mujoco.mjtObj.mjOBJ_SITE, name)
+        return self.data.site_xpos[sid].copy(), self.data.site_xmat[sid].reshape(3, 3).copy()
+
+    def truth_com(self) -> np.ndarray:
+        """Centre of mass of the robot (the subtree of the world's first child) [m]."""
+        return self.data.subtree_com[1].copy()
+
+    def applied_torques(self) -> np.ndarray:
+        """The torques the plant actually applied (after clamping), controller order."""
+        return self.data.actuator_force[self._actuator_ids].copy()

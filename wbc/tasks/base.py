@@ -1,0 +1,163 @@
+"""What every task is: a map from the model's current state to a linear term in the QP variables.
+
+The decision variables of one control step are x = [v̇; f] (joint accelerations, then the stacked
+contact forces; see `VariableLayout`). A task turns the model's state into either
+
+- an **equality** term  A x = b  (motion tasks: A = J, b = ẍ* − J̇ v), or
+- an **inequality** term  l ≤ A x ≤ u  (limits, friction cones),
+
+and knows nothing about how it is used: the formulation decides whether a term is a hard
+constraint or a cost, its weight and its priority level (as in TSID). Tasks are registered by
+their YAML ``type:`` with `register_task`, so adding a task type is one file.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any, ClassVar
+
+import numpy as np
+
+from wbc.model import RobotModel
+
+
+@dataclass
+class LinearTerm:
+    """l ≤ A x ≤ u, or A x = b when ``equality`` (then ``lower`` is ``upper`` is b)."""
+
+    A: np.ndarray
+    lower: np.ndarray
+    upper: np.ndarray
+    equality: bool
+
+    @classmethod
+    def eq(cls, A: np.ndarray, b: np.ndarray) -> LinearTerm:
+        return cls(A=A, lower=b, upper=b, equality=True)
+
+    @classmethod
+    def ineq(cls, A: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> LinearTerm:
+        return cls(A=A, lower=lower, upper=upper, equality=False)
+
+    @property
+    def b(self) -> np.ndarray:
+        return self.lower
+
+    @property
+    def rows(self) -> int:
+        return self.A.shape[0]
+
+    def is_finite(self) -> bool:
+        """A and b finite; inequality bounds may be ±inf but never NaN."""
+        if not np.all(np.isfinite(self.A)):
+            return False
+        if self.equality:
+            return bool(np.all(np.isfinite(self.lower)))
+        return not (np.any(np.isnan(self.lower)) or np.any(np.isnan(self.upper)))
+
+
+@dataclass
+class Contact:
+    """A point contact whose force f (3, world frame) is a decision variable."""
+
+    name: str
+    frame: str
+    friction: float = 1.0
+    normal: np.ndarray = field(default_factory=lambda: np.array([0.0, 0.0, 1.0]))
+    fz_min: float = 0.0
+    fz_max: float = np.inf
+    active: bool = True
+
+
+class VariableLayout:
+    """Where each block of x = [v̇; f_1; …; f_k] sits: v̇ first, then 3 forces per contact."""
+
+    def __init__(self, nv: int, contacts: list[Contact] | None = None) -> None:
+        self.nv = nv
+        self.contacts = list(contacts or [])
+        self.dv = slice(0, nv)
+        self._force = {c.name: slice(nv + 3 * i, nv + 3 * i + 3)
+                       for i, c in enumerate(self.contacts)}
+        self.nf = 3 * len(self.contacts)
+        self.n = nv + self.nf
+        self.forces = slice(nv, self.n)
+
+    def force(self, contact: str) -> slice:
+        return self._force[contact]
+
+    def zeros(self, rows: int) -> np.ndarray:
+        return np.zeros((rows, self.n))
+
+
+@dataclass
+class TaskContext:
+    """Everything a task may read in one control step (the model is already updated)."""
+
+    model: RobotModel
+    layout: VariableLayout
+    t: float
+    dt: float
+
+
+class Task(ABC):
+    """Base class. Subclasses implement `compute`; motion tasks also `error` for the metrics.
+
+    Attributes set from YAML: ``name`` (unique), ``level`` (priority: 0 = hard constraints,
+    1 = most important task, …), ``weight`` (cost weight in the weighted formulation).
+    """
+
+    type_name: ClassVar[str] = ""
+    #: True for tasks whose term is an inequality (limits); False for tasks tracking a target.
+    is_constraint: ClassVar[bool] = False
+
+    def __init__(self, name: str, level: int = 1, weight: float | None = None) -> None:
+        self.name = name
+        self.level = int(level)
+        self.weight = float(weight) if weight is not None else 10.0 ** (-3 * max(level - 1, 0))
+
+    @abstractmethod
+    def compute(self, ctx: TaskContext) -> LinearTerm:
+        """The task's linear term at the current state."""
+
+    def initialize(self, model: RobotModel, q0: np.ndarray) -> None:  # noqa: B027
+        """Called once before the first step, with the initial configuration (optional)."""
+
+    def set_reference(self, reference: Any) -> None:
+        raise TypeError(f"task {self.name!r} ({self.type_name}) takes no reference")
+
+    def describe(self) -> str:
+        return f"{self.name} ({self.type_name}, level {self.level})"
+
+
+TASK_TYPES: dict[str, type[Task]] = {}
+
+
+def register_task(type_name: str) -> Callable[[type[Task]], type[Task]]:
+    """Class decorator: make a task type available in YAML as ``type: <type_name>``."""
+
+    def decorate(cls: type[Task]) -> type[Task]:
+        if type_name in TASK_TYPES:
+            raise ValueError(f"task type {type_name!r} is registered twice")
+        cls.type_name = type_name
+        TASK_TYPES[type_name] = cls
+        return cls
+
+    return decorate
+
+
+def as_gain(value: float | list[float] | np.ndarray, size: int, name: str) -> np.ndarray:
+    """A scalar or per-axis gain as a vector of ``size`` non-negative finite values."""
+    arr = np.asarray(value, dtype=float)
+    if arr.ndim == 0:
+        arr = np.full(size, float(arr))
+    if arr.shape != (size,):
+        raise ValueError(f"{name}: expected a number or a list of {size} numbers, got {value!r}")
+    if not np.all(np.isfinite(arr)) or np.any(arr < 0):
+        raise ValueError(f"{name}: gains must be finite and >= 0, got {value!r}")
+    return arr
+
+
+def critical_damping(kp: np.ndarray) -> np.ndarray:
+    """kd = 2 √kp: the damping that makes ë + kd ė + kp e = 0 critically damped."""
+    return 2.0 * np.sqrt(kp)

@@ -1,0 +1,102 @@
+"""Joint position and velocity limits as acceleration bounds that stay feasible (viability).
+
+Discrete-time bounds after A. Del Prete, "Joint Position and Velocity Bounds in Discrete-Time
+Acceleration/Torque Control of Robot Manipulators", IEEE RA-L 3(1), 2018. With control period
+Δt, joint state (q, q̇), range [q_min, q_max], velocity limit q̇_max and the braking
+acceleration the joint can count on, ā, the bounds on q̈ are the tightest of
+
+- position after one step:   q + Δt q̇ + ½ Δt² q̈ ∈ [q_min, q_max]; when moving away from a
+  limit the lower bound is relaxed to the "stop within one step" value, as in the paper;
+- viability: after the step the joint can still stop before the limit with ā:
+  q̇⁺ ≤ √(2 ā (q_max − q⁺)) with q̇⁺ = q̇ + Δt q̈, q⁺ = q + Δt q̇ + ½ Δt² q̈, i.e.
+  Δt² q̈² + (2 Δt q̇ + ā Δt²) q̈ + q̇² − 2 ā (q_max − q − Δt q̇) ≤ 0 (and mirrored at q_min);
+- velocity after one step:   q̇ + Δt q̈ ∈ [−q̇_max, q̇_max];
+- the braking acceleration itself: |q̈| ≤ ā.
+
+When numerical round-off leaves lower > upper (a state at the edge of viability), both bounds
+are set to the bound that brakes towards the inside of the range, which is always allowed.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from wbc.model import RobotModel
+from wbc.tasks.base import LinearTerm, Task, TaskContext, register_task
+
+
+def viable_acceleration_bounds(q: np.ndarray, dq: np.ndarray, q_min: np.ndarray,
+                               q_max: np.ndarray, dq_max: np.ndarray, ddq_max: np.ndarray,
+                               dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """Lower and upper acceleration bounds [rad/s²] per joint (see the module docstring)."""
+    dt2 = dt * dt
+    # position reached after one step
+    ub_pos = 2.0 * (q_max - q - dt * dq) / dt2
+    lb_pos = 2.0 * (q_min - q - dt * dq) / dt2
+    # viability: largest q̈ whose next state can still brake to rest before the limit
+    ub_via = _viability_upper(q, dq, q_max, ddq_max, dt)
+    lb_via = -_viability_upper(-q, -dq, -q_min, ddq_max, dt)
+    # velocity reached after one step
+    ub_vel = (dq_max - dq) / dt
+    lb_vel = (-dq_max - dq) / dt
+    upper = np.minimum.reduce([ub_pos, ub_via, ub_vel, ddq_max])
+    lower = np.maximum.reduce([lb_pos, lb_via, lb_vel, -ddq_max])
+    crossed = lower > upper
+    if np.any(crossed):
+        # brake towards the middle of the range
+        inward = np.where(q > 0.5 * (q_min + q_max), lower, upper)
+        lower = np.where(crossed, inward, lower)
+        upper = np.where(crossed, inward, upper)
+    return lower, upper
+
+
+def _viability_upper(q: np.ndarray, dq: np.ndarray, q_max: np.ndarray, a: np.ndarray,
+                     dt: float) -> np.ndarray:
+    """Largest q̈ with q̇⁺ ≤ √(2 a (q_max − q⁺)); −a where no q̈ satisfies it."""
+    with np.errstate(invalid="ignore", divide="ignore"):
+        dt2 = dt * dt
+        disc = a * dt2 * (a * dt2 - 4.0 * dq * dt + 8.0 * (q_max - q))
+        root = (-(2.0 * dq * dt + a * dt2) + np.sqrt(np.maximum(disc, 0.0))) / (2.0 * dt2)
+        return np.where(disc >= 0.0, root, -a)
+
+
+@register_task("joint_limits")
+class JointLimitsTask(Task):
+    """l ≤ v̇_j ≤ u on every joint with a finite range or velocity limit (an inequality).
+
+    ``max_acceleration`` ā [rad/s²] (scalar or per actuated joint) is the braking the bound
+    counts on: pick it below what the torque limits can deliver. ``max_velocity`` overrides the
+    robot file's velocity limits; ``margin`` [rad] shrinks every range on both sides.
+    """
+
+    is_constraint = True
+
+    def __init__(self, name: str, max_acceleration: float | list[float] = 10.0,
+                 max_velocity: float | list[float] | None = None, margin: float = 0.0,
+                 level: int = 0, weight: float | None = None) -> None:
+        super().__init__(name, level, weight)
+        self._ddq_max, self._dq_max, self.margin = max_acceleration, max_velocity, float(margin)
+
+    def initialize(self, model: RobotModel, q0: np.ndarray) -> None:
+        idx = [model.joint_index(j) for j in model.actuated_names()]
+        self._q_idx = np.array([i for i, _ in idx])
+        self._v_idx = np.array([i for _, i in idx])
+        na = len(idx)
+        self.q_min = model.q_min[self._q_idx] + self.margin
+        self.q_max = model.q_max[self._q_idx] - self.margin
+        if np.any(self.q_min > self.q_max):
+            raise ValueError(f"{self.name}.margin: {self.margin} rad empties a joint range")
+        dq_max = model.v_max[self._v_idx] if self._dq_max is None else self._dq_max
+        self.dq_max = np.broadcast_to(np.asarray(dq_max, dtype=float), na).copy()
+        self.ddq_max = np.broadcast_to(np.asarray(self._ddq_max, dtype=float), na).copy()
+        if np.any(~(self.ddq_max > 0)) or np.any(~(self.dq_max > 0)):
+            raise ValueError(f"{self.name}: max_acceleration and max_velocity must be > 0")
+
+    def compute(self, ctx: TaskContext) -> LinearTerm:
+        model, layout = ctx.model, ctx.layout
+        lower, upper = viable_acceleration_bounds(
+            model.q[self._q_idx], model.v[self._v_idx], self.q_min, self.q_max,
+            self.dq_max, self.ddq_max, ctx.dt)
+        A = layout.zeros(len(self._v_idx))
+        A[np.arange(len(self._v_idx)), self._v_idx] = 1.0
+        return LinearTerm.ineq(A, lower, upper)

@@ -1,0 +1,34 @@
+"""Actuator torque limits, as an inequality on the QP variables."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from wbc.tasks.base import LinearTerm, Task, TaskContext, register_task
+
+
+@register_task("torque_limits")
+class TorqueLimitsTask(Task):
+    """τ_min ≤ S (M v̇ + h − J_cᵀ f) ≤ τ_max, the limits read from the MJCF actuators.
+
+    ``scale`` (0, 1] shrinks the limits, leaving headroom for feedback that is not in the QP.
+    """
+
+    is_constraint = True
+
+    def __init__(self, name: str, scale: float = 1.0, level: int = 0,
+                 weight: float | None = None) -> None:
+        super().__init__(name, level, weight)
+        if not 0.0 < scale <= 1.0:
+            raise ValueError(f"{name}.scale: expected a number in (0, 1], got {scale}")
+        self.scale = float(scale)
+
+    def compute(self, ctx: TaskContext) -> LinearTerm:
+        model, layout = ctx.model, ctx.layout
+        A = layout.zeros(model.na)
+        A[:, layout.dv] = model.M[model.actuated]
+        for contact in layout.contacts:
+            J = model.frame_jacobian(contact.frame)[:3]
+            A[:, layout.force(contact.name)] = -J[:, model.actuated].T
+        h = model.h[model.actuated]
+        return LinearTerm.ineq(A, self.scale * model.tau_min - h, self.scale * model.tau_max - h)
