@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import copy
 import inspect
+import itertools
 import math
 import typing
 from dataclasses import dataclass
@@ -319,7 +320,7 @@ def _convert(node: Node, hint: Any, key: str, model: RobotModel) -> Any:
         return None
     if isinstance(node.value, list):
         if any(typing.get_origin(a) is list for a in args):
-            inner = [typing.get_args(a)[0] for a in args if typing.get_origin(a) is list][0]
+            inner = next(typing.get_args(a)[0] for a in args if typing.get_origin(a) is list)
             items = node.sequence()
             if inner is bool:
                 return [n.boolean() for n in items]
@@ -464,7 +465,7 @@ def build_trajectory(node: Node, initial: np.ndarray, extra: set[str] = frozense
         p.mapping({"t", "value"}, {"t", "value"})
         times.append(p.child("t").number(0.0))
         values.append(_point(p.child("value"), initial))
-    if any(b <= a for a, b in zip(times, times[1:], strict=False)):
+    if any(b <= a for a, b in itertools.pairwise(times)):
         raise node.child("points").error(f"waypoint times must increase strictly, got {times}")
     return refs.Waypoints(times, values)
 
@@ -514,7 +515,7 @@ def _pose_waypoints(node: Node, p0: np.ndarray, R0: np.ndarray) -> PoseReference
                          else (positions[-1] if positions else p0))
         rotations.append(_rotation(p.child("orientation"), R0) if p.has("orientation")
                          else (rotations[-1] if rotations else R0))
-    if any(b <= a for a, b in zip(times, times[1:], strict=False)):
+    if any(b <= a for a, b in itertools.pairwise(times)):
         raise node.child("points").error(f"waypoint times must increase strictly, got {times}")
     return PoseReference(position=refs.Waypoints(times, positions),
                          orientation=refs.OrientationWaypoints(times, rotations))

@@ -34,7 +34,7 @@ _PIN_REFERENCE = {
 
 
 class ModelError(ValueError):
-    """The robot description is unusable (a missing file, joints that disagree, an unknown frame)."""
+    """The robot description is unusable: a missing file, joints that disagree, an unknown frame."""
 
 
 @dataclass(frozen=True)

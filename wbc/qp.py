@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 #: accuracy asked of every solver (absolute, on primal and dual residuals)
-DEFAULT_TOLERANCE = 1e-9
+DEFAULT_TOLERANCE = 1e-8
 
 
 @dataclass
@@ -38,6 +38,19 @@ class QPSolver:
 
     def solve(self, H: np.ndarray, g: np.ndarray, A: np.ndarray, b: np.ndarray,
               C: np.ndarray, l: np.ndarray, u: np.ndarray) -> QPResult:
+        """Solve the QP; the objective is first scaled so that max |H_ii| = 1.
+
+        Scaling the objective leaves the minimiser unchanged and keeps the solvers' absolute
+        tolerances (and ProxSuite's infeasibility detection) meaningful for costs of any unit.
+        """
+        scale = float(np.max(np.abs(np.diag(H)))) if H.size else 1.0
+        if not np.isfinite(scale):
+            return QPResult.failure("non-finite cost")
+        if scale > 0.0:
+            H, g = H / scale, g / scale
+        return self._solve(H, g, A, b, C, l, u)
+
+    def _solve(self, H, g, A, b, C, l, u) -> QPResult:
         raise NotImplementedError
 
 
@@ -63,7 +76,7 @@ class ProxSuiteSolver(QPSolver):
         qp.settings.verbose = False
         self._qp, self._shape = qp, (n, n_eq, n_in)
 
-    def solve(self, H, g, A, b, C, l, u) -> QPResult:
+    def _solve(self, H, g, A, b, C, l, u) -> QPResult:
         proxqp = self._proxqp
         shape = (H.shape[0], A.shape[0], C.shape[0])
         l = np.maximum(l, -1e20)  # ProxSuite wants finite bounds
@@ -104,7 +117,7 @@ class QpsolversSolver(QPSolver):
         self.name = name
         self.tolerance = tolerance
 
-    def solve(self, H, g, A, b, C, l, u) -> QPResult:
+    def _solve(self, H, g, A, b, C, l, u) -> QPResult:
         qpsolvers = self._qpsolvers
         # qpsolvers takes one-sided rows G x ≤ h: split l ≤ C x ≤ u, dropping infinite sides
         upper = np.isfinite(u)

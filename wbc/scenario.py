@@ -82,6 +82,7 @@ class Scenario:
     solver: str
     seed: int = 0
     settings: dict[str, Any] = field(default_factory=dict)
+    metric_providers: list[MetricProvider] = field(default_factory=list)
 
 
 @dataclass
@@ -131,6 +132,22 @@ class Recorder:
 StepHook = Callable[[float, Plant, Controller, Any], None]
 
 
+class MetricProvider:
+    """Extra metrics of a scenario (contacts, forces, …): record per step, reduce at the end.
+
+    ``record`` may read the plant's internals (it is judging, not controlling) and writes
+    series with ``rec.put(name, value)``; ``compute`` reduces the series over the samples
+    ``sel`` (a boolean mask over the steps) into named metrics.
+    """
+
+    def record(self, t: float, plant: Plant, truth: RobotModel, controller: Controller,
+               output: Any, rec: Recorder) -> None:
+        raise NotImplementedError
+
+    def compute(self, series: dict[str, np.ndarray], sel: np.ndarray) -> dict[str, float]:
+        raise NotImplementedError
+
+
 def run(scenario: Scenario, on_step: StepHook | None = None,
         progress: Callable[[float, float], None] | None = None) -> RunResult:
     """Run ``scenario`` to its duration; ``on_step`` sees every control step (logging)."""
@@ -166,6 +183,8 @@ def run(scenario: Scenario, on_step: StepHook | None = None,
         for task in tracked:
             for component, value in task.tracking_errors(truth, t).items():
                 rec.put(f"{task.name}.{component}", value)
+        for provider in scenario.metric_providers:
+            provider.record(t, plant, truth, controller, out, rec)
         if on_step is not None:
             on_step(t, plant, controller, out)
         plant.step(substeps)
@@ -174,10 +193,11 @@ def run(scenario: Scenario, on_step: StepHook | None = None,
             progress((k + 1) * dt, time.perf_counter() - wall0)
     wall = time.perf_counter() - wall0
     series = rec.series()
-    metrics = compute_metrics(series, model, 0.0)
+    metrics = compute_metrics(series, model, 0.0, scenario.metric_providers)
     checks = []
     for e in scenario.expectations:
-        value = compute_metrics(series, model, e.after_s).get(e.metric, math.nan)
+        value = compute_metrics(series, model, e.after_s,
+                                scenario.metric_providers).get(e.metric, math.nan)
         checks.append(Check(e, value, e.holds(value)))
     return RunResult(scenario=scenario.name, formulation=scenario.formulation,
                      solver=scenario.solver, seed=scenario.seed, duration=steps * dt,
@@ -189,8 +209,8 @@ _ERROR_UNITS = {"position": ("mm", 1e3), "orientation": ("deg", 180.0 / math.pi)
                 "joint": ("rad", 1.0)}
 
 
-def compute_metrics(series: dict[str, np.ndarray], model: RobotModel,
-                    after_s: float) -> dict[str, float]:
+def compute_metrics(series: dict[str, np.ndarray], model: RobotModel, after_s: float,
+                    providers: list[MetricProvider] = ()) -> dict[str, float]:
     """Every metric over the samples with t ≥ after_s (see the module docstring)."""
     t = series["t"]
     sel = t >= after_s - 1e-12
@@ -214,6 +234,8 @@ def compute_metrics(series: dict[str, np.ndarray], model: RobotModel,
         out["controller.step_median_us"] = float(np.median(step_us))
         out["controller.step_p99_us"] = float(np.percentile(step_us, 99))
         out["controller.step_max_us"] = float(np.max(step_us))
+    for provider in providers:
+        out.update(provider.compute(series, sel))
     return out
 
 

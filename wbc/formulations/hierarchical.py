@@ -10,9 +10,11 @@ task level k = 1, 2, … in priority order:
 
 and the level's optimum is frozen before the next one: its equalities by restricting the
 search to the null space of A_k Z (x₀ ← x*, Z ← Z null(A_k Z)), its inequalities by
-relaxing their bounds to include the slack reached. A lower level therefore searches only
-where every higher level keeps its optimum: it cannot change a higher one's result. When Z
-has no column left, the remaining levels cannot act and are skipped.
+relaxing their bounds to include the slack reached (every bound is relaxed to include x*,
+which also absorbs the solver's tolerance, so that x* stays feasible for the levels below).
+A lower level therefore searches only where every higher level keeps its optimum: it cannot
+change a higher one's result. When Z has no column left, the remaining levels cannot act
+and are skipped.
 
 If a level's QP fails, the solution of the levels above it is kept (``levels_solved`` says
 how many) and the failure is reported; if the first QP fails, there is no solution.
@@ -38,6 +40,9 @@ from wbc.tasks.base import VariableLayout
 
 #: singular values below this (relative to the largest) count as zero when computing Z
 RANK_TOLERANCE = 1e-9
+#: a constraint row whose norm in the search space is below this fraction of its norm in x is
+#: treated as constant (it can move by at most this fraction of the step)
+FROZEN_ROW_TOLERANCE = 1e-4
 #: largest violation of the level-0 equalities that still counts as consistent
 EQUALITY_TOLERANCE = 1e-6
 
@@ -121,8 +126,13 @@ class HierarchicalQP(Formulation):
         offset = np.concatenate([C @ x0, Ak @ x0])
         lz = np.concatenate([l, lk]) - offset
         uz = np.concatenate([u, uk]) - offset
+        # rows that z (almost) cannot move are constant here, and feasible at z = 0 (see the
+        # bound relaxation below): dropping them spares the solver near-degenerate rows
+        row_scale = np.concatenate([np.linalg.norm(C, axis=1), np.linalg.norm(Ak, axis=1)])
+        movable = np.linalg.norm(Cz[:, :r], axis=1) > FROZEN_ROW_TOLERANCE * row_scale
+        movable[C.shape[0]:] = True  # this level's rows carry their slacks
         result = self._solver(k).solve(regularize(H), g, np.zeros((0, nz)), np.zeros(0),
-                                       Cz, lz, uz)
+                                       Cz[movable], lz[movable], uz[movable])
         if not result.ok:
             self._last_status = result.status
             return None
@@ -133,8 +143,10 @@ class HierarchicalQP(Formulation):
             AZ_all = np.vstack([t.A @ Z for _, t in eq_terms])
             Z = Z @ null_space(AZ_all)
         if m_in:
-            reached = Ak @ x
             C = np.vstack([C, Ak])
-            l = np.concatenate([l, np.minimum(lk, reached)])
-            u = np.concatenate([u, np.maximum(uk, reached)])
-        return x, Z, C, l, u
+            l = np.concatenate([l, lk])
+            u = np.concatenate([u, uk])
+        # relax every bound to include the point reached: the slacks of this level, and the
+        # solver-tolerance excursions of the others, so that x* stays feasible below
+        reached = C @ x
+        return x, Z, C, np.minimum(l, reached), np.maximum(u, reached)

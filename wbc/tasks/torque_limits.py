@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import numpy as np
-
 from wbc.tasks.base import LinearTerm, Task, TaskContext, register_task
 
 
