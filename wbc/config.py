@@ -32,7 +32,7 @@ from wbc.controller import Controller
 from wbc.formulations import FORMULATIONS, make_formulation
 from wbc.model import ModelError, RobotModel
 from wbc.qp import available_solvers
-from wbc.scenario import Expectation, Scenario
+from wbc.scenario import METRIC_TYPES, Expectation, MetricProvider, Scenario
 from wbc.sim import Disturbance, Payload, Plant, PlantError
 from wbc.tasks import TASK_TYPES, Task
 from wbc.tasks.frame import FrameTask, PoseReference
@@ -256,8 +256,8 @@ def load_stack(path: Path) -> tuple[str, list[Node]]:
     return description, entries
 
 
-def _task_parameters(cls: type[Task]) -> dict[str, tuple[Any, Any]]:
-    """name → (type hint, default) of a task class's constructor (its YAML schema)."""
+def _task_parameters(cls: type) -> dict[str, tuple[Any, Any]]:
+    """name → (type hint, default) of a task (or metric) class's constructor: its YAML schema."""
     hints = typing.get_type_hints(cls.__init__)
     params = {}
     for name, p in inspect.signature(cls.__init__).parameters.items():
@@ -539,7 +539,7 @@ def apply_reference(task: Task, node: Node, model: RobotModel, q0: np.ndarray) -
 # ---------------------------------------------------------------------------- scenarios
 SCENARIO_KEYS = {
     "description", "robot", "scene", "stack", "overrides", "controller", "initial",
-    "references", "plant", "disturbances", "duration", "expect", "seed", "variants",
+    "references", "plant", "disturbances", "duration", "expect", "seed", "variants", "metrics",
 }
 CONTROLLER_KEYS = {"formulation", "solver", "rate_hz", "metric", "safe_damping", "osc_damping"}
 PLANT_KEYS = {"payload", "mass_scale", "timestep"}
@@ -700,11 +700,30 @@ def _build_scenario(doc: Node, name: str) -> Scenario:
                 raise node.child("after_s").fail(f"a time before the end of the run "
                                                  f"({duration:g} s)")
             expectations.append(Expectation(metric_name, hi, lo, after))
+    providers = [build_metric(n, model) for n in doc.child("metrics").sequence()] if doc.has(
+        "metrics") else []
     description = doc.child("description").string() if doc.has("description") else ""
-    return Scenario(name=name, description=description, source=doc.file, model=model,
+    return Scenario(metric_providers=providers, name=name, description=description, source=doc.file, model=model,
                     controller=controller, plant=plant, q0=q0, duration=duration,
                     expectations=expectations, formulation=formulation, solver=solver,
                     seed=seed, settings={"rate_hz": rate, "metric": metric})
+
+
+def build_metric(entry: Node, model: RobotModel) -> MetricProvider:
+    """A metric provider from ``{type: …, <constructor keywords>}`` (see `register_metric`)."""
+    entry.mapping(None, {"type"})
+    type_node = entry.child("type")
+    type_name = type_node.string()
+    if type_name not in METRIC_TYPES:
+        raise type_node.fail(f"a metric type: {', '.join(sorted(METRIC_TYPES)) or 'none'}")
+    cls = METRIC_TYPES[type_name]
+    params = _task_parameters(cls)
+    entry.mapping(set(params) | {"type"})
+    values = {k: _convert(n, params[k][0], k, model) for k, n in entry.items() if k != "type"}
+    try:
+        return cls(**values)
+    except (TypeError, ValueError) as exc:
+        raise entry.error(str(exc)) from None
 
 
 def _opt(node: Node | None, key: str, read, default):

@@ -89,7 +89,8 @@ class Controller:
         self._last_finite = (model.q.copy(), model.v.copy())
         t_model = time.perf_counter()
 
-        ctx = TaskContext(model=model, layout=self.layout, t=t, dt=self.dt)
+        bias = model.h.copy()
+        ctx = TaskContext(model=model, layout=self.layout, t=t, dt=self.dt, bias=bias)
         try:
             terms = self._evaluate(ctx)
         except FloatingPointError as exc:
@@ -118,7 +119,11 @@ class Controller:
     def _evaluate(self, ctx: TaskContext) -> StackTerms:
         hard: list[tuple[Task, LinearTerm]] = []
         levels: dict[int, list[tuple[Task, LinearTerm]]] = {}
-        base = base_dynamics(ctx.model, ctx.layout)
+        for task in self.tasks:
+            wrench_torque = task.generalized_force(ctx)
+            if wrench_torque is not None:
+                ctx.bias += wrench_torque
+        base = base_dynamics(ctx.model, ctx.layout, ctx.bias)
         if base is not None:
             hard.append((_BASE_DYNAMICS, base))
         for task in self.tasks:
@@ -130,7 +135,7 @@ class Controller:
                 hard.append((task, term))
             else:
                 levels.setdefault(task.level, []).append((task, term))
-        return StackTerms(hard=hard, levels=[levels[k] for k in sorted(levels)])
+        return StackTerms(hard=hard, levels=[levels[k] for k in sorted(levels)], bias=ctx.bias)
 
     # ------------------------------------------------------------------ fallback
     def safe_torque(self) -> np.ndarray:

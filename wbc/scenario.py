@@ -148,6 +148,22 @@ class MetricProvider:
         raise NotImplementedError
 
 
+METRIC_TYPES: dict[str, type[MetricProvider]] = {}
+
+
+def register_metric(type_name: str) -> Callable[[type[MetricProvider]], type[MetricProvider]]:
+    """Class decorator: a metric provider usable in a scenario's ``metrics:`` list by type."""
+
+    def decorate(cls: type[MetricProvider]) -> type[MetricProvider]:
+        if type_name in METRIC_TYPES:
+            raise ValueError(f"metric type {type_name!r} is registered twice")
+        METRIC_TYPES[type_name] = cls
+        cls.type_name = type_name
+        return cls
+
+    return decorate
+
+
 def run(scenario: Scenario, on_step: StepHook | None = None,
         progress: Callable[[float, float], None] | None = None) -> RunResult:
     """Run ``scenario`` to its duration; ``on_step`` sees every control step (logging)."""

@@ -35,6 +35,8 @@ HESSIAN_REGULARIZATION = 1e-10
 class StackTerms:
     hard: list[tuple[Task, LinearTerm]]
     levels: list[list[tuple[Task, LinearTerm]]]
+    #: h + Σ Jᵀ F of commanded wrenches (`wbc.tasks.base.TaskContext.bias`)
+    bias: np.ndarray
 
 
 @dataclass
@@ -62,10 +64,11 @@ class Formulation:
         raise NotImplementedError
 
 
-def torques_from_solution(model: RobotModel, layout: VariableLayout, x: np.ndarray) -> np.ndarray:
-    """τ = S (M v̇ + h − J_cᵀ f): the actuated rows of the equation of motion."""
+def torques_from_solution(model: RobotModel, layout: VariableLayout, x: np.ndarray,
+                          bias: np.ndarray) -> np.ndarray:
+    """τ = S (M v̇ + bias − J_cᵀ f): the actuated rows of the equation of motion."""
     dv = x[layout.dv]
-    generalized = model.M @ dv + model.h
+    generalized = model.M @ dv + bias
     for contact in layout.contacts:
         J = model.frame_jacobian(contact.frame)[:3]
         generalized -= J.T @ x[layout.force(contact.name)]

@@ -98,7 +98,7 @@ class HierarchicalQP(Formulation):
                 break
             x0, Z, C, l, u = result
             solved += 1
-        tau = torques_from_solution(model, layout, x0)
+        tau = torques_from_solution(model, layout, x0, terms.bias)
         return Solution(tau=tau, x=x0, ok=solved == len(terms.levels), status=status,
                         levels_solved=solved)
 

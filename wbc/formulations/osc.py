@@ -72,6 +72,7 @@ class AnalyticOSC(Formulation):
             tau += N.T @ (model.M @ dv_star + model.h)
         else:
             tau += N.T @ model.h  # hold the null space still against gravity/Coriolis
+        tau += terms.bias - model.h  # Jᵀ F of commanded wrenches (unified motion/force)
         tau_a = tau[model.actuated]
         clipped_tau = np.clip(tau_a, model.tau_min, model.tau_max)
         clipped = int(np.sum(clipped_tau != tau_a))

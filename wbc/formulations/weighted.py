@@ -53,6 +53,6 @@ class WeightedQP(Formulation):
         result = self.solver.solve(regularize(H), g, A, b, C, l, u)
         if not result.ok:
             return Solution(tau=None, x=None, ok=False, status=result.status)
-        tau = torques_from_solution(model, layout, result.x)
+        tau = torques_from_solution(model, layout, result.x, terms.bias)
         return Solution(tau=tau, x=result.x, ok=True, status="solved",
                         levels_solved=len(terms.levels))

@@ -92,12 +92,18 @@ class VariableLayout:
 
 @dataclass
 class TaskContext:
-    """Everything a task may read in one control step (the model is already updated)."""
+    """Everything a task may read in one control step (the model is already updated).
+
+    ``bias`` is the generalised force the torques must cover besides M v̇ and the contact
+    forces: h(q, v) plus Jᵀ F for every wrench F the robot is commanded to apply on its
+    environment (force tasks), so that τ = S (M v̇ + bias − J_cᵀ f).
+    """
 
     model: RobotModel
     layout: VariableLayout
     t: float
     dt: float
+    bias: np.ndarray
 
 
 class Task(ABC):
@@ -122,6 +128,13 @@ class Task(ABC):
 
     def initialize(self, model: RobotModel, q0: np.ndarray) -> None:  # noqa: B027
         """Called once before the first step, with the initial configuration (optional)."""
+
+    def generalized_force(self, ctx: TaskContext) -> np.ndarray | None:
+        """Jᵀ F of a wrench F this task commands the robot to apply (force tasks), else None.
+
+        Called before `compute`; the controller adds it to ``ctx.bias``.
+        """
+        return None
 
     def set_reference(self, reference: Any) -> None:
         raise TypeError(f"task {self.name!r} ({self.type_name}) takes no reference")

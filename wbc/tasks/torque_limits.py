@@ -7,7 +7,9 @@ from wbc.tasks.base import LinearTerm, Task, TaskContext, register_task
 
 @register_task("torque_limits")
 class TorqueLimitsTask(Task):
-    """τ_min ≤ S (M v̇ + h − J_cᵀ f) ≤ τ_max, the limits read from the MJCF actuators.
+    """τ_min ≤ S (M v̇ + bias − J_cᵀ f) ≤ τ_max, the limits read from the MJCF actuators.
+
+    bias = h, plus Jᵀ F of commanded wrenches (see `TaskContext`).
 
     ``scale`` (0, 1] shrinks the limits, leaving headroom for feedback that is not in the QP.
     """
@@ -28,5 +30,5 @@ class TorqueLimitsTask(Task):
         for contact in layout.contacts:
             J = model.frame_jacobian(contact.frame)[:3]
             A[:, layout.force(contact.name)] = -J[:, model.actuated].T
-        h = model.h[model.actuated]
+        h = ctx.bias[model.actuated]
         return LinearTerm.ineq(A, self.scale * model.tau_min - h, self.scale * model.tau_max - h)
