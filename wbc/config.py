@@ -703,7 +703,8 @@ def _build_scenario(doc: Node, name: str) -> Scenario:
     providers = [build_metric(n, model) for n in doc.child("metrics").sequence()] if doc.has(
         "metrics") else []
     description = doc.child("description").string() if doc.has("description") else ""
-    return Scenario(metric_providers=providers, name=name, description=description, source=doc.file, model=model,
+    return Scenario(metric_providers=providers, name=name, description=description,
+                    source=doc.file, model=model,
                     controller=controller, plant=plant, q0=q0, duration=duration,
                     expectations=expectations, formulation=formulation, solver=solver,
                     seed=seed, settings={"rate_hz": rate, "metric": metric})
