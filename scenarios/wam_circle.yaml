@@ -5,6 +5,7 @@ stack: tasks/wam_tool_posture.yaml
 controller: {formulation: hierarchical, solver: proxsuite, rate_hz: 1000}
 initial: {q: ready}
 references:
+  # starts at the tool's position in `ready` (centre + radius along x), moving up
   tool: {type: circle, center: [0.4658, 0.0, 0.5003], radius: 0.10, plane: xz, frequency_hz: 0.5,
          orientation: initial}
 duration: 6.0
@@ -12,4 +13,22 @@ expect:
   tool.position_rms_mm: {max: 0.5, after_s: 1.0}
   tool.position_max_mm: {max: 2.0, after_s: 1.0}
   tool.orientation_rms_deg: {max: 0.5, after_s: 1.0}
+  joints.range_violation_max_rad: {max: 0.001}
+  torques.limit_ratio_max: {max: 1.0}
   solver.failures: {max: 0}
+variants:
+  weighted: {controller: {formulation: weighted}}
+  osc:
+    controller: {formulation: osc}
+    expect:
+      osc.clipped_steps: {max: 0}
+  payload_1kg:
+    # an unmodelled 1 kg mass 5 cm beyond the flange, in the plant only
+    # and stiffer tool gains: the steady error is the payload's weight over Λ K_p
+    plant: {payload: {body: wam_link7, mass: 1.0, offset: [0.0, 0.0, 0.11]}}
+    overrides: {tool: {kp: 1600, kd: 80}}
+    expect:
+      tool.position_rms_mm: {max: 5.0, after_s: 1.0}
+      tool.position_max_mm: {max: 10.0, after_s: 1.0}
+      # the payload's moment on the light wrist (not part of the issue's goal)
+      tool.orientation_rms_deg: {max: 5.0, after_s: 1.0}

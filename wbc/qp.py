@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 #: accuracy asked of every solver (absolute, on primal and dual residuals)
-DEFAULT_TOLERANCE = 1e-8
+DEFAULT_TOLERANCE = 1e-7
 
 
 @dataclass
@@ -89,12 +89,21 @@ class ProxSuiteSolver(QPSolver):
             self._qp.settings.initial_guess = proxqp.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT
             self._qp.update(H, g, A, b, C, l, u)
         self._qp.solve()
-        info = self._qp.results.info
-        status = info.status
+        status = self._qp.results.info.status
         if status != proxqp.QPSolverOutput.PROXQP_SOLVED:
-            name = str(status).split(".")[-1]
-            self._shape = None  # start cold next time
-            return QPResult.failure(name)
+            # ProxSuite's infeasibility tests (thresholds 1e-4) misfire on feasible problems
+            # with nearly degenerate rows; retry once, cold, with them tightened
+            self._create(*shape)
+            self._qp.settings.eps_primal_inf = 1e-12
+            self._qp.settings.eps_dual_inf = 1e-12
+            self._qp.init(H, g, A, b, C, l, u)
+            self._qp.solve()
+            status = self._qp.results.info.status
+            if status != proxqp.QPSolverOutput.PROXQP_SOLVED:
+                self._shape = None  # start cold next time
+                return QPResult.failure(str(status).split(".")[-1])
+            self._shape = None  # the retry settings are not for every step
+        info = self._qp.results.info
         x = self._qp.results.x.copy()
         if not np.all(np.isfinite(x)):
             self._shape = None

@@ -43,6 +43,8 @@ RANK_TOLERANCE = 1e-9
 #: a constraint row whose norm in the search space is below this fraction of its norm in x is
 #: treated as constant (it can move by at most this fraction of the step)
 FROZEN_ROW_TOLERANCE = 1e-4
+#: an unconstrained minimiser within this of every bound is accepted as the QP's optimum
+FEASIBILITY_TOLERANCE = 1e-9
 #: largest violation of the level-0 equalities that still counts as consistent
 EQUALITY_TOLERANCE = 1e-6
 
@@ -131,12 +133,21 @@ class HierarchicalQP(Formulation):
         row_scale = np.concatenate([np.linalg.norm(C, axis=1), np.linalg.norm(Ak, axis=1)])
         movable = np.linalg.norm(Cz[:, :r], axis=1) > FROZEN_ROW_TOLERANCE * row_scale
         movable[C.shape[0]:] = True  # this level's rows carry their slacks
-        result = self._solver(k).solve(regularize(H), g, np.zeros((0, nz)), np.zeros(0),
-                                       Cz[movable], lz[movable], uz[movable])
-        if not result.ok:
-            self._last_status = result.status
-            return None
-        z = result.x[:r]
+        Cz, lz, uz = Cz[movable], lz[movable], uz[movable]
+        # if the unconstrained minimiser (the minimum-norm one) is feasible, it is the optimum
+        # of this convex QP: no solver call, and no trouble with a semidefinite H
+        z_free = np.linalg.lstsq(H, -g, rcond=None)[0]
+        reach = Cz @ z_free
+        if np.all(reach >= lz - FEASIBILITY_TOLERANCE) and np.all(
+                reach <= uz + FEASIBILITY_TOLERANCE):
+            z = z_free[:r]
+        else:
+            result = self._solver(k).solve(regularize(H), g, np.zeros((0, nz)), np.zeros(0),
+                                           Cz, lz, uz)
+            if not result.ok:
+                self._last_status = result.status
+                return None
+            z = result.x[:r]
         x = x0 + Z @ z
         # freeze this level: equalities through the null space, inequalities by relaxing
         if eq_terms:

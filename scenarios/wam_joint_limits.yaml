@@ -1,0 +1,25 @@
+description: tool targets outside the workspace and beyond the joint ranges; limits must hold
+robot: robots/wam/wam.xml
+scene: robots/wam/scene.xml
+stack: tasks/wam_tool_posture.yaml
+controller: {formulation: hierarchical, solver: proxsuite, rate_hz: 1000}
+initial: {q: ready}
+references:
+  tool:
+    type: pose_waypoints
+    points:
+      - {t: 0.0, position: initial, orientation: initial}
+      # 1.6 m away: beyond reach (the arm is 1.0 m from shoulder to flange)
+      - {t: 1.0, position: [1.6, 0.0, 0.4], orientation: initial}
+      # behind and below the base: elbow and shoulder run into their ranges
+      - {t: 2.5, position: [-0.5, 0.0, 0.1], orientation: {rpy_deg: [0, 90, 0]}}
+      - {t: 4.0, position: [0.2, 0.7, 1.3], orientation: {rpy_deg: [90, 0, 90]}}
+overrides:
+  posture: {target: [2.5, 1.9, 2.7, 3.0, 1.2, 1.55, 2.9]}
+duration: 5.5
+expect:
+  joints.range_violation_max_rad: {max: 0.001}
+  torques.limit_ratio_max: {max: 1.0}
+  solver.failures: {max: 0}
+variants:
+  weighted: {controller: {formulation: weighted}}
