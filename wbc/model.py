@@ -235,10 +235,10 @@ class RobotModel:
     # ---------------------------------------------------------------- joint space
     @property
     def M_inv(self) -> np.ndarray:
-        """M⁻¹, computed on first use after each `update` (Cholesky of M)."""
+        """M⁻¹, computed on first use after each `update` (Pinocchio's computeMinverse)."""
         if self._minv is None:
-            self._minv = np.linalg.inv(self.M)
-            self._minv = 0.5 * (self._minv + self._minv.T)
+            Minv = pin.computeMinverse(self.pin_model, self.pin_data, self.q)
+            self._minv = np.triu(Minv) + np.triu(Minv, 1).T
         return self._minv
 
     @property

@@ -22,6 +22,7 @@ from typing import Literal
 
 import numpy as np
 
+from wbc.linalg import spd_inverse
 from wbc.model import RobotModel
 from wbc.tasks.base import LinearTerm, Task, VariableLayout
 
@@ -93,8 +94,7 @@ def residual_weight(model: RobotModel, layout: VariableLayout, A: np.ndarray,
     # tiny damping keeps Λ finite when A loses rank (singular configurations)
     inv_lam += (1e-9 * np.trace(inv_lam) / max(inv_lam.shape[0], 1) + 1e-12) * np.eye(
         inv_lam.shape[0])
-    W = np.linalg.inv(inv_lam)
-    return 0.5 * (W + W.T)
+    return spd_inverse(inv_lam)
 
 
 def least_squares_cost(A: np.ndarray, b: np.ndarray, W: np.ndarray | None,

@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from wbc import linalg
 from wbc.formulations.base import (
     Formulation,
     Solution,
@@ -50,12 +51,8 @@ EQUALITY_TOLERANCE = 1e-6
 
 
 def null_space(A: np.ndarray) -> np.ndarray:
-    """Orthonormal basis of {z : A z = 0} (columns), from the SVD of A."""
-    if A.shape[0] == 0:
-        return np.eye(A.shape[1])
-    _, s, Vt = np.linalg.svd(A, full_matrices=True)
-    rank = int(np.sum(s > RANK_TOLERANCE * max(s[0], 1.0))) if s.size else 0
-    return Vt[rank:].T
+    """Orthonormal basis of {z : A z = 0} (columns), by rank-revealing QR."""
+    return linalg.null_space(A, RANK_TOLERANCE)
 
 
 class HierarchicalQP(Formulation):
@@ -134,15 +131,19 @@ class HierarchicalQP(Formulation):
         movable = np.linalg.norm(Cz[:, :r], axis=1) > FROZEN_ROW_TOLERANCE * row_scale
         movable[C.shape[0]:] = True  # this level's rows carry their slacks
         Cz, lz, uz = Cz[movable], lz[movable], uz[movable]
-        # if the unconstrained minimiser (the minimum-norm one) is feasible, it is the optimum
+        # if the unconstrained minimiser (of the regularised cost) is feasible, it is the optimum
         # of this convex QP: no solver call, and no trouble with a semidefinite H
-        z_free = np.linalg.lstsq(H, -g, rcond=None)[0]
+        H = regularize(H)
+        try:
+            z_free = linalg.spd_solve(H, -g)
+        except np.linalg.LinAlgError:
+            z_free = np.linalg.lstsq(H, -g, rcond=None)[0]
         reach = Cz @ z_free
         if np.all(reach >= lz - FEASIBILITY_TOLERANCE) and np.all(
                 reach <= uz + FEASIBILITY_TOLERANCE):
             z = z_free[:r]
         else:
-            result = self._solver(k).solve(regularize(H), g, np.zeros((0, nz)), np.zeros(0),
+            result = self._solver(k).solve(H, g, np.zeros((0, nz)), np.zeros(0),
                                            Cz, lz, uz)
             if not result.ok:
                 self._last_status = result.status

@@ -62,6 +62,7 @@ class FrameTask(Task):
         self.mask = np.array(mask, dtype=bool)
         self.task_frame = task_frame
         self.reference = PoseReference()
+        self._rows = int(self.mask.sum())
         self._rows6 = np.concatenate([
             np.arange(3) if c == "linear" else np.arange(3, 6) for c in self.components
         ])
@@ -127,14 +128,19 @@ class FrameTask(Task):
         J = model.frame_jacobian(self.frame)[self._rows6]
         drift = model.frame_drift(self.frame)[self._rows6]
         err, derr, ff = self.reference_errors(model, ctx.t)
-        # rotate every 3-block into task-frame axes, where gains and mask are defined
-        rot = np.kron(np.eye(len(self.components)), self.task_rotation(model).T)
-        err_t = rot @ err
-        acc_star = rot @ ff + self.kd * (rot @ derr) + self.kp * err_t
-        A = layout.zeros(int(self.mask.sum()))
-        A[:, layout.dv] = (rot @ J)[self.mask]
-        b = (acc_star - rot @ drift)[self.mask]
-        return LinearTerm.eq(A, b)
+        b = ff + self.kd * derr + self.kp * err - drift if self.task_frame == "world" else None
+        if b is None:
+            # rotate every 3-block into task-frame axes, where gains and mask are defined
+            Rt_T = self.task_rotation(model).T
+            k = len(self.components)
+            J = (Rt_T @ J.reshape(k, 3, -1)).reshape(3 * k, -1)
+            def rotate(x: np.ndarray) -> np.ndarray:
+                return (Rt_T @ x.reshape(k, 3).T).T.ravel()
+
+            b = rotate(ff) + self.kd * rotate(derr) + self.kp * rotate(err) - rotate(drift)
+        A = layout.zeros(self._rows)
+        A[:, layout.dv] = J[self.mask]
+        return LinearTerm.eq(A, b[self.mask])
 
     def tracking_errors(self, model: RobotModel, t: float) -> dict[str, float]:
         """Error norms over the selected axes at the model's state: position [m], orientation [rad].

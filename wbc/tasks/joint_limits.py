@@ -53,11 +53,11 @@ def viable_acceleration_bounds(q: np.ndarray, dq: np.ndarray, q_min: np.ndarray,
 def _viability_upper(q: np.ndarray, dq: np.ndarray, q_max: np.ndarray, a: np.ndarray,
                      dt: float) -> np.ndarray:
     """Largest q̈ with q̇⁺ ≤ √(2 a (q_max − q⁺)); −a where no q̈ satisfies it."""
-    with np.errstate(invalid="ignore", divide="ignore"):
-        dt2 = dt * dt
-        disc = a * dt2 * (a * dt2 - 4.0 * dq * dt + 8.0 * (q_max - q))
-        root = (-(2.0 * dq * dt + a * dt2) + np.sqrt(np.maximum(disc, 0.0))) / (2.0 * dt2)
-        return np.where(disc >= 0.0, root, -a)
+    dt2 = dt * dt
+    # finite a, q, dq: disc is +inf for an unlimited joint (q_max = inf), never NaN
+    disc = a * dt2 * (a * dt2 - 4.0 * dq * dt + 8.0 * (q_max - q))
+    root = (-(2.0 * dq * dt + a * dt2) + np.sqrt(np.maximum(disc, 0.0))) / (2.0 * dt2)
+    return np.where(disc >= 0.0, root, -a)
 
 
 @register_task("joint_limits")
@@ -76,6 +76,7 @@ class JointLimitsTask(Task):
                  level: int = 0, weight: float | None = None) -> None:
         super().__init__(name, level, weight)
         self._ddq_max, self._dq_max, self.margin = max_acceleration, max_velocity, float(margin)
+        self._A: np.ndarray | None = None
 
     def initialize(self, model: RobotModel, q0: np.ndarray) -> None:
         idx = [model.joint_index(j) for j in model.actuated_names()]
@@ -97,6 +98,7 @@ class JointLimitsTask(Task):
         lower, upper = viable_acceleration_bounds(
             model.q[self._q_idx], model.v[self._v_idx], self.q_min, self.q_max,
             self.dq_max, self.ddq_max, ctx.dt)
-        A = layout.zeros(len(self._v_idx))
-        A[np.arange(len(self._v_idx)), self._v_idx] = 1.0
-        return LinearTerm.ineq(A, lower, upper)
+        if self._A is None or self._A.shape[1] != layout.n:
+            self._A = layout.zeros(len(self._v_idx))  # constant: a selection of v̇
+            self._A[np.arange(len(self._v_idx)), self._v_idx] = 1.0
+        return LinearTerm.ineq(self._A, lower, upper)

@@ -27,6 +27,7 @@ class PostureTask(Task):
         self._kp, self._kd = kp, kd
         self.target = target
         self.reference: Trajectory | None = None
+        self._A: np.ndarray | None = None
 
     def initialize(self, model: RobotModel, q0: np.ndarray) -> None:
         na = model.na
@@ -54,9 +55,10 @@ class PostureTask(Task):
         ref = self.reference.sample(ctx.t)
         err = ref.value - model.q[self._q_idx]
         b = ref.acceleration + self.kd * (ref.velocity - model.v[model.actuated]) + self.kp * err
-        A = layout.zeros(model.na)
-        A[np.arange(model.na), model.actuated] = 1.0
-        return LinearTerm.eq(A, b)
+        if self._A is None or self._A.shape[1] != layout.n:
+            self._A = layout.zeros(model.na)  # constant: S in the v̇ columns
+            self._A[np.arange(model.na), model.actuated] = 1.0
+        return LinearTerm.eq(self._A, b)
 
     def tracking_errors(self, model: RobotModel, t: float) -> dict[str, float]:
         """‖q_d − q‖ over the actuated joints at the model's state [rad]."""
