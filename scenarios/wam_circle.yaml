@@ -9,6 +9,8 @@ references:
   tool: {type: circle, center: [0.4658, 0.0, 0.5003], radius: 0.10, plane: xz, frequency_hz: 0.5,
          orientation: initial}
 duration: 6.0
+# the regression suite runs one settling second and two full circles
+regression: {duration: 3.0}
 expect:
   tool.position_rms_mm: {max: 0.5, after_s: 1.0}
   tool.position_max_mm: {max: 2.0, after_s: 1.0}

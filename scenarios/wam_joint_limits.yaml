@@ -17,6 +17,8 @@ references:
 overrides:
   posture: {target: [2.5, 1.9, 2.7, 3.0, 1.2, 1.55, 2.9]}
 duration: 5.5
+# the regression suite runs the first two out-of-range targets
+regression: {duration: 3.0}
 expect:
   joints.range_violation_max_rad: {max: 0.001}
   torques.limit_ratio_max: {max: 1.0}

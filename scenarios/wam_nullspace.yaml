@@ -13,6 +13,8 @@ disturbances:
   # 20 N sideways on the elbow (the forearm link) for 0.5 s
   - {body: wam_link4, start: 1.0, duration: 0.5, force: [0.0, 20.0, 0.0]}
 duration: 4.0
+# the regression suite runs the push and one second after it
+regression: {duration: 2.5}
 expect:
   tool.position_max_mm: {max: 2.0}
   tool.orientation_max_deg: {max: 0.5}

@@ -14,6 +14,8 @@ references:
       - {t: 4.5, position: [0.60, 0.05, 0.35], orientation: {rpy_deg: [10, 170, 0]}}
       - {t: 6.0, position: initial, orientation: initial}
 duration: 7.0
+# the regression suite runs the first two targets
+regression: {duration: 3.2}
 expect:
   tool.position_rms_mm: {max: 1.0}
   tool.position_max_mm: {max: 3.0}
@@ -22,7 +24,11 @@ expect:
   torques.limit_ratio_max: {max: 1.0}
   solver.failures: {max: 0}
 variants:
-  weighted: {controller: {formulation: weighted}}
+  weighted:
+    controller: {formulation: weighted}
+    # Λ-weighted costs: the wrist's small rotational inertia makes orientation cheap next to
+    # the M-weighted posture, so the posture's weight goes well below the default 1e-3
+    overrides: {posture: {weight: 1.0e-5}}
   osc:
     controller: {formulation: osc}
     expect:

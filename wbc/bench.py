@@ -255,3 +255,54 @@ def write_json(results: list[BenchResult], path: Path, extra: dict) -> None:
     data = {"machine": machine_description(), **extra,
             "results": [asdict(r) | {"label": r.label} for r in results]}
     path.write_text(json.dumps(data, indent=2))
+
+
+def add_arguments(p) -> None:
+    p.add_argument("--stacks", nargs="+", default=["wam_circle", "biped_sway", "chain"],
+                   metavar="S", help="wam_circle, biped_sway, chain (7/14/28/56) or chainN")
+    p.add_argument("--formulations", nargs="+", default=["weighted", "hierarchical", "osc"],
+                   metavar="F")
+    p.add_argument("--solvers", nargs="+", default=None, metavar="S",
+                   help="QP solvers (default: every installed one of proxsuite, daqp, "
+                   "quadprog, osqp)")
+    p.add_argument("--steps", type=int, default=2000, help="timed steps per case (2000)")
+    p.add_argument("--warmup", type=int, default=200, help="untimed steps first (200)")
+    p.add_argument("--quick", action="store_true",
+                   help="500 steps, chains of 7 and 14, proxsuite only (a smoke test)")
+    p.add_argument("--out", metavar="bench.json", help="write the results as JSON")
+
+
+def main(args) -> int:
+    """`wbc bench`: print one row per case, the fitted growth exponents; 0 on success."""
+    import shlex
+    import sys
+
+    solvers = args.solvers or default_solvers()
+    unknown = sorted(set(solvers) - set(available_solvers()))
+    if unknown:
+        print(f"error: --solvers: not installed: {', '.join(unknown)}; available: "
+              f"{', '.join(available_solvers())}", file=sys.stderr)
+        return 2
+    chains: tuple[int, ...] = (7, 14, 28, 56)
+    steps, warmup = args.steps, args.warmup
+    if args.quick:
+        steps, warmup, chains, solvers = 500, 100, (7, 14), ["proxsuite"]
+    if steps < 1 or warmup < 0:
+        print("error: --steps must be >= 1 and --warmup >= 0", file=sys.stderr)
+        return 2
+    print(f"# wbc bench on {machine_description()}")
+    print(f"# command: wbc bench {shlex.join(sys.argv[2:])}".rstrip())
+    print(f"# {steps} timed steps per case after {warmup}; times in µs per control step")
+    print(HEADER)
+    results = run_cases(args.stacks, args.formulations, solvers, steps, warmup, chains)
+    exponents = {}
+    for form in args.formulations:
+        for solver in (solvers if form != "osc" else ["-"]):
+            k = fit_exponent(results, form, solver)
+            if k is not None:
+                exponents[f"{form} {solver}"] = k
+                print(f"# growth with DOF (chains): {form} {solver}: median total ∝ n^{k:.2f}")
+    if args.out:
+        write_json(results, Path(args.out), {"steps": steps, "warmup": warmup,
+                                             "exponents": exponents})
+    return 0

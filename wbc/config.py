@@ -19,6 +19,7 @@ import copy
 import inspect
 import itertools
 import math
+import re
 import typing
 from dataclasses import dataclass
 from pathlib import Path
@@ -27,13 +28,14 @@ from typing import Any
 import numpy as np
 import yaml
 
+from wbc import metrics_contact  # noqa: F401  (registers the 'contacts' metric)
 from wbc import references as refs
 from wbc.controller import Controller
 from wbc.formulations import FORMULATIONS, make_formulation
 from wbc.model import ModelError, RobotModel
 from wbc.qp import available_solvers
 from wbc.scenario import METRIC_TYPES, Expectation, MetricProvider, Scenario
-from wbc.sim import Disturbance, Payload, Plant, PlantError
+from wbc.sim import Disturbance, Payload, Plant, PlantError, SensorNoise
 from wbc.tasks import TASK_TYPES, Task
 from wbc.tasks.frame import FrameTask, PoseReference
 
@@ -42,7 +44,7 @@ class ConfigError(ValueError):
     """A user mistake in a YAML file: the message says where and what."""
 
     def __init__(self, file: Path | str | None, line: int | None, path: str, message: str):
-        self.file, self.line, self.path = file, line, path
+        self.file, self.line, self.path, self.message = file, line, path, message
         where = f"{file}" if file else "<input>"
         if line:
             where += f":{line}"
@@ -90,6 +92,11 @@ def _construct_sequence(loader: _Loader, node: yaml.SequenceNode) -> _Seq:
 
 _Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
 _Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_SEQUENCE_TAG, _construct_sequence)
+# YAML 1.2 floats: PyYAML (YAML 1.1) reads 1e-9 and 1e3 (no dot, or no exponent sign) as strings
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
+    list("-+0123456789"))
 
 
 def load_yaml(path: Path) -> Any:
@@ -105,7 +112,10 @@ def load_yaml(path: Path) -> Any:
         return loader.get_single_data()
     except yaml.MarkedYAMLError as exc:
         line = exc.problem_mark.line + 1 if exc.problem_mark else None
-        raise ConfigError(path, line, "", f"invalid YAML: {exc.problem}") from None
+        context = ""
+        if exc.context and exc.context_mark is not None:
+            context = f" ({exc.context} at line {exc.context_mark.line + 1})"
+        raise ConfigError(path, line, "", f"invalid YAML: {exc.problem}{context}") from None
     except yaml.YAMLError as exc:
         raise ConfigError(path, None, "", f"invalid YAML: {exc}") from None
     finally:
@@ -298,18 +308,42 @@ def build_task(entry: Node, model: RobotModel, override: Node | None = None) -> 
     try:
         _check_task_names(task, model)
     except ModelError as exc:
-        raise entry.error(str(exc).split(": ", 1)[-1]) from None
+        key = getattr(exc, "wbc_key", None)
+        node = entry
+        for source in reversed(sources):  # the override wins: point at it
+            if key is not None and source.has(key):
+                node = source.child(key)
+                break
+        raise node.error(str(exc).split(": ", 1)[-1]) from None
     return task
 
 
-def _check_task_names(task: Task, model: RobotModel) -> None:
-    for attr in ("frame", "task_frame"):
-        name = getattr(task, attr, None)
-        if isinstance(name, str) and name not in ("world", "local"):
-            model.frame_id(name)
-    target = getattr(task, "target", None)
-    if isinstance(target, str) and target != "initial":
-        model.keyframe(target)
+def check_stack(path: Path) -> list[Task]:
+    """Validate a stack file on its own (keys, types, values, names, levels), without a robot.
+
+    Frames, joints and keyframes can only be checked against a robot: a scenario that uses the
+    stack checks them.
+    """
+    _, entries = load_stack(Path(path))
+    return build_stack(entries, None)
+
+
+def _check_task_names(task: Task, model: RobotModel | None) -> None:
+    if model is None:
+        return
+    try:
+        for attr in ("frame", "task_frame"):
+            name = getattr(task, attr, None)
+            if isinstance(name, str) and name not in ("world", "local"):
+                key = attr
+                model.frame_id(name)
+        target = getattr(task, "target", None)
+        if isinstance(target, str) and target != "initial":
+            key = "target"
+            model.keyframe(target)
+    except ModelError as exc:
+        exc.wbc_key = key  # which YAML key named it
+        raise
 
 
 def _convert(node: Node, hint: Any, key: str, model: RobotModel) -> Any:
@@ -324,6 +358,8 @@ def _convert(node: Node, hint: Any, key: str, model: RobotModel) -> Any:
             items = node.sequence()
             if inner is bool:
                 return [n.boolean() for n in items]
+            if inner is str:
+                return [n.string() for n in items]
             return [n.number(0.0 if is_gain else None) for n in items]
         raise node.fail(_describe(args))
     if bool in args and isinstance(node.value, bool):
@@ -376,9 +412,16 @@ def build_stack(entries: list[Node], model: RobotModel,
     expected = list(range(levels[0], levels[0] + len(levels)))
     if levels != expected and levels != list(range(len(levels))):
         gap = next(k for k in range(levels[0], levels[-1] + 1) if k not in levels)
-        raise ConfigError(entries[0].file, None, "tasks",
-                          f"priority levels {levels} skip level {gap}; "
-                          "levels must be consecutive")
+        above = min(lv for lv in levels if lv > gap)
+        i = next(i for i, t in enumerate(tasks) if t.level == above)
+        entry = entries[i]
+        node = entry.child("level") if entry.has("level") else entry
+        if overrides is not None and overrides.has(tasks[i].name) and overrides.child(
+                tasks[i].name).has("level"):
+            node = overrides.child(tasks[i].name).child("level")
+        raise node.error(f"task {tasks[i].name!r} is at level {above} but no task is at level "
+                         f"{gap} (levels used: {', '.join(map(str, levels))}); levels must be "
+                         f"consecutive")
     return tasks
 
 
@@ -522,12 +565,21 @@ def _pose_waypoints(node: Node, p0: np.ndarray, R0: np.ndarray) -> PoseReference
 
 
 def apply_reference(task: Task, node: Node, model: RobotModel, q0: np.ndarray) -> None:
+    if hasattr(task, "set_wrench") and node.has("wrench"):  # force task: 6-D wrench trajectory
+        task.set_wrench(build_trajectory(node.child("wrench"), np.zeros(6)))
+        pose = {k: v for k, v in node.value.items() if k != "wrench"}
+        if not pose:
+            return
+        node = Node(pose, node.file, node.line, node.path)
     if isinstance(task, FrameTask):
         task.set_reference(build_pose_reference(node, task, model, q0))
         return
     if task.type_name == "com":
         model.update(q0, np.zeros(model.nv))
         task.set_reference(build_trajectory(node, model.com.copy()))
+        return
+    if task.type_name == "angular_momentum":  # k_G reference [kg·m²/s], from zero
+        task.set_reference(build_trajectory(node, np.zeros(3)))
         return
     if task.type_name == "posture":
         q_idx = [model.joint_index(j)[0] for j in model.actuated_names()]
@@ -540,9 +592,13 @@ def apply_reference(task: Task, node: Node, model: RobotModel, q0: np.ndarray) -
 SCENARIO_KEYS = {
     "description", "robot", "scene", "stack", "overrides", "controller", "initial",
     "references", "plant", "disturbances", "duration", "expect", "seed", "variants", "metrics",
+    "regression",
 }
-CONTROLLER_KEYS = {"formulation", "solver", "rate_hz", "metric", "safe_damping", "osc_damping"}
-PLANT_KEYS = {"payload", "mass_scale", "timestep"}
+REGRESSION_KEYS = {"duration"}
+CONTROLLER_KEYS = {"formulation", "solver", "rate_hz", "metric", "safe_damping", "osc_damping",
+                   "safe_mode_after"}
+PLANT_KEYS = {"payload", "mass_scale", "timestep", "noise", "delay_steps", "joint_damping",
+              "joint_friction"}
 
 
 def merge(base: Any, override: Any) -> Any:
@@ -569,9 +625,26 @@ def scenario_variants(path: Path) -> list[str]:
 
 def load_scenario(path: Path, variant: str | None = None, settings: list[str] | None = None,
                   formulation: str | None = None, solver: str | None = None,
-                  duration: float | None = None, seed: int | None = None) -> Scenario:
-    """Build a runnable `Scenario` from a file (and one of its variants, and overrides)."""
+                  duration: float | None = None, seed: int | None = None,
+                  quick: bool = False) -> Scenario:
+    """Build a runnable `Scenario` from a file (and one of its variants, and overrides).
+
+    Precedence, lowest first: the file, the variant, each ``--set key.path=value`` in order,
+    then the explicit arguments (formulation, solver, duration, seed). ``quick`` runs for the
+    scenario's own ``regression: {duration: T}`` (if it has one) instead of ``duration``; an
+    explicit ``duration`` wins over both.
+    """
     path = Path(path)
+    if formulation is not None and formulation not in FORMULATIONS:
+        raise ConfigError("--formulation", None, "",
+                          f"found {formulation!r}; expected one of {', '.join(FORMULATIONS)}")
+    if solver is not None and solver not in available_solvers():
+        raise ConfigError("--solver", None, "",
+                          f"found {solver!r}; expected one of {', '.join(available_solvers())}")
+    if duration is not None and not (math.isfinite(duration) and duration > 0):
+        raise ConfigError("--duration", None, "", f"found {duration!r}; expected a number > 0")
+    if seed is not None and seed < 0:
+        raise ConfigError("--seed", None, "", f"found {seed!r}; expected an integer >= 0")
     doc = root(path)
     doc.mapping(SCENARIO_KEYS, {"robot", "stack", "duration"})
     data = doc.value
@@ -584,8 +657,10 @@ def load_scenario(path: Path, variant: str | None = None, settings: list[str] | 
         vnode = variants.child(variant).mapping(SCENARIO_KEYS - {"variants"})
         data = merge(data, vnode.value)
         name = f"{name}[{variant}]"
+    set_keys = []
     for text in settings or []:
-        data = merge(data, _setting(text, path))
+        data = merge(data, _setting(text, path, data))
+        set_keys.append(text.partition("=")[0].strip())
     cli = {}
     if formulation is not None:
         cli.setdefault("controller", {})["formulation"] = formulation
@@ -598,28 +673,61 @@ def load_scenario(path: Path, variant: str | None = None, settings: list[str] | 
     if cli:
         data = merge(data, cli)
     doc = Node(data, path, getattr(data, "line", 1), "")
-    doc.mapping(SCENARIO_KEYS, {"robot", "stack", "duration"})
-    return _build_scenario(doc, name)
+    try:
+        doc.mapping(SCENARIO_KEYS, {"robot", "stack", "duration"})
+        return _build_scenario(doc, name, quick=quick and duration is None,
+                               explicit_duration=duration is not None)
+    except ConfigError as exc:
+        # say so when the offending value came from the command line or a variant
+        note = []
+        for key in reversed(set_keys):
+            if exc.path and (exc.path == key or exc.path.startswith((key + ".", key + "["))
+                             or key.startswith(exc.path + ".")):
+                note.append(f"set by --set {key}=…")
+                break
+        if variant is not None and exc.file == path:
+            note.append(f"building variant {variant!r}")
+        if not note:
+            raise
+        raise ConfigError(exc.file, exc.line, exc.path,
+                          f"{exc.message} ({'; '.join(note)})") from None
 
 
-def _setting(text: str, path: Path) -> dict:
-    """``key.path=value`` (value parsed as YAML) as a nested mapping."""
+def _setting(text: str, path: Path, data: Any = None) -> dict:
+    """``key.path=value`` (value parsed as YAML) as a nested mapping.
+
+    Keys that themselves contain dots (metric names under ``expect:``) are matched against the
+    keys present in ``data``: at each level the longest dotted run naming an existing key wins.
+    """
     if "=" not in text:
         raise ConfigError("--set", None, text, "expected key.path=value")
     key, _, raw = text.partition("=")
     try:
-        value = yaml.safe_load(raw)
+        loader = _Loader(raw)
+        try:
+            value = loader.get_single_data()
+        finally:
+            loader.dispose()
     except yaml.YAMLError:
         raise ConfigError("--set", None, key, f"cannot parse value {raw!r}") from None
+    parts = key.strip().split(".")
+    if not all(parts):
+        raise ConfigError("--set", None, key, "empty key in the path")
+    keys, level = [], data
+    while parts:
+        n = next((n for n in range(len(parts), 1, -1) if isinstance(level, dict)
+                  and ".".join(parts[:n]) in level), 1)
+        keys.append(".".join(parts[:n]))
+        parts = parts[n:]
+        level = level.get(keys[-1]) if isinstance(level, dict) else None
     out: Any = value
-    for part in reversed(key.strip().split(".")):
-        if not part:
-            raise ConfigError("--set", None, key, "empty key in the path")
+    for part in reversed(keys):
         out = {part: out}
     return out
 
 
-def _build_scenario(doc: Node, name: str) -> Scenario:
+def _build_scenario(doc: Node, name: str, quick: bool = False,
+                    explicit_duration: bool = False) -> Scenario:
     robot_path = resolve_path(doc.child("robot"))
     scene_path = resolve_path(doc.child("scene")) if doc.has("scene") else robot_path
     try:
@@ -635,6 +743,15 @@ def _build_scenario(doc: Node, name: str) -> Scenario:
     safe_damping = _opt(ctrl, "safe_damping", lambda n: n.number(0.0), 1.0)
     osc_damping = _opt(ctrl, "osc_damping", lambda n: n.number(0.0), 1e-4)
     duration = doc.child("duration").number(0.0, strict_min=True)
+    full_duration, short = duration, None
+    if doc.has("regression"):
+        reg = doc.child("regression").mapping(REGRESSION_KEYS)
+        if reg.has("duration") and not explicit_duration:  # an explicit duration wins
+            short = reg.child("duration").number(0.0, strict_min=True)
+            if short > duration:
+                raise reg.child("duration").fail(f"a number <= duration ({duration:g} s)")
+            if quick:
+                duration = short
     seed = doc.child("seed").integer(0) if doc.has("seed") else 0
 
     q0 = _initial_configuration(doc.child("initial") if doc.has("initial") else None, model)
@@ -663,8 +780,17 @@ def _build_scenario(doc: Node, name: str) -> Scenario:
     mass_scale = _opt(plant_node, "mass_scale", lambda n: n.number(0.0, strict_min=True), 1.0)
     timestep = _opt(plant_node, "timestep", lambda n: n.number(0.0, strict_min=True), None)
     try:
-        plant = Plant(scene_path, model, payload=payload, mass_scale=mass_scale,
-                      timestep=timestep)
+        noise = None
+        if plant_node is not None and plant_node.has("noise"):
+            nn = plant_node.child("noise").mapping({"q", "v"})
+            noise = SensorNoise(q=_opt(nn, "q", lambda n: n.number(0.0), 0.0),
+                                v=_opt(nn, "v", lambda n: n.number(0.0), 0.0))
+        plant = Plant(
+            scene_path, model, payload=payload, mass_scale=mass_scale, timestep=timestep,
+            noise=noise, seed=seed,
+            delay_steps=_opt(plant_node, "delay_steps", lambda n: n.integer(0), 0),
+            joint_damping=_opt(plant_node, "joint_damping", lambda n: n.number(0.0), 0.0),
+            joint_friction=_opt(plant_node, "joint_friction", lambda n: n.number(0.0), 0.0))
     except PlantError as exc:
         raise (plant_node or doc).error(str(exc)) from None
     except ValueError as exc:  # MuJoCo's compile errors
@@ -680,7 +806,9 @@ def _build_scenario(doc: Node, name: str) -> Scenario:
                         f"{plant.timestep:g} s")
     try:
         form = make_formulation(formulation, solver, metric, osc_damping)
-        controller = Controller(model, tasks, form, dt=dt, safe_damping=safe_damping)
+        controller = Controller(model, tasks, form, dt=dt, safe_damping=safe_damping,
+                                safe_mode_after=_opt(ctrl, "safe_mode_after",
+                                                     lambda n: n.integer(1), 200))
         controller.initialize(q0)
     except ValueError as exc:
         raise doc.error(str(exc)) from None
@@ -696,9 +824,10 @@ def _build_scenario(doc: Node, name: str) -> Scenario:
             if lo is not None and hi is not None and lo > hi:
                 raise node.error(f"min {lo:g} > max {hi:g}")
             after = node.child("after_s").number(0.0) if node.has("after_s") else 0.0
-            if after >= duration:
-                raise node.child("after_s").fail(f"a time before the end of the run "
-                                                 f"({duration:g} s)")
+            for end, what in ((full_duration, "the run"), (short, "the regression run")):
+                if end is not None and after >= end:
+                    raise node.child("after_s").fail(f"a time before the end of {what} "
+                                                     f"({end:g} s)")
             expectations.append(Expectation(metric_name, hi, lo, after))
     providers = [build_metric(n, model) for n in doc.child("metrics").sequence()] if doc.has(
         "metrics") else []

@@ -12,7 +12,10 @@ Guards, in order, with the cause recorded in the step's `ControlOutput`:
 
 Without a usable solution the **safe torque** is sent: gravity compensation with joint damping,
 τ = S (g(q) − D v) with D = ``safe_damping`` [N·m·s/rad], clipped to the actuator limits, at
-the last finite state. A NaN or infinite torque never leaves `step`.
+the last finite state. A NaN or infinite torque never leaves `step`. A failed step is followed
+by a normal attempt at the next one; after ``safe_mode_after`` consecutive failures (default
+200, i.e. 0.2 s at 1 kHz) the controller latches **safe mode**: every later step sends the safe
+torque until `Controller.reset_safe_mode` is called.
 """
 
 from __future__ import annotations
@@ -47,7 +50,8 @@ class Controller:
     """Runs a task stack with a formulation at a fixed control period ``dt`` [s]."""
 
     def __init__(self, model: RobotModel, tasks: list[Task], formulation: Formulation,
-                 dt: float = 1e-3, safe_damping: float | np.ndarray = 1.0) -> None:
+                 dt: float = 1e-3, safe_damping: float | np.ndarray = 1.0,
+                 safe_mode_after: int | None = 200) -> None:
         names = [t.name for t in tasks]
         duplicates = sorted({n for n in names if names.count(n) > 1})
         if duplicates:
@@ -63,6 +67,11 @@ class Controller:
         self.layout = VariableLayout(model.nv, contacts)
         self.step_count = 0
         self.failures = 0
+        self.consecutive_failures = 0
+        if safe_mode_after is not None and safe_mode_after < 1:
+            raise ValueError(f"safe_mode_after must be >= 1 (or None), got {safe_mode_after}")
+        self.safe_mode_after = safe_mode_after
+        self.safe_mode = False
         self._last_finite = (model.q.copy(), np.zeros(model.nv))
 
     def task(self, name: str) -> Task:
@@ -79,9 +88,24 @@ class Controller:
         self.model.update(q0, np.zeros(self.model.nv))
 
     # ------------------------------------------------------------------ one step
-    def step(self, t: float, q: np.ndarray, v: np.ndarray) -> ControlOutput:
+    @property
+    def sensor_names(self) -> list[str]:
+        """The sensors the tasks read (their ``sensors`` attributes), each once, in task order."""
+        names: list[str] = []
+        for task in self.tasks:
+            names += [s for s in getattr(task, "sensors", ()) if s not in names]
+        return names
+
+    def step(self, t: float, q: np.ndarray, v: np.ndarray,
+             sensors: dict[str, np.ndarray] | None = None) -> ControlOutput:
+        """One control step at time t from the measured state and sensor readings (by name)."""
         self.step_count += 1
         t_start = time.perf_counter()
+        if self.safe_mode:
+            if np.all(np.isfinite(q)) and np.all(np.isfinite(v)):
+                self._last_finite = (np.asarray(q, float).copy(), np.asarray(v, float).copy())
+            return self._safe(t_start, f"safe mode (latched after {self.safe_mode_after} "
+                                       "consecutive failures; call reset_safe_mode())")
         if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v))):
             return self._safe(t_start, "non-finite state (q or v)")
         model = self.model
@@ -90,7 +114,8 @@ class Controller:
         t_model = time.perf_counter()
 
         bias = model.h.copy()
-        ctx = TaskContext(model=model, layout=self.layout, t=t, dt=self.dt, bias=bias)
+        ctx = TaskContext(model=model, layout=self.layout, t=t, dt=self.dt, bias=bias,
+                          sensors=dict(sensors) if sensors else {})
         try:
             terms = self._evaluate(ctx)
         except FloatingPointError as exc:
@@ -104,11 +129,13 @@ class Controller:
 
         if solution.tau is None or not np.all(np.isfinite(solution.tau)):
             cause = solution.status if solution.tau is None else "non-finite torque"
-            return self._safe(t_start, cause, t_model, t_tasks, t_solve)
+            return self._safe(t_start, cause, t_model, t_tasks, t_solve, solution=solution)
         fallback = None
         if not solution.ok:
             fallback = "partial"
             self._count_failure(f"{solution.status} (kept {solution.levels_solved} levels)")
+        else:
+            self.consecutive_failures = 0
         t_end = time.perf_counter()
         return ControlOutput(
             tau=solution.tau, ok=solution.ok, status=solution.status, fallback=fallback,
@@ -123,18 +150,19 @@ class Controller:
             wrench_torque = task.generalized_force(ctx)
             if wrench_torque is not None:
                 ctx.bias += wrench_torque
+        for task in self.tasks:
+            for term in task.compute_terms(ctx):
+                if not term.is_finite():
+                    raise FloatingPointError(f"task {task.name!r} produced a non-finite term "
+                                             "(check its reference and gains)")
+                if task.level == 0:
+                    hard.append((task, term))
+                else:
+                    levels.setdefault(task.level, []).append((task, term))
+        # after the tasks: a contact task may switch its contact on or off at this step
         base = base_dynamics(ctx.model, ctx.layout, ctx.bias)
         if base is not None:
-            hard.append((_BASE_DYNAMICS, base))
-        for task in self.tasks:
-            term = task.compute(ctx)
-            if not term.is_finite():
-                raise FloatingPointError(f"task {task.name!r} produced a non-finite term "
-                                         "(check its reference and gains)")
-            if task.level == 0:
-                hard.append((task, term))
-            else:
-                levels.setdefault(task.level, []).append((task, term))
+            hard.insert(0, (_BASE_DYNAMICS, base))
         return StackTerms(hard=hard, levels=[levels[k] for k in sorted(levels)], bias=ctx.bias)
 
     # ------------------------------------------------------------------ fallback
@@ -146,7 +174,8 @@ class Controller:
         tau = model.g[model.actuated] - self.safe_damping * v[model.actuated]
         return np.clip(tau, model.tau_min, model.tau_max)
 
-    def _safe(self, t_start: float, cause: str, *marks: float) -> ControlOutput:
+    def _safe(self, t_start: float, cause: str, *marks: float,
+              solution: Solution | None = None) -> ControlOutput:
         self._count_failure(cause)
         tau = self.safe_torque()
         if not np.all(np.isfinite(tau)):  # cannot happen with a finite last state; be sure
@@ -154,10 +183,25 @@ class Controller:
         t_end = time.perf_counter()
         stamps = [*marks] + [t_end] * (4 - len(marks))
         return ControlOutput(tau=tau, ok=False, status=cause, fallback="safe", levels_solved=0,
-                             solution=None, timing_us=_timing(t_start, *stamps))
+                             solution=solution, timing_us=_timing(t_start, *stamps))
+
+    def reset_safe_mode(self) -> None:
+        """Leave the latched safe mode (an operator's decision, never automatic)."""
+        self.safe_mode = False
+        self.consecutive_failures = 0
 
     def _count_failure(self, cause: str) -> None:
+        if self.safe_mode:
+            return
         self.failures += 1
+        self.consecutive_failures += 1
+        if self.safe_mode_after is not None and \
+                self.consecutive_failures >= self.safe_mode_after:
+            self.safe_mode = True
+            log.error("step %d: %d consecutive controller failures (last: %s): safe mode "
+                      "latched, sending gravity compensation with joint damping until "
+                      "reset_safe_mode()", self.step_count, self.consecutive_failures, cause)
+            return
         if self.failures <= 5 or self.failures % 1000 == 0:
             log.warning("step %d: controller failure #%d: %s",
                         self.step_count, self.failures, cause)

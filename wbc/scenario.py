@@ -13,7 +13,9 @@ Metrics (names as used under ``expect:`` in a scenario file):
 - ``<task>.joint_rms_rad``: posture error norm;
 - ``joints.range_violation_max_rad``: largest excursion of a joint beyond its range;
 - ``torques.limit_ratio_max``: largest |τ| / limit of the torques the controller sent;
+- ``torques.rate_max_Nm_per_s``: largest |Δτ| / Δt between control steps;
 - ``solver.failures``: control steps whose formulation failed (fallback used);
+- ``controller.safe_mode``: 1 if the controller latched its safe mode (see `wbc.controller`);
 - ``osc.clipped_steps``: steps where analytic OSC had to clip a torque;
 - ``controller.step_median_us``, ``controller.step_p99_us``, ``controller.step_max_us``:
   wall time of one controller step (not a benchmark: see ``wbc bench``).
@@ -182,18 +184,21 @@ def run(scenario: Scenario, on_step: StepHook | None = None,
     tracked = [t for t in controller.tasks if hasattr(t, "tracking_errors")]
     limit = np.maximum(np.abs(model.tau_min), np.abs(model.tau_max))
     rec = Recorder(steps)
+    sensor_names = controller.sensor_names
     wall0 = time.perf_counter()
     for k in range(steps):
         t = k * dt
         q, v = plant.joint_state()
-        out = controller.step(t, q, v)
+        out = controller.step(t, q, v, {name: plant.sensor(name) for name in sensor_names})
         plant.apply_torques(out.tau)
+        q, v = plant.true_joint_state()  # metrics judge the true state, not the sensed one
         truth.update(q, v)
         rec.put("t", t)
         rec.put("q", q)
         rec.put("tau", out.tau)
         rec.put("tau_ratio", float(np.max(np.abs(out.tau) / limit)))
         rec.put("ok", 1.0 if out.ok else 0.0)
+        rec.put("safe_mode", 1.0 if controller.safe_mode else 0.0)
         rec.put("clipped", float(out.solution.clipped if out.solution else 0))
         rec.put("step_us", out.timing_us.get("total", np.nan))
         for task in tracked:
@@ -243,7 +248,12 @@ def compute_metrics(series: dict[str, np.ndarray], model: RobotModel, after_s: f
     excess = np.maximum(q - model.q_max, model.q_min - q)
     out["joints.range_violation_max_rad"] = float(max(np.max(excess, initial=0.0), 0.0))
     out["torques.limit_ratio_max"] = float(np.max(series["tau_ratio"][sel], initial=0.0))
+    tau, t_sel = series["tau"][sel], t[sel]
+    if len(t_sel) > 1:
+        rate = np.abs(np.diff(tau, axis=0)) / np.diff(t_sel)[:, None]
+        out["torques.rate_max_Nm_per_s"] = float(np.max(rate))
     out["solver.failures"] = float(np.sum(series["ok"][sel] == 0.0))
+    out["controller.safe_mode"] = float(np.max(series["safe_mode"][sel], initial=0.0))
     out["osc.clipped_steps"] = float(np.sum(series["clipped"][sel] > 0))
     step_us = series["step_us"][sel]
     if step_us.size:
@@ -261,3 +271,7 @@ def _rms(v: np.ndarray) -> float:
 
 __all__ = ["Check", "Disturbance", "Expectation", "RunResult", "Scenario", "compute_metrics",
            "run"]
+
+
+# metric types of the force and estimation module (registered on import; it imports this module)
+from wbc import estimation as _estimation  # noqa: E402, F401

@@ -8,7 +8,8 @@ poses are read only by the metrics (`Plant.truth_*`).
 
 Everything that differs between the plant and the controller's model lives here and changes only
 the plant: disturbances (a wrench on a body over a time window), an unmodelled payload on a
-body, scaled link masses.
+body, scaled link masses, joint viscous damping and dry friction, encoder noise and measurement
+delay.
 """
 
 from __future__ import annotations
@@ -37,6 +38,14 @@ class Disturbance:
 
 
 @dataclass(frozen=True)
+class SensorNoise:
+    """Standard deviations of the encoder noise: positions [rad or m], velocities [per s]."""
+
+    q: float = 0.0
+    v: float = 0.0
+
+
+@dataclass(frozen=True)
 class Payload:
     """A point-like mass [kg] rigidly attached to ``body`` at ``offset`` [m, body axes]."""
 
@@ -53,9 +62,19 @@ class Plant:
     """A MuJoCo model of the robot in its scene, with the model mismatch applied."""
 
     def __init__(self, scene: str | Path, robot: RobotModel, payload: Payload | None = None,
-                 mass_scale: float = 1.0, timestep: float | None = None) -> None:
+                 mass_scale: float = 1.0, timestep: float | None = None,
+                 noise: SensorNoise | None = None, delay_steps: int = 0,
+                 joint_damping: float = 0.0, joint_friction: float = 0.0, seed: int = 0) -> None:
         spec = mujoco.MjSpec.from_file(str(scene))
         bodies = {b.name: b for b in spec.bodies}
+        if joint_damping or joint_friction:
+            actuated = set(robot.actuated_names())
+            for joint in spec.joints:
+                if joint.name in actuated:  # added to what the MJCF declares
+                    damping = np.array(joint.damping, dtype=float)
+                    damping.flat[0] += joint_damping  # MuJoCo 4: the first entry is viscous
+                    joint.damping = damping
+                    joint.frictionloss = joint.frictionloss + joint_friction
         if mass_scale != 1.0:
             for b in spec.bodies:
                 if b.name != "world" and b.mass > 0:
@@ -80,6 +99,10 @@ class Plant:
         self._gear = self.model.actuator_gear[self._actuator_ids, 0].copy()
         self._body_ids: dict[str, int] = {}
         self.disturbances: list[Disturbance] = []
+        self.noise = noise
+        self.delay_steps = int(delay_steps)
+        self._rng = np.random.default_rng(seed)
+        self._history: list[tuple[np.ndarray, np.ndarray]] = []
 
     def _id(self, kind, name: str) -> int:
         i = mujoco.mj_name2id(self.model, kind, name)
@@ -106,6 +129,7 @@ class Plant:
         return self._body_ids[name]
 
     def reset(self, q: np.ndarray, v: np.ndarray | None = None) -> None:
+        self._history.clear()
         mujoco.mj_resetData(self.model, self.data)
         self.data.qpos[:] = q
         self.data.qvel[:] = 0.0 if v is None else v
@@ -113,7 +137,26 @@ class Plant:
 
     # ------------------------------------------------------------------ what a robot reports
     def joint_state(self) -> tuple[np.ndarray, np.ndarray]:
-        """(q, v): the encoders' positions and velocities, in the controller's joint order."""
+        """(q, v): the encoders' positions and velocities, in the controller's joint order.
+
+        With ``noise``, zero-mean Gaussian noise of the given standard deviations is added
+        (seeded, so runs repeat); with ``delay_steps`` d, the reading is the one taken d calls
+        earlier (a measurement delay of d control periods; the first reading is held until the
+        buffer fills).
+        """
+        q, v = self.data.qpos.copy(), self.data.qvel.copy()
+        if self.noise is not None:
+            q += self._rng.normal(0.0, self.noise.q, q.size)
+            v += self._rng.normal(0.0, self.noise.v, v.size)
+        if self.delay_steps:
+            self._history.append((q, v))
+            if len(self._history) > self.delay_steps + 1:
+                self._history.pop(0)
+            return self._history[0]
+        return q, v
+
+    def true_joint_state(self) -> tuple[np.ndarray, np.ndarray]:
+        """(q, v) of the simulation itself, without noise or delay (for metrics only)."""
         return self.data.qpos.copy(), self.data.qvel.copy()
 
     def sensor(self, name: str) -> np.ndarray:

@@ -51,6 +51,17 @@ class Solution:
     #: torque rows clipped to the actuator limits (analytic OSC only)
     clipped: int = 0
     notes: list[str] = field(default_factory=list)
+    #: when the hard constraints are infeasible: the groups in conflict (`diagnosis`)
+    conflicts: list = field(default_factory=list)
+
+
+def infeasible(status: str, terms: StackTerms, layout: VariableLayout) -> Solution:
+    """A failed Solution whose status names the conflicting hard constraints."""
+    from wbc.formulations.diagnosis import describe, diagnose
+
+    conflicts = diagnose([(task.name, term) for task, term in terms.hard], layout.n)
+    return Solution(tau=None, x=None, ok=False, status=f"{status}; {describe(conflicts)}",
+                    conflicts=conflicts)
 
 
 class Formulation:

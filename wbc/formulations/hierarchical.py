@@ -16,7 +16,10 @@ A lower level therefore searches only where every higher level keeps its optimum
 change a higher one's result. When Z has no column left, the remaining levels cannot act
 and are skipped.
 
-If a level's QP fails, the solution of the levels above it is kept (``levels_solved`` says
+Below level 1 the previous solution (z = 0) is always feasible, so a failed solve there is
+numerical: it is retried with DAQP, an active-set solver that is exact on these small problems
+(a failure at level 1 is retried the same way before it counts as infeasible).
+If a level's QP still fails, the solution of the levels above it is kept (``levels_solved`` says
 how many) and the failure is reported; if the first QP fails, there is no solution.
 """
 
@@ -29,6 +32,7 @@ from wbc.formulations.base import (
     Formulation,
     Solution,
     StackTerms,
+    infeasible,
     least_squares_cost,
     regularize,
     residual_weight,
@@ -36,7 +40,7 @@ from wbc.formulations.base import (
     torques_from_solution,
 )
 from wbc.model import RobotModel
-from wbc.qp import QPSolver
+from wbc.qp import QPSolver, make_solver
 from wbc.tasks.base import VariableLayout
 
 #: singular values below this (relative to the largest) count as zero when computing Z
@@ -61,6 +65,10 @@ class HierarchicalQP(Formulation):
     def __init__(self, solver_factory, metric="dynamic") -> None:
         super().__init__(metric)
         self._solver_factory = solver_factory
+        try:
+            self._exact_solver: QPSolver | None = make_solver("daqp")
+        except ValueError:  # daqp not installed
+            self._exact_solver = None
         self._solvers: list[QPSolver] = []
 
     def _solver(self, k: int) -> QPSolver:
@@ -76,9 +84,8 @@ class HierarchicalQP(Formulation):
             x0 = np.linalg.lstsq(A0, b0, rcond=None)[0]
             violation = float(np.max(np.abs(A0 @ x0 - b0)))
             if violation > EQUALITY_TOLERANCE * max(1.0, float(np.max(np.abs(b0)))):
-                return Solution(tau=None, x=None, ok=False,
-                                status=f"hard equality constraints are inconsistent "
-                                       f"(residual {violation:.3g})")
+                return infeasible(f"hard equalities inconsistent (residual {violation:.3g})",
+                                  terms, layout)
             Z = null_space(A0)
         else:
             x0, Z = np.zeros(n), np.eye(n)
@@ -93,7 +100,7 @@ class HierarchicalQP(Formulation):
             if result is None:
                 status = f"level {k + 1} failed: {self._last_status}"
                 if solved == 0:
-                    return Solution(tau=None, x=None, ok=False, status=status)
+                    return infeasible(status, terms, layout)
                 break
             x0, Z, C, l, u = result
             solved += 1
@@ -145,6 +152,13 @@ class HierarchicalQP(Formulation):
         else:
             result = self._solver(k).solve(H, g, np.zeros((0, nz)), np.zeros(0),
                                            Cz, lz, uz)
+            if not result.ok and self._exact_solver is not None:
+                # below level 1, z = 0 is feasible by construction: a failure is numerical
+                # (typically a sliver of feasible set between relaxed bounds, or an iteration
+                # limit on a nearly singular cost); an active-set solver settles it exactly,
+                # and at level 1 it also confirms a genuine infeasibility
+                result = self._exact_solver.solve(H, g, np.zeros((0, nz)), np.zeros(0),
+                                                  Cz, lz, uz)
             if not result.ok:
                 self._last_status = result.status
                 return None

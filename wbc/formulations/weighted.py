@@ -15,6 +15,7 @@ from wbc.formulations.base import (
     Formulation,
     Solution,
     StackTerms,
+    infeasible,
     least_squares_cost,
     regularize,
     residual_weight,
@@ -52,7 +53,7 @@ class WeightedQP(Formulation):
         C, l, u = stack_rows(ineqs, n)
         result = self.solver.solve(regularize(H), g, A, b, C, l, u)
         if not result.ok:
-            return Solution(tau=None, x=None, ok=False, status=result.status)
+            return infeasible(f"QP failed ({result.status})", terms, layout)
         tau = torques_from_solution(model, layout, result.x, terms.bias)
         return Solution(tau=tau, x=result.x, ok=True, status="solved",
                         levels_solved=len(terms.levels))

@@ -2,12 +2,17 @@
 
 from wbc.tasks import (  # noqa: F401  (imported for their registration)
     com,
+    contact,
+    force,
+    force_regularization,
     frame_orientation,
     frame_pose,
     frame_position,
     joint_limits,
+    momentum,
     posture,
     regularization,
+    swing,
     torque_limits,
 )
 from wbc.tasks.base import TASK_TYPES, LinearTerm, Task, TaskContext, VariableLayout, register_task

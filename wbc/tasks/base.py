@@ -97,6 +97,9 @@ class TaskContext:
     ``bias`` is the generalised force the torques must cover besides M v̇ and the contact
     forces: h(q, v) plus Jᵀ F for every wrench F the robot is commanded to apply on its
     environment (force tasks), so that τ = S (M v̇ + bias − J_cᵀ f).
+
+    ``sensors`` holds the readings of the MJCF sensors that tasks declare in their ``sensors``
+    attribute (name → array, in the sensor's own frame and units), e.g. a wrist F/T sensor.
     """
 
     model: RobotModel
@@ -104,6 +107,7 @@ class TaskContext:
     t: float
     dt: float
     bias: np.ndarray
+    sensors: dict[str, np.ndarray] = field(default_factory=dict)
 
 
 class Task(ABC):
@@ -116,6 +120,8 @@ class Task(ABC):
     type_name: ClassVar[str] = ""
     #: True for tasks whose term is an inequality (limits); False for tasks tracking a target.
     is_constraint: ClassVar[bool] = False
+    #: names of the MJCF sensors whose readings this task reads from ``TaskContext.sensors``
+    sensors: tuple[str, ...] = ()
 
     def __init__(self, name: str, level: int = 1, weight: float | None = None) -> None:
         self.name = name
@@ -125,6 +131,15 @@ class Task(ABC):
     @abstractmethod
     def compute(self, ctx: TaskContext) -> LinearTerm:
         """The task's linear term at the current state."""
+
+    def compute_terms(self, ctx: TaskContext) -> list[LinearTerm]:
+        """Every linear term of the task at the current state; the controller calls this.
+
+        By default the one term of `compute`. A task with both equalities and inequalities
+        (a contact: acceleration constraint and friction cone) returns several, all at the
+        task's level.
+        """
+        return [self.compute(ctx)]
 
     def initialize(self, model: RobotModel, q0: np.ndarray) -> None:  # noqa: B027
         """Called once before the first step, with the initial configuration (optional)."""

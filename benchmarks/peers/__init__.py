@@ -1,0 +1,1 @@
+"""Peer benchmarks (TSID, placo) for `wbc bench --peers`; see README.md."""

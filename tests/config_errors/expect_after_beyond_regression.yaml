@@ -1,0 +1,8 @@
+robot: robots/wam/wam.xml
+scene: robots/wam/scene.xml
+stack: _support/stack.yaml
+initial: {q: ready}
+duration: 4
+regression: {duration: 1.0}
+expect:
+  tool.position_rms_mm: {max: 1.0, after_s: 2.0}

@@ -1,0 +1,7 @@
+robot: robots/wam/wam.xml
+scene: robots/wam/scene.xml
+stack: _support/stack.yaml
+initial: {q: ready}
+duration: 2
+expect:
+  tool.position_rms_mm: {min: 2.0, max: 1.0}

@@ -1,0 +1,4 @@
+robot: robots/wam/wam.xml
+scene: robots/wam/scene.xml
+stack: _support/stack.yaml
+initial: {q: ready}

@@ -1,0 +1,4 @@
+description: broken stack
+tasks:
+  - {name: tool, type: frame_pose, frame: ee, level: 1}
+  - {name: tool, type: posture, level: 2}

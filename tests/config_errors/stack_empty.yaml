@@ -1,0 +1,2 @@
+description: no tasks
+tasks: []

@@ -1,0 +1,2 @@
+description: tasks must be a list
+tasks: {tool: {type: frame_pose}}

@@ -1,0 +1,87 @@
+"""External-force estimation against closed forms and MuJoCo: the static estimate at rest and the
+generalised-momentum observer in motion (first-order response, exact steady state)."""
+
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from wbc.estimation import MomentumObserver, static_external_wrench, wrench_from_joint_torque
+from wbc.model import RobotModel
+from wbc.sim import Disturbance, Plant
+
+ROOT = Path(__file__).resolve().parents[1]
+WAM = ROOT / "robots/wam/wam.xml"
+
+
+def test_static_estimate_exact_at_rest():
+    model = RobotModel.from_mjcf(WAM)
+    q = model.keyframe("ready")
+    model.update(q, np.zeros(model.nv))
+    F_ext = np.array([10.0, -20.0, 30.0, 0.0, 0.0, 0.0])
+    J = model.frame_jacobian("tool_tip")
+    tau = model.g - J.T @ F_ext          # statics: τ + Jᵀ F_ext = g
+    np.testing.assert_allclose(static_external_wrench(model, "tool_tip", tau), F_ext,
+                               atol=1e-9)
+
+
+def test_wrench_from_joint_torque_least_squares():
+    model = RobotModel.from_mjcf(WAM)
+    model.update(model.keyframe("ready"), np.zeros(model.nv))
+    J = model.frame_jacobian("ee")
+    F = np.array([5.0, -5.0, 10.0, 0.5, 0.5, 0.2])
+    np.testing.assert_allclose(wrench_from_joint_torque(J, J.T @ F, damping=0.0), F, atol=1e-9)
+
+
+def test_coriolis_matrix_property():
+    """Ṁ − 2C is skew-symmetric (the property the observer relies on: Ṁ = C + Cᵀ)."""
+    model = RobotModel.from_mjcf(WAM)
+    rng = np.random.default_rng(0)
+    q = model.keyframe("ready") + 0.1 * rng.standard_normal(7)
+    v = rng.standard_normal(7)
+    data = model.pin_model.createData()
+    C = pin.computeCoriolisMatrix(model.pin_model, data, q, v)
+    eps = 1e-7
+
+    def M(qq):
+        m = pin.crba(model.pin_model, model.pin_model.createData(), qq)
+        return np.triu(m) + np.triu(m, 1).T
+
+    Mdot = (M(q + eps * v) - M(q - eps * v)) / (2 * eps)
+    np.testing.assert_allclose(Mdot, C + C.T, atol=1e-6)
+
+
+def test_observer_first_order_response_in_motion():
+    """A step of τ_ext = Jᵀ F during free motion: r follows 1 − e^(−K_O t); steady state exact."""
+    model = RobotModel.from_mjcf(WAM)
+    plant = Plant(ROOT / "robots/wam/scene.xml", model)
+    q0 = model.keyframe("ready")
+    plant.reset(q0, 0.3 * np.array([0.3, -0.2, 0.4, 0.5, -0.3, 0.6, 0.2]))
+    F = np.array([0.0, 4.0, -2.0])
+    t_on = 0.1
+    plant.disturbances = [Disturbance("wam_tool", t_on, 10.0, tuple(F))]
+    K = 100.0
+    obs = MomentumObserver(model, K)
+    dt = plant.timestep
+    tau = np.zeros(7)
+    est = []
+    for k in range(300):
+        q, v = plant.joint_state()
+        model.update(q, v)
+        r = obs.update(q, v, tau, dt)          # τ applied over the last interval
+        est.append((k * dt, wrench_from_joint_torque(model.frame_jacobian("tool_tip"), r)[:3]))
+        assert plant.data.nefc == 0           # no joint-limit constraint: τ_ext is the force
+        tau = model.g.copy()                  # gravity compensation: the arm coasts (Coriolis)
+        plant.apply_torques(tau)
+        plant.step()
+    times = np.array([t for t, _ in est])
+    F_hat = np.array([f for _, f in est])
+    before = times < t_on
+    assert np.abs(F_hat[before]).max() < 0.05            # no force: r ≈ 0 in motion
+    # first-order response: after τ = 1/K the estimate is at 1 − 1/e of the step
+    i = np.searchsorted(times, t_on + 1.0 / K)
+    frac = F_hat[i] @ F / (F @ F)
+    assert abs(frac - (1 - np.exp(-1.0))) < 0.05
+    late = times > t_on + 10.0 / K
+    err = np.linalg.norm(F_hat[late] - F, axis=1) / np.linalg.norm(F)
+    assert err.max() < 0.02               # O(dt) error of the rectangle-rule integral

@@ -1,0 +1,89 @@
+"""The results file of ``wbc run --out`` / ``wbc check --out``: JSON, schema ``wbc.results/1``.
+
+The schema is documented in docs/configuration.md ("Results file"). Non-finite numbers (a
+metric with no samples) are written as ``null``, so the file is strict JSON.
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import json
+import math
+import platform
+from importlib import metadata
+from pathlib import Path
+from typing import Any
+
+SCHEMA = "wbc.results/1"
+PACKAGES = ("wbc", "numpy", "pin", "proxsuite", "qpsolvers", "mujoco", "rerun-sdk")
+
+
+def versions() -> dict[str, str | None]:
+    """Installed versions of wbc and of the packages it runs on (None: not installed)."""
+    out: dict[str, str | None] = {"python": platform.python_version()}
+    for name in PACKAGES:
+        try:
+            out[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            out[name] = None
+    return out
+
+
+def _num(x: Any) -> float | None:
+    if x is None:
+        return None
+    x = float(x)
+    return x if math.isfinite(x) else None
+
+
+def run_record(outcome: Any) -> dict[str, Any]:
+    """One run (a `wbc.cli.Outcome`) as a JSON-ready mapping."""
+    r, sc = outcome.result, outcome.scenario
+    m = r.metrics
+    return {
+        "scenario": outcome.path.stem,
+        "name": r.scenario,
+        "file": str(outcome.path),
+        "variant": outcome.variant,
+        "description": sc.description,
+        "formulation": r.formulation,
+        "solver": r.solver,
+        "seed": r.seed,
+        "duration_s": r.duration,
+        "steps": r.steps,
+        "control_rate_hz": sc.settings.get("rate_hz"),
+        "passed": r.passed,
+        "metrics": {k: _num(v) for k, v in m.items()},
+        "expectations": [
+            {"metric": c.expectation.metric,
+             "min": c.expectation.min, "max": c.expectation.max,
+             "after_s": c.expectation.after_s,
+             "value": _num(c.value), "passed": c.passed}
+            for c in r.checks
+        ],
+        "solver_failures": int(m.get("solver.failures", 0)),
+        "controller_time_us": {
+            "median": _num(m.get("controller.step_median_us")),
+            "p99": _num(m.get("controller.step_p99_us")),
+            "max": _num(m.get("controller.step_max_us")),
+        },
+        "wall_time_s": r.wall_time_s,
+        "real_time_factor": _num(r.real_time_factor),
+    }
+
+
+def results_document(outcomes: list[Any], argv: list[str] | None = None) -> dict[str, Any]:
+    return {
+        "schema": SCHEMA,
+        "created": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
+        "command": list(argv) if argv else None,
+        "versions": versions(),
+        "passed": all(o.result.passed for o in outcomes),
+        "runs": [run_record(o) for o in outcomes],
+    }
+
+
+def write_results(path: Path, outcomes: list[Any], argv: list[str] | None = None) -> None:
+    doc = results_document(outcomes, argv)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(doc, indent=2, allow_nan=False) + "\n")

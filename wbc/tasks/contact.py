@@ -1,0 +1,244 @@
+"""Point contact: a site held on the environment by a force that is a QP variable.
+
+A `PointContactTask` owns a `Contact` (site ``frame``, friction μ, normal n = world z,
+normal-force bounds) and contributes, at its level (normally 0, i.e. hard):
+
+1. **contact acceleration** (equality, world axes, the linear rows of the site Jacobian)
+
+       J_c v̇ + J̇_c v = −K_c J_c v        [m/s²]
+
+   J̇_c v is the classical acceleration of the site at v̇ = 0 (`RobotModel.frame_drift`); the
+   right-hand side damps any residual sliding velocity with rate K_c [1/s] (drift correction).
+   Rows of J_c that are identically zero (the y row of a planar robot) are dropped: they
+   read 0 = 0 (harmless for the lstsq of the hierarchical QP, but a zero row is a degenerate
+   equality for a QP solver), and the force component along that axis, which does no work
+   and would be undetermined, is pinned to 0 instead (see `zero_axes`).
+
+2. **unilateral normal force and linearised friction cone** (inequalities on f, world axes)
+
+       fz_min ≤ nᵀ f ≤ fz_max,
+       −μ' nᵀ f ≤ t_iᵀ f ≤ μ' nᵀ f,   i = 1, 2      (4 pyramid faces, t_i ⟂ n)
+
+   with μ' = μ (outer pyramid; exact in the plane, where f_y = 0) or μ/√2 when
+   ``inscribed`` (inside the circular cone in 3-D). Units: N.
+
+3. **release ramp**: `release(t0, duration)` lowers the bound linearly,
+   fz_max(t) = fz_max · (1 − (t − t0)/duration), fz_min(t) = min(fz_min, fz_max(t)), down to 0
+   at t0 + duration; from then on the contact is **inactive**: its acceleration rows are
+   dropped and its force is pinned, f = 0. `make_contact(t)` re-enables it (fz_max at once,
+   fz_min ramping from 0 over ``release_duration``, since the foot may not press yet).
+   The ramp bounds the torque jump at the switch: the force removed at the switch is at most
+   the ramp's last step, fz_max · dt / duration, which is ‖J_cᵀ‖ · fz_max · dt / duration
+   in joint torque (≈ 0.4 N·m for 150 N, 1 ms, 0.2 s and a 0.5 m leg).
+   From YAML: ``release_at`` / ``release_duration`` / ``contact_at`` [s].
+
+Formulations: both QPs express all of this (forces are variables). The analytic OSC has no
+force variables and no inequalities: it cannot impose a contact, a unilateral force, or a
+friction cone, and refuses a stack with contacts (its `solve` reports the failure), so a
+biped in contact must run with ``weighted`` or ``hierarchical``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from wbc.model import RobotModel
+from wbc.tasks.base import Contact, LinearTerm, Task, TaskContext, register_task
+
+#: a Jacobian row with a norm below this counts as identically zero (planar y row)
+ZERO_ROW_TOLERANCE = 1e-12
+
+
+def tangent_basis(normal: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Two unit vectors t1, t2 with (t1, t2, n) right-handed and orthonormal."""
+    n = normal / np.linalg.norm(normal)
+    ref = np.array([1.0, 0.0, 0.0]) if abs(n[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    t1 = ref - n * (n @ ref)
+    t1 /= np.linalg.norm(t1)
+    return t1, np.cross(n, t1)
+
+
+def friction_rows(contact: Contact, inscribed: bool = False) -> tuple[np.ndarray, np.ndarray,
+                                                                      np.ndarray]:
+    """(D, l, u) of the cone rows on f (3 columns): normal bound, then 4 pyramid faces.
+
+    Row 0: nᵀ f ∈ [fz_min, fz_max]; rows 1..4: (±t_i − μ' n)ᵀ f ≤ 0.
+    """
+    n = contact.normal / np.linalg.norm(contact.normal)
+    t1, t2 = tangent_basis(n)
+    mu = contact.friction / np.sqrt(2.0) if inscribed else contact.friction
+    D = np.vstack([n, t1 - mu * n, -t1 - mu * n, t2 - mu * n, -t2 - mu * n])
+    lower = np.concatenate([[contact.fz_min], np.full(4, -np.inf)])
+    upper = np.concatenate([[contact.fz_max], np.zeros(4)])
+    return D, lower, upper
+
+
+@register_task("point_contact")
+class PointContactTask(Task):
+    """A point contact of site ``frame`` (see the module docstring for its terms)."""
+
+    is_constraint = True
+
+    def __init__(self, name: str, frame: str, friction: float = 1.0, fz_min: float = 0.0,
+                 fz_max: float = 1e4, kc: float = 10.0, inscribed: bool = False,
+                 release_at: float | None = None, release_duration: float = 0.2,
+                 contact_at: float | None = None, level: int = 0,
+                 weight: float | None = None) -> None:
+        super().__init__(name, level, weight)
+        if not friction > 0 or not np.isfinite(friction):
+            raise ValueError(f"{name}.friction: expected a number > 0, got {friction}")
+        if not 0.0 <= fz_min <= fz_max:
+            raise ValueError(f"{name}: expected 0 <= fz_min <= fz_max, got {fz_min}, {fz_max}")
+        if kc < 0 or release_duration <= 0:
+            raise ValueError(f"{name}: kc must be >= 0 and release_duration > 0")
+        if release_at is not None and contact_at is not None and contact_at <= release_at:
+            raise ValueError(f"{name}: contact_at ({contact_at}) must come after release_at "
+                             f"({release_at})")
+        self.frame = frame
+        self.contact = Contact(name=name, frame=frame, friction=float(friction),
+                               fz_min=float(fz_min), fz_max=float(fz_max))
+        self.fz_min_nominal, self.fz_max_nominal = float(fz_min), float(fz_max)
+        self.kc = float(kc)
+        self.inscribed = bool(inscribed)
+        self._release: tuple[float, float] | None = None
+        self._made_at: float | None = None
+        self.release_at, self.release_duration, self.contact_at = (
+            release_at, float(release_duration), contact_at)
+        self._scheduled_release_done = False
+        self._scheduled_contact_done = False
+
+    def initialize(self, model: RobotModel, q0: np.ndarray) -> None:
+        model.frame_id(self.frame)
+        self.make_contact()
+        self._scheduled_release_done = self._scheduled_contact_done = False
+
+    # ------------------------------------------------------------------ switching
+    def release(self, t0: float, duration: float) -> None:
+        """Ramp fz_max to 0 over [t0, t0 + duration], then deactivate the contact."""
+        if duration <= 0:
+            raise ValueError("release duration must be > 0")
+        self._release = (float(t0), float(duration))
+
+    def make_contact(self, t: float | None = None) -> None:
+        """(Re-)activate the contact; with a time t, fz_min ramps from 0 over release_duration.
+
+        At touchdown the foot may not press yet: demanding fz ≥ fz_min at once can be
+        infeasible, so the lower bound grows linearly from 0 (fz_max is restored at once).
+        """
+        self._release = None
+        self.contact.active = True
+        self.contact.fz_min, self.contact.fz_max = self.fz_min_nominal, self.fz_max_nominal
+        self._made_at = t
+        if t is not None:
+            self.contact.fz_min = 0.0
+
+    @property
+    def releasing(self) -> bool:
+        return self._release is not None and self.contact.active
+
+    def update_state(self, t: float) -> None:
+        """Apply the YAML schedule and the release ramp at time t."""
+        if (self.release_at is not None and not self._scheduled_release_done
+                and t >= self.release_at - 1e-12):
+            self._scheduled_release_done = True
+            self.release(self.release_at, self.release_duration)
+        if (self.contact_at is not None and not self._scheduled_contact_done
+                and t >= self.contact_at - 1e-12):
+            self._scheduled_contact_done = True
+            self.make_contact(t)
+        if self._release is None:
+            if self._made_at is not None:
+                s = (t - self._made_at) / self.release_duration
+                self.contact.fz_min = self.fz_min_nominal * float(np.clip(s, 0.0, 1.0))
+            return
+        t0, duration = self._release
+        s = (t - t0) / duration
+        if s >= 1.0 - 1e-12:
+            self.contact.active = False
+            self.contact.fz_min = self.contact.fz_max = 0.0
+        elif s > 0.0:
+            self.contact.fz_max = self.fz_max_nominal * (1.0 - s)
+            self.contact.fz_min = min(self.fz_min_nominal, self.contact.fz_max)
+
+    # ------------------------------------------------------------------ terms
+    def zero_axes(self, model: RobotModel) -> np.ndarray:
+        """World axes (of x, y, z) along which the site cannot move: J_c row ≡ 0."""
+        J = model.frame_jacobian(self.frame)[:3]
+        return np.linalg.norm(J, axis=1) <= ZERO_ROW_TOLERANCE
+
+    def acceleration_term(self, ctx: TaskContext) -> LinearTerm:
+        """J_c v̇ = −J̇_c v − K_c J_c v on the movable axes; f_axis = 0 on the others."""
+        model, layout = ctx.model, ctx.layout
+        J = model.frame_jacobian(self.frame)[:3]
+        fcols = layout.force(self.contact.name)
+        zero = self.zero_axes(model)
+        if not self.contact.active:
+            A = layout.zeros(3)
+            A[:, fcols] = np.eye(3)
+            return LinearTerm.eq(A, np.zeros(3))
+        keep = ~zero
+        k = int(keep.sum())
+        A = layout.zeros(3)
+        b = np.zeros(3)
+        A[:k, layout.dv] = J[keep]
+        b[:k] = self.consistent_rhs(model, layout)
+        for i, axis in enumerate(np.flatnonzero(zero)):
+            A[k + i, fcols.start + axis] = 1.0
+        return LinearTerm.eq(A, b)
+
+    def desired_acceleration(self, model: RobotModel) -> np.ndarray:
+        """−J̇_c v − K_c J_c v on the movable axes (world) [m/s²]."""
+        J = model.frame_jacobian(self.frame)[:3]
+        drift = model.frame_drift(self.frame)[:3]
+        return (-drift - self.kc * (J @ model.v))[~self.zero_axes(model)]
+
+    def consistent_rhs(self, model: RobotModel, layout) -> np.ndarray:
+        """This contact's rows of b projected onto range(J_g), g = active contacts on its body.
+
+        Several point contacts on one rigid body (heel and toe of a foot) over-constrain it:
+        with the foot flat, the heel's and toe's x rows of J are equal while their drifts
+        differ by ω² r (r the heel-toe vector), so the desired accelerations are inconsistent
+        whenever the foot rotates. Projecting the stacked b_g onto range(J_g) (through the SVD
+        J_g = U Σ Vᵀ, b_g ← U_r U_rᵀ b_g) gives the least-squares closest consistent
+        accelerations; for a single contact on its body this is b itself (J has full row
+        rank).
+        """
+        parent = model.pin_model.frames[model.frame_id(self.frame)].parentJoint
+        group = [c for c in layout.contacts if c.active and
+                 model.pin_model.frames[model.frame_id(c.frame)].parentJoint == parent]
+        J_rows, b_rows, own = [], [], None
+        for c in group:
+            task_J = model.frame_jacobian(c.frame)[:3]
+            zero = np.linalg.norm(task_J, axis=1) <= ZERO_ROW_TOLERANCE
+            drift = model.frame_drift(c.frame)[:3]
+            if c is self.contact:
+                own = (sum(len(b) for b in b_rows), int((~zero).sum()))
+            J_rows.append(task_J[~zero])
+            b_rows.append((-drift - self.kc * (task_J @ model.v))[~zero])
+        Jg, bg = np.vstack(J_rows), np.concatenate(b_rows)
+        if len(group) > 1:
+            U, sv, _ = np.linalg.svd(Jg, full_matrices=False)
+            rank = int(np.sum(sv > 1e-9 * max(sv[0], 1.0)))
+            Ur = U[:, :rank]
+            bg = Ur @ (Ur.T @ bg)
+        start, count = own
+        return bg[start:start + count]
+
+    def cone_term(self, ctx: TaskContext) -> LinearTerm:
+        layout = ctx.layout
+        D, lower, upper = friction_rows(self.contact, self.inscribed)
+        A = layout.zeros(D.shape[0])
+        A[:, layout.force(self.contact.name)] = D
+        return LinearTerm.ineq(A, lower, upper)
+
+    def compute(self, ctx: TaskContext) -> LinearTerm:
+        """The equality part (see `compute_terms` for all of it)."""
+        self.update_state(ctx.t)
+        return self.acceleration_term(ctx)
+
+    def compute_terms(self, ctx: TaskContext) -> list[LinearTerm]:
+        self.update_state(ctx.t)
+        terms = [self.acceleration_term(ctx)]
+        if self.contact.active:
+            terms.append(self.cone_term(ctx))
+        return terms
