@@ -137,3 +137,42 @@ def test_wam_gravity_at_published_configurations(wam: RobotModel) -> None:
         calibrated = libbarrett_calgrav(q)
         for j in (1, 3):
             assert wam.g[j] == pytest.approx(calibrated[j], rel=0.10)
+
+
+TWO_LINK_URDF = """<robot name="two_link">
+  <link name="base"/>
+  <link name="l1"><inertial><origin xyz="0.25 0 0"/><mass value="1"/>
+    <inertia ixx="1e-4" iyy="0.0208333" izz="0.0208333" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="l2"><inertial><origin xyz="0.25 0 0"/><mass value="1"/>
+    <inertia ixx="1e-4" iyy="0.0208333" izz="0.0208333" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/><axis xyz="0 0 1"/>
+    <limit lower="-2" upper="2" effort="50" velocity="3"/></joint>
+  <joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/>
+    <origin xyz="0.5 0 0"/><axis xyz="0 0 1"/><limit lower="-2.5" upper="2.5" effort="20"
+    velocity="4"/></joint>
+</robot>"""
+
+
+@pytest.mark.parametrize("root", ["fixed", "free"])
+def test_urdf_model(tmp_path, root) -> None:
+    """A URDF goes through Pinocchio alone: limits from <limit>, dynamics by Pinocchio."""
+    path = tmp_path / "two_link.urdf"
+    path.write_text(TWO_LINK_URDF)
+    model = RobotModel.from_urdf(path, root=root)
+    offset = 6 if root == "free" else 0
+    assert model.base_kind == root and model.na == 2
+    np.testing.assert_allclose(model.tau_max, [50.0, 20.0])
+    np.testing.assert_allclose(model.q_max[-2:], [2.0, 2.5])
+    np.testing.assert_allclose(model.v_max[-2:], [3.0, 4.0])
+    q = pin.neutral(model.pin_model)
+    q[-2:] = [0.3, 0.7]
+    model.update(q, np.zeros(model.nv))
+    # the planar closed form of the 2-link arm's mass matrix (uniform rods)
+    m, l, c2 = 1.0, 0.5, np.cos(0.7)
+    i_c = m * l * l / 12 + 0.0
+    M22 = i_c + m * (l / 2) ** 2
+    M12 = M22 + m * l * (l / 2) * c2
+    M11 = 2 * i_c + m * (l / 2) ** 2 + m * (l * l + (l / 2) ** 2 + 2 * l * (l / 2) * c2)
+    np.testing.assert_allclose(model.M[offset:, offset:], [[M11, M12], [M12, M22]], atol=1e-6)
+    with pytest.raises(ModelError, match="not found"):
+        RobotModel.from_urdf(tmp_path / "missing.urdf")

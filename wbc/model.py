@@ -132,6 +132,49 @@ class RobotModel:
         return cls._from_mujoco_metadata(pin_model, mj_model, path)
 
     @classmethod
+    def from_urdf(cls, path: str | Path, root: Literal["fixed", "free"] = "fixed",
+                  package_dirs: list[str] | None = None) -> RobotModel:
+        """Build from a URDF file through Pinocchio alone (no MuJoCo plant for it).
+
+        Every joint below the root is an actuator with the URDF's ``effort`` limit (±∞ when
+        absent or zero), position limits from ``<limit lower upper>`` for revolute and
+        prismatic joints, velocity limits from ``velocity``. ``root="free"`` adds a
+        free-flyer base (unactuated).
+        """
+        path = Path(path)
+        if not path.is_file():
+            raise ModelError(f"{path}: robot file not found")
+        try:
+            if root == "free":
+                pin_model = pin.buildModelFromUrdf(str(path), pin.JointModelFreeFlyer())
+            else:
+                pin_model = pin.buildModelFromUrdf(str(path))
+        except Exception as exc:
+            raise ModelError(f"{path}: cannot load the URDF file: {exc}") from exc
+        actuators = []
+        first = 2 if root == "free" else 1
+        for j in range(first, pin_model.njoints):
+            joint = pin_model.joints[j]
+            if joint.nv != 1:
+                raise ModelError(f"{path}: joint {pin_model.names[j]!r} has {joint.nv} DOF; "
+                                 "only one-DOF joints can be actuated")
+            effort = float(pin_model.effortLimit[joint.idx_v])
+            limit = effort if np.isfinite(effort) and effort > 0 else np.inf
+            actuators.append(Actuator(name=pin_model.names[j], joint=pin_model.names[j],
+                                      v_index=joint.idx_v, tau_min=-limit, tau_max=limit))
+        q_min = np.where(np.abs(pin_model.lowerPositionLimit) < 1e10,
+                         pin_model.lowerPositionLimit, -np.inf)
+        q_max = np.where(np.abs(pin_model.upperPositionLimit) < 1e10,
+                         pin_model.upperPositionLimit, np.inf)
+        if root == "free":
+            q_min[:7], q_max[:7] = -np.inf, np.inf
+        v_max = np.where((pin_model.velocityLimit > 0) & (pin_model.velocityLimit < 1e10),
+                         pin_model.velocityLimit, np.inf)
+        if root == "free":
+            v_max[:6] = np.inf
+        return cls(pin_model, actuators, [], q_min, q_max, v_max, source=path)
+
+    @classmethod
     def _from_mujoco_metadata(cls, pin_model: pin.Model, mj_model, path: Path) -> RobotModel:
         import mujoco
 
