@@ -150,3 +150,13 @@ def test_docs_task_examples_validate(tmp_path):
     path = tmp_path / "stack.yaml"
     path.write_text(block)
     assert len(check_stack(path)) == block.count("- {name:")
+
+
+def test_repeated_set_into_a_new_mapping(tmp_path):
+    """Two --set values under a key the file does not have (merging into a plain mapping)."""
+    from wbc.config import load_scenario
+
+    path = Path(__file__).parent / "config_errors" / "_support" / "scenario.yaml"
+    sc = load_scenario(path, settings=["overrides.posture.kp=30", "overrides.posture.kd=9"])
+    posture = sc.controller.task("posture")
+    assert posture.kp[0] == 30.0 and posture.kd[0] == 9.0

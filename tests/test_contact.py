@@ -19,6 +19,12 @@ BIPED = ROOT / "robots" / "planar_biped" / "planar_biped.xml"
 SITES = ["left_heel", "left_toe", "right_heel", "right_toe"]
 
 
+def step_terms(task, ctx):
+    """What the controller does with a task in one step: begin_step, then compute_terms."""
+    task.begin_step(ctx)
+    return task.compute_terms(ctx)
+
+
 @pytest.fixture(scope="module")
 def biped() -> RobotModel:
     return RobotModel.from_mjcf(BIPED)
@@ -73,7 +79,7 @@ def test_acceleration_rows_single_contact(biped):
     v = rng.normal(scale=0.3, size=biped.nv)
     tasks, layout, ctx = _setup(biped, q, v, sites=["left_heel", "right_toe"], kc=7.0)
     for t in tasks:
-        term = t.compute_terms(ctx)[0]
+        term = step_terms(t, ctx)[0]
         J = biped.frame_jacobian(t.frame)[:3]
         drift = biped.frame_drift(t.frame)[:3]
         assert term.equality and term.rows == 3
@@ -112,7 +118,7 @@ def test_heel_toe_rows_are_made_consistent(biped):
     v = np.zeros(biped.nv)
     v[2] = 0.5  # pitch the whole robot: every foot rotates
     tasks, _, ctx = _setup(biped, q, v, kc=0.0)
-    terms = [t.compute_terms(ctx)[0] for t in tasks]
+    terms = [step_terms(t, ctx)[0] for t in tasks]
     A = np.vstack([t.A for t in terms])
     b = np.concatenate([t.b for t in terms])
     x = np.linalg.lstsq(A, b, rcond=None)[0]
@@ -128,7 +134,7 @@ def test_heel_toe_rows_are_made_consistent(biped):
 def test_cone_term_on_force_columns(biped):
     q = biped.keyframe("stand")
     tasks, layout, ctx = _setup(biped, q, np.zeros(biped.nv), friction=0.5, fz_min=1.0)
-    _, cone = tasks[1].compute_terms(ctx)
+    _, cone = step_terms(tasks[1], ctx)
     assert not cone.equality and cone.rows == 5
     cols = layout.force("left_toe")
     np.testing.assert_array_equal(cone.A[:, layout.dv], 0.0)
@@ -144,20 +150,20 @@ def test_release_ramp_and_make_contact(biped):
     task.release(1.0, 0.4)
     for t, fz_max in ((0.9, 200.0), (1.1, 150.0), (1.2, 100.0), (1.39, 5.0)):
         ctx.t = t
-        terms = task.compute_terms(ctx)
+        terms = step_terms(task, ctx)
         assert task.contact.active and len(terms) == 2
         assert task.contact.fz_max == pytest.approx(fz_max)
         assert task.contact.fz_min == pytest.approx(min(2.0, fz_max))
         assert terms[1].upper[0] == pytest.approx(fz_max)
     ctx.t = 1.4
-    terms = task.compute_terms(ctx)
+    terms = step_terms(task, ctx)
     assert not task.contact.active and len(terms) == 1
     np.testing.assert_array_equal(terms[0].A[:, layout.force(task.contact.name)], np.eye(3))
     np.testing.assert_array_equal(terms[0].A[:, layout.dv], 0.0)
     np.testing.assert_array_equal(terms[0].b, 0.0)
     task.make_contact()
     ctx.t = 2.0
-    terms = task.compute_terms(ctx)
+    terms = step_terms(task, ctx)
     assert task.contact.active and len(terms) == 2 and task.contact.fz_max == 200.0
 
 
@@ -168,7 +174,7 @@ def test_release_schedule_from_keywords(biped):
     states = {}
     for t in (0.0, 0.6, 0.75, 1.0, 1.6):
         ctx.t = t
-        tasks[0].compute_terms(ctx)
+        step_terms(tasks[0], ctx)
         states[t] = (tasks[0].contact.active, tasks[0].contact.fz_max)
     assert states[0.0] == (True, 100.0)
     assert states[0.6] == (True, pytest.approx(50.0))

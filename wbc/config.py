@@ -15,7 +15,6 @@ names them, then from each parent directory in turn; the first match wins.
 
 from __future__ import annotations
 
-import copy
 import inspect
 import itertools
 import math
@@ -604,7 +603,7 @@ PLANT_KEYS = {"payload", "mass_scale", "timestep", "noise", "delay_steps", "join
 def merge(base: Any, override: Any) -> Any:
     """Deep merge of YAML data: mappings merge key by key, anything else is replaced."""
     if isinstance(base, dict) and isinstance(override, dict):
-        out = copy.copy(base)
+        out = _Map(base)  # a plain dict too (from --set) gets line bookkeeping
         lines = dict(getattr(base, "lines", {}))
         for key, value in override.items():
             out[key] = merge(base[key], value) if key in base else value

@@ -147,6 +147,8 @@ class Controller:
         hard: list[tuple[Task, LinearTerm]] = []
         levels: dict[int, list[tuple[Task, LinearTerm]]] = {}
         for task in self.tasks:
+            task.begin_step(ctx)
+        for task in self.tasks:
             wrench_torque = task.generalized_force(ctx)
             if wrench_torque is not None:
                 ctx.bias += wrench_torque

@@ -144,6 +144,13 @@ class Task(ABC):
     def initialize(self, model: RobotModel, q0: np.ndarray) -> None:  # noqa: B027
         """Called once before the first step, with the initial configuration (optional)."""
 
+    def begin_step(self, ctx: TaskContext) -> None:  # noqa: B027
+        """Update time-driven state (e.g. a contact's release ramp) before any task computes.
+
+        The controller calls it on every task first, so that in `compute` a task sees the
+        state every other task has at this step.
+        """
+
     def generalized_force(self, ctx: TaskContext) -> np.ndarray | None:
         """Jᵀ F of a wrench F this task commands the robot to apply (force tasks), else None.
 

@@ -231,13 +231,15 @@ class PointContactTask(Task):
         A[:, layout.force(self.contact.name)] = D
         return LinearTerm.ineq(A, lower, upper)
 
+    def begin_step(self, ctx: TaskContext) -> None:
+        # before any task computes: the heel/toe projection reads its sibling's activity
+        self.update_state(ctx.t)
+
     def compute(self, ctx: TaskContext) -> LinearTerm:
         """The equality part (see `compute_terms` for all of it)."""
-        self.update_state(ctx.t)
         return self.acceleration_term(ctx)
 
     def compute_terms(self, ctx: TaskContext) -> list[LinearTerm]:
-        self.update_state(ctx.t)
         terms = [self.acceleration_term(ctx)]
         if self.contact.active:
             terms.append(self.cone_term(ctx))
