@@ -14,9 +14,9 @@ tasks:
   - {name: com,         type: com, mask: [true, false, true], kp: 30, level: 1, weight: 1.0}
   - {name: swing,       type: swing_foot, frame: right_foot, contacts: [right_heel, right_toe],
      mask: [true, false, true, false, true, false],
-     kp: 100, level: 2, weight: 1.0e-1}
+     kp: 400, level: 2, weight: 1.0}
   - {name: torso,       type: frame_orientation, frame: torso, mask: [false, true, false],
-     kp: 100, level: 2, weight: 1.0e-1}
+     kp: 400, level: 2, weight: 1.0}
   - {name: momentum,    type: angular_momentum, kp: 10, level: 2, weight: 1.0e-3}
   - {name: posture,     type: posture, kp: 25, target: stagger, level: 2, weight: 1.0e-3}
   - {name: forces,      type: contact_force_share, level: 2, weight: 1.0e-5}

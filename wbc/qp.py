@@ -59,7 +59,7 @@ class ProxSuiteSolver(QPSolver):
 
     name = "proxsuite"
 
-    def __init__(self, tolerance: float = DEFAULT_TOLERANCE, max_iter: int = 1000) -> None:
+    def __init__(self, tolerance: float = DEFAULT_TOLERANCE, max_iter: int = 300) -> None:
         from proxsuite import proxqp
 
         self._proxqp = proxqp
@@ -151,7 +151,7 @@ def _tolerance_options(name: str, tol: float) -> dict[str, float]:
     if name == "osqp":
         return {"eps_abs": tol, "eps_rel": 0.0, "polish": True, "max_iter": 200000}
     if name == "daqp":
-        return {"primal_tol": tol, "dual_tol": tol}
+        return {"primal_tol": tol, "dual_tol": tol, "iter_limit": 1000}
     if name in ("clarabel", "piqp", "proxqp"):
         return {}
     return {}

@@ -30,11 +30,11 @@ expect:
   swing.position_rms_mm: {max: 5.0}
   contacts.slip_max_mm: {max: 5.0}
   contacts.falls: {max: 0}
-  # measured (weighted): 1 failed step (infeasible) at touchdown, t = 4.701 s; open issue
-  solver.failures: {max: 1}
+  solver.failures: {max: 0}
 variants:
-  # open: with the torso at level 2 the hierarchical QP goes infeasible during the weight shift
-  # (t ~ 1.17 s); with it at level 1 (here) level 1 hits max_iter at isolated steps
+  # open: in single stance (t ~ 3.2 s) the hierarchical QP's hard constraints become infeasible
+  # (the diagnosis names the torque limits against the stance-foot contacts and the base
+  # dynamics) and the robot loses the swing foot; the weighted QP passes (swing RMS 2.8 mm)
   hierarchical:
     controller: {formulation: hierarchical}
     overrides: {torso: {level: 1, weight: 1.0}}

@@ -57,7 +57,7 @@ def diagnose(groups: list[tuple[str, LinearTerm]], n: int) -> list[Conflict]:
     C = np.vstack([blk for blk, _ in rows_in]) if rows_in else np.zeros((0, nz))
     l = np.concatenate([t.lower for _, t in rows_in]) if rows_in else np.zeros(0)
     u = np.concatenate([t.upper for _, t in rows_in]) if rows_in else np.zeros(0)
-    result = ProxSuiteSolver(tolerance=1e-9, max_iter=10000).solve(H, np.zeros(nz), A, b, C,
+    result = ProxSuiteSolver(tolerance=1e-7, max_iter=2000).solve(H, np.zeros(nz), A, b, C,
                                                                    l, u)
     if not result.ok:
         return [Conflict("(diagnosis failed: " + result.status + ")", m, float("nan"))]

@@ -108,6 +108,8 @@ class TaskContext:
     dt: float
     bias: np.ndarray
     sensors: dict[str, np.ndarray] = field(default_factory=dict)
+    #: results shared by tasks within this step (e.g. a foot's projected contact rows)
+    cache: dict = field(default_factory=dict)
 
 
 class Task(ABC):

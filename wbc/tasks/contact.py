@@ -73,6 +73,12 @@ def friction_rows(contact: Contact, inscribed: bool = False) -> tuple[np.ndarray
     return D, lower, upper
 
 
+def friction_rows_bounds(contact: Contact) -> tuple[np.ndarray, np.ndarray]:
+    """The (l, u) of `friction_rows` alone (they change with the release ramp)."""
+    return (np.array([contact.fz_min, -np.inf, -np.inf, -np.inf, -np.inf]),
+            np.array([contact.fz_max, 0.0, 0.0, 0.0, 0.0]))
+
+
 @register_task("point_contact")
 class PointContactTask(Task):
     """A point contact of site ``frame`` (see the module docstring for its terms)."""
@@ -102,6 +108,8 @@ class PointContactTask(Task):
         self.inscribed = bool(inscribed)
         self._release: tuple[float, float] | None = None
         self._made_at: float | None = None
+        self._cone_key: tuple | None = None
+        self._cone_A: np.ndarray | None = None
         self.release_at, self.release_duration, self.contact_at = (
             release_at, float(release_duration), contact_at)
         self._scheduled_release_done = False
@@ -181,7 +189,7 @@ class PointContactTask(Task):
         A = layout.zeros(3)
         b = np.zeros(3)
         A[:k, layout.dv] = J[keep]
-        b[:k] = self.consistent_rhs(model, layout)
+        b[:k] = self.consistent_rhs(model, layout, ctx.cache)
         for i, axis in enumerate(np.flatnonzero(zero)):
             A[k + i, fcols.start + axis] = 1.0
         return LinearTerm.eq(A, b)
@@ -192,7 +200,7 @@ class PointContactTask(Task):
         drift = model.frame_drift(self.frame)[:3]
         return (-drift - self.kc * (J @ model.v))[~self.zero_axes(model)]
 
-    def consistent_rhs(self, model: RobotModel, layout) -> np.ndarray:
+    def consistent_rhs(self, model: RobotModel, layout, cache: dict | None = None) -> np.ndarray:
         """This contact's rows of b projected onto range(J_g), g = active contacts on its body.
 
         Several point contacts on one rigid body (heel and toe of a foot) over-constrain it:
@@ -204,15 +212,18 @@ class PointContactTask(Task):
         rank).
         """
         parent = model.pin_model.frames[model.frame_id(self.frame)].parentJoint
+        cache_key = ("contact_group_rhs", parent)
+        if cache is not None and cache_key in cache:
+            return cache[cache_key][self.contact.name]
         group = [c for c in layout.contacts if c.active and
                  model.pin_model.frames[model.frame_id(c.frame)].parentJoint == parent]
-        J_rows, b_rows, own = [], [], None
+        J_rows, b_rows, spans = [], [], {}
         for c in group:
             task_J = model.frame_jacobian(c.frame)[:3]
             zero = np.linalg.norm(task_J, axis=1) <= ZERO_ROW_TOLERANCE
             drift = model.frame_drift(c.frame)[:3]
-            if c is self.contact:
-                own = (sum(len(b) for b in b_rows), int((~zero).sum()))
+            start = sum(len(b) for b in b_rows)
+            spans[c.name] = slice(start, start + int((~zero).sum()))
             J_rows.append(task_J[~zero])
             b_rows.append((-drift - self.kc * (task_J @ model.v))[~zero])
         Jg, bg = np.vstack(J_rows), np.concatenate(b_rows)
@@ -221,15 +232,21 @@ class PointContactTask(Task):
             rank = int(np.sum(sv > 1e-9 * max(sv[0], 1.0)))
             Ur = U[:, :rank]
             bg = Ur @ (Ur.T @ bg)
-        start, count = own
-        return bg[start:start + count]
+        projected = {name: bg[span] for name, span in spans.items()}
+        if cache is not None:  # the siblings of this step reuse it
+            cache[cache_key] = projected
+        return projected[self.contact.name]
 
     def cone_term(self, ctx: TaskContext) -> LinearTerm:
         layout = ctx.layout
-        D, lower, upper = friction_rows(self.contact, self.inscribed)
-        A = layout.zeros(D.shape[0])
-        A[:, layout.force(self.contact.name)] = D
-        return LinearTerm.ineq(A, lower, upper)
+        key = (layout.n, self.contact.friction, self.inscribed, *self.contact.normal)
+        if self._cone_key != key:  # the rows are constant: only the normal bounds ramp
+            D, _, _ = friction_rows(self.contact, self.inscribed)
+            self._cone_A = layout.zeros(D.shape[0])
+            self._cone_A[:, layout.force(self.contact.name)] = D
+            self._cone_key = key
+        lower, upper = friction_rows_bounds(self.contact)
+        return LinearTerm.ineq(self._cone_A, lower, upper)
 
     def begin_step(self, ctx: TaskContext) -> None:
         # before any task computes: the heel/toe projection reads its sibling's activity
