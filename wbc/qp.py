@@ -55,17 +55,31 @@ class QPSolver:
 
 
 class ProxSuiteSolver(QPSolver):
-    """ProxSuite dense (proxqp.dense.QP): warm-started from the previous solution."""
+    """ProxSuite dense (proxqp.dense.QP): warm-started from the previous solution.
+
+    A failed solve is retried once cold with ProxSuite's infeasibility thresholds tightened
+    (its defaults, 1e-4, misfire on feasible problems with nearly degenerate rows), then, when
+    ``exact_fallback`` and DAQP is installed, with DAQP: an active-set method, exact on these
+    small problems, which settles slivers of feasible set and nearly singular costs and confirms
+    a genuine infeasibility. So a failure returned here is one two methods agree on.
+    """
 
     name = "proxsuite"
 
-    def __init__(self, tolerance: float = DEFAULT_TOLERANCE, max_iter: int = 300) -> None:
+    def __init__(self, tolerance: float = DEFAULT_TOLERANCE, max_iter: int = 300,
+                 exact_fallback: bool = True) -> None:
         from proxsuite import proxqp
 
         self._proxqp = proxqp
         self._qp = None
         self._shape: tuple[int, int, int] | None = None
         self.tolerance, self.max_iter = tolerance, max_iter
+        self._fallback: QPSolver | None = None
+        if exact_fallback:
+            try:
+                self._fallback = QpsolversSolver("daqp", tolerance)
+            except ValueError:  # daqp not installed
+                self._fallback = None
 
     def _create(self, n: int, n_eq: int, n_in: int) -> None:
         proxqp = self._proxqp
@@ -99,10 +113,14 @@ class ProxSuiteSolver(QPSolver):
             self._qp.init(H, g, A, b, C, l, u)
             self._qp.solve()
             status = self._qp.results.info.status
+            self._shape = None  # start cold next time: the retry settings are not for every step
             if status != proxqp.QPSolverOutput.PROXQP_SOLVED:
-                self._shape = None  # start cold next time
-                return QPResult.failure(str(status).split(".")[-1])
-            self._shape = None  # the retry settings are not for every step
+                failure = str(status).split(".")[-1]
+                if self._fallback is None:
+                    return QPResult.failure(failure)
+                result = self._fallback._solve(H, g, A, b, C, l, u)
+                return result if result.ok else QPResult.failure(
+                    f"{failure}; DAQP: {result.status}")
         info = self._qp.results.info
         x = self._qp.results.x.copy()
         if not np.all(np.isfinite(x)):

@@ -17,8 +17,7 @@ change a higher one's result. When Z has no column left, the remaining levels ca
 and are skipped.
 
 Below level 1 the previous solution (z = 0) is always feasible, so a failed solve there is
-numerical: it is retried with DAQP, an active-set solver that is exact on these small problems
-(a failure at level 1 is retried the same way before it counts as infeasible).
+numerical (the default ProxSuite back end retries such a solve with DAQP, see `wbc.qp`).
 If a level's QP still fails, the solution of the levels above it is kept (``levels_solved`` says
 how many) and the failure is reported; if the first QP fails, there is no solution.
 """
@@ -40,7 +39,7 @@ from wbc.formulations.base import (
     torques_from_solution,
 )
 from wbc.model import RobotModel
-from wbc.qp import QPSolver, make_solver
+from wbc.qp import QPSolver
 from wbc.tasks.base import VariableLayout
 
 #: singular values below this (relative to the largest) count as zero when computing Z
@@ -65,10 +64,6 @@ class HierarchicalQP(Formulation):
     def __init__(self, solver_factory, metric="dynamic") -> None:
         super().__init__(metric)
         self._solver_factory = solver_factory
-        try:
-            self._exact_solver: QPSolver | None = make_solver("daqp")
-        except ValueError:  # daqp not installed
-            self._exact_solver = None
         self._solvers: list[QPSolver] = []
 
     def _solver(self, k: int) -> QPSolver:
@@ -152,13 +147,6 @@ class HierarchicalQP(Formulation):
         else:
             result = self._solver(k).solve(H, g, np.zeros((0, nz)), np.zeros(0),
                                            Cz, lz, uz)
-            if not result.ok and self._exact_solver is not None:
-                # below level 1, z = 0 is feasible by construction: a failure is numerical
-                # (typically a sliver of feasible set between relaxed bounds, or an iteration
-                # limit on a nearly singular cost); an active-set solver settles it exactly,
-                # and at level 1 it also confirms a genuine infeasibility
-                result = self._exact_solver.solve(H, g, np.zeros((0, nz)), np.zeros(0),
-                                                  Cz, lz, uz)
             if not result.ok:
                 self._last_status = result.status
                 return None

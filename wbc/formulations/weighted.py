@@ -4,8 +4,7 @@
     subject to level-0 terms (equalities and inequalities) and every inequality task,
 
 with w_k the task's ``weight`` and W_k its metric weight (`wbc.formulations.base`). Inequality
-tasks are always hard constraints here, whatever their level. A failed solve is retried with
-DAQP (an exact active-set method) before it counts as infeasible.
+tasks are always hard constraints here, whatever their level.
 """
 
 from __future__ import annotations
@@ -24,7 +23,7 @@ from wbc.formulations.base import (
     torques_from_solution,
 )
 from wbc.model import RobotModel
-from wbc.qp import QPSolver, make_solver
+from wbc.qp import QPSolver
 from wbc.tasks.base import VariableLayout
 
 
@@ -34,11 +33,6 @@ class WeightedQP(Formulation):
     def __init__(self, solver: QPSolver, metric="dynamic") -> None:
         super().__init__(metric)
         self.solver = solver
-        try:
-            self._exact_solver: QPSolver | None = (make_solver("daqp")
-                                                   if solver.name != "daqp" else None)
-        except ValueError:  # daqp not installed
-            self._exact_solver = None
 
     def solve(self, model: RobotModel, layout: VariableLayout, terms: StackTerms) -> Solution:
         n = layout.n
@@ -59,9 +53,6 @@ class WeightedQP(Formulation):
         C, l, u = stack_rows(ineqs, n)
         H = regularize(H)
         result = self.solver.solve(H, g, A, b, C, l, u)
-        if not result.ok and self._exact_solver is not None:
-            # confirm with an active-set solver before calling the problem infeasible
-            result = self._exact_solver.solve(H, g, A, b, C, l, u)
         if not result.ok:
             return infeasible(f"QP failed ({result.status})", terms, layout)
         tau = torques_from_solution(model, layout, result.x, terms.bias)
