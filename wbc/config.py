@@ -276,13 +276,19 @@ def _task_parameters(cls: type) -> dict[str, tuple[Any, Any]]:
     return params
 
 
-def build_task(entry: Node, model: RobotModel, override: Node | None = None) -> Task:
-    entry.mapping(None, {"name", "type"})
+def _registered_class(entry: Node, registry: dict[str, type], what: str,
+                      required: set[str]) -> tuple[str, type]:
+    """The class an entry's ``type:`` names in a registry (tasks, metrics)."""
+    entry.mapping(None, required | {"type"})
     type_node = entry.child("type")
     type_name = type_node.string()
-    if type_name not in TASK_TYPES:
-        raise type_node.fail(f"a task type: {', '.join(sorted(TASK_TYPES))}")
-    cls = TASK_TYPES[type_name]
+    if type_name not in registry:
+        raise type_node.fail(f"a {what} type: {', '.join(sorted(registry)) or 'none'}")
+    return type_name, registry[type_name]
+
+
+def build_task(entry: Node, model: RobotModel, override: Node | None = None) -> Task:
+    type_name, cls = _registered_class(entry, TASK_TYPES, "task", {"name"})
     params = _task_parameters(cls)
     allowed = set(params) | {"type"}
     entry.mapping(allowed)
@@ -840,12 +846,7 @@ def _build_scenario(doc: Node, name: str, quick: bool = False,
 
 def build_metric(entry: Node, model: RobotModel) -> MetricProvider:
     """A metric provider from ``{type: …, <constructor keywords>}`` (see `register_metric`)."""
-    entry.mapping(None, {"type"})
-    type_node = entry.child("type")
-    type_name = type_node.string()
-    if type_name not in METRIC_TYPES:
-        raise type_node.fail(f"a metric type: {', '.join(sorted(METRIC_TYPES)) or 'none'}")
-    cls = METRIC_TYPES[type_name]
+    _, cls = _registered_class(entry, METRIC_TYPES, "metric", set())
     params = _task_parameters(cls)
     entry.mapping(set(params) | {"type"})
     values = {k: _convert(n, params[k][0], k, model) for k, n in entry.items() if k != "type"}

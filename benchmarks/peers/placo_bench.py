@@ -46,7 +46,7 @@ def _package_path(robots: dict[str, str]) -> None:
     os.environ["ROS_PACKAGE_PATH"] = share + os.pathsep + os.environ.get("ROS_PACKAGE_PATH", "")
 
 
-class PandaArm:
+class PandaArm(stacks.IntegratedState):
     """7-DOF Panda: TCP pose (world), posture, joint pos/vel bounds, torque bounds."""
 
     def __init__(self, robots: dict[str, str], bounds: bool = True) -> None:
@@ -116,14 +116,6 @@ class PandaArm:
         res = self.solver.solve(False)
         return res.success, res.tau, res.qdd
 
-    def advance(self, dv, dt: float) -> None:
-        """v ← v + v̇ Δt, q ← integrate(q, v Δt) (pinocchio, the robot's own model)."""
-        import pinocchio as pin
-
-        if dv is not None:
-            self.v = self.v + dv * dt
-        self.q = pin.integrate(self.model, self.q, self.v * dt)
-
     def track(self) -> dict[str, float]:
         """Task errors at the last solve (computed by placo in solve, before the QP)."""
         np = self._np
@@ -138,7 +130,7 @@ class PandaArm:
                 "n_inequalities": int(pb.n_inequalities), "qp_variables": int(pb.free_variables)}
 
 
-class TalosHumanoid:
+class TalosHumanoid(stacks.IntegratedState):
     """Talos (talos_reduced, free flyer): two planar 6-D foot contacts, CoM, posture."""
 
     def __init__(self, robots: dict[str, str], bounds: bool = False) -> None:
@@ -237,7 +229,6 @@ class TalosHumanoid:
         return {"feet_drift_max_mm": round(1e3 * float(max(d)), 3)}
 
     sizes = PandaArm.sizes
-    advance = PandaArm.advance
 
 
 BUILDERS = {

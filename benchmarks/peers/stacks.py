@@ -142,6 +142,18 @@ def summarize(times_s: list[float]) -> dict[str, float]:
             "max_us": round(xs[-1], 2)}
 
 
+class IntegratedState:
+    """State (``model``, ``q``, ``v``) that a peer's benchmark advances between its steps."""
+
+    def advance(self, dv, dt: float) -> None:
+        """v ← v + v̇ Δt, q ← integrate(q, v Δt) (pinocchio, the robot's own model)."""
+        import pinocchio as pin  # the peer's own environment has it; this module stays stdlib
+
+        if dv is not None:
+            self.v = self.v + dv * dt
+        self.q = pin.integrate(self.model, self.q, self.v * dt)
+
+
 def time_stack(bench, steps: int = STEPS, warmup: int = WARMUP) -> dict:
     """Run ``warmup + steps`` control steps of ``bench``; time the last ``steps``.
 

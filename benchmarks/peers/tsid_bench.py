@@ -58,7 +58,7 @@ def _joint_bounds(robot, model, na: int, nq_base: int, nv_base: int, max_acc: fl
     return jb, ab
 
 
-class _Common:
+class _Common(stacks.IntegratedState):
     def step(self, t: float):
         self.set_reference(t)
         hqp = self.formulation.computeProblemData(t, self.q, self.v)
@@ -66,14 +66,6 @@ class _Common:
         tau = self.formulation.getActuatorForces(sol)
         dv = self.formulation.getAccelerations(sol)
         return sol.status == 0, tau, dv
-
-    def advance(self, dv, dt: float) -> None:
-        """v ← v + v̇ Δt, q ← integrate(q, v Δt) (pinocchio, the robot's own model)."""
-        import pinocchio as pin
-
-        if dv is not None:
-            self.v = self.v + dv * dt
-        self.q = pin.integrate(self.model, self.q, self.v * dt)
 
     def sizes(self) -> dict[str, int]:
         f = self.formulation
