@@ -61,11 +61,14 @@ class BenchResult:
     failures: int
     #: phase → (median, p99, max) in µs
     phases: dict[str, tuple[float, float, float]]
+    #: "python" or "compiled" (`wbc.controller.BACKENDS`)
+    backend: str = "python"
 
     @property
     def label(self) -> str:
         lv = f" L{self.levels}" if self.formulation == "hierarchical" else ""
-        return f"{self.stack} {self.formulation}{lv} {self.solver}"
+        compiled = " compiled" if self.backend == "compiled" else ""
+        return f"{self.stack} {self.formulation}{lv} {self.solver}{compiled}"
 
 
 def time_loop(controller: Controller, plant: Plant, q0: np.ndarray, steps: int,
@@ -159,22 +162,44 @@ def scenario_case(name: str):
     return load_scenario(path)
 
 
+def backends_for(formulation: str, solver: str, backends: Iterable[str]) -> list[str]:
+    """The backends to time for a formulation and solver: the compiled one exists for the
+    weighted QP on ProxSuite only (`wbc.compiled`)."""
+    return [b for b in backends
+            if b == "python" or (formulation == "weighted" and solver == "proxsuite")]
+
+
+def _timed(controller: Controller, backend: str, run, echo, label: str):
+    """``run()`` with ``controller.backend`` set; None (and a skip line) when the stack is not
+    compilable."""
+    from wbc.compiled import NotCompilableError
+
+    controller.backend = backend
+    try:
+        return run()
+    except NotCompilableError as exc:
+        echo(f"[bench] {label} compiled: skipped ({exc})")
+        return None
+
+
 def run_cases(stacks: Iterable[str], formulations: Iterable[str], solvers: Iterable[str],
               steps: int, warmup: int, chain_sizes: Iterable[int] = (7, 14, 28, 56),
-              echo=print) -> list[BenchResult]:
+              echo=print, backends: Iterable[str] = ("python",)) -> list[BenchResult]:
     results = []
     formulations = list(formulations)
     solvers = list(solvers)
+    backends = list(backends)
     with tempfile.TemporaryDirectory() as tmp:
         for stack in stacks:
             if stack.startswith("chain"):
                 sizes = list(chain_sizes) if stack == "chain" else [int(stack[5:])]
                 for n in sizes:
                     results += _chain_cases(n, formulations, solvers, steps, warmup,
-                                            Path(tmp), echo)
+                                            Path(tmp), echo, backends)
                 continue
             if stack in PEER_STACKS or stack == "humanoid":
-                results += _matched_cases(stack, formulations, solvers, steps, warmup, echo)
+                results += _matched_cases(stack, formulations, solvers, steps, warmup, echo,
+                                          backends)
                 continue
             scenario = scenario_case(stack)
             if scenario is None:
@@ -184,36 +209,49 @@ def run_cases(stacks: Iterable[str], formulations: Iterable[str], solvers: Itera
                 for solver in (solvers if form != "osc" else ["-"]):
                     if form == "osc" and scenario.controller.layout.nf:
                         continue
-                    sc = scenario_case(stack)
-                    sc.controller.formulation = make_formulation(
-                        form, solver if solver != "-" else "proxsuite",
-                        sc.settings.get("metric", "dynamic"))
-                    levels = len({t.level for t in sc.controller.tasks if t.level > 0})
-                    times, failures = time_loop(sc.controller, sc.plant, sc.q0, steps, warmup)
-                    results.append(BenchResult(stack, form, levels, solver, sc.model.nv, steps,
-                                               failures, summarize(times)))
-                    echo(_row(results[-1]))
+                    for backend in backends_for(form, solver, backends):
+                        sc = scenario_case(stack)
+                        sc.controller.formulation = make_formulation(
+                            form, solver if solver != "-" else "proxsuite",
+                            sc.settings.get("metric", "dynamic"))
+                        levels = len({t.level for t in sc.controller.tasks if t.level > 0})
+                        timed = _timed(sc.controller, backend, lambda sc=sc: time_loop(
+                            sc.controller, sc.plant, sc.q0, steps, warmup), echo,
+                            f"{stack} {form}")
+                        if timed is None:
+                            continue
+                        times, failures = timed
+                        results.append(BenchResult(stack, form, levels, solver, sc.model.nv,
+                                                   steps, failures, summarize(times), backend))
+                        echo(_row(results[-1]))
     return results
 
 
-def _chain_cases(n, formulations, solvers, steps, warmup, directory, echo):
+def _chain_cases(n, formulations, solvers, steps, warmup, directory, echo,
+                 backends=("python",)):
     out = []
     for form in formulations:
         level_options = (2, 3, 4) if form == "hierarchical" else (2,)
         for levels in level_options:
             for solver in (solvers if form != "osc" else ["-"]):
-                model, tasks, path, q0 = chain_case(n, levels, directory)
-                formulation = make_formulation(form, solver if solver != "-" else "proxsuite")
-                controller = Controller(model, tasks, formulation, dt=1e-3)
-                plant = Plant(path, model)
-                times, failures = time_loop(controller, plant, q0, steps, warmup)
-                out.append(BenchResult(f"chain{n}", form, levels, solver, model.nv, steps,
-                                       failures, summarize(times)))
-                echo(_row(out[-1]))
+                for backend in backends_for(form, solver, backends):
+                    model, tasks, path, q0 = chain_case(n, levels, directory)
+                    formulation = make_formulation(form,
+                                                   solver if solver != "-" else "proxsuite")
+                    controller = Controller(model, tasks, formulation, dt=1e-3)
+                    plant = Plant(path, model)
+                    timed = _timed(controller, backend, lambda c=controller, p=plant, q=q0:
+                                   time_loop(c, p, q, steps, warmup), echo, f"chain{n} {form}")
+                    if timed is None:
+                        continue
+                    times, failures = timed
+                    out.append(BenchResult(f"chain{n}", form, levels, solver, model.nv, steps,
+                                           failures, summarize(times), backend))
+                    echo(_row(out[-1]))
     return out
 
 
-def _matched_cases(stack, formulations, solvers, steps, warmup, echo):
+def _matched_cases(stack, formulations, solvers, steps, warmup, echo, backends=("python",)):
     """A matched peer stack (benchmarks/peers/wbc_bench.py) for every formulation and solver.
 
     ``humanoid`` is ``talos_humanoid`` when a peer env already holds the Talos files (else a
@@ -234,20 +272,27 @@ def _matched_cases(stack, formulations, solvers, steps, warmup, echo):
         robots = rp.peer_robots()
     import wbc_bench  # benchmarks/peers, on sys.path through _peers_module
 
+    from wbc.compiled import NotCompilableError
+
     out = []
     for form in formulations:
         for solver in (solvers if form != "osc" else ["-"]):
-            bench = wbc_bench.BUILDERS[stack](robots, solver if solver != "-" else "proxsuite")
-            if form == "osc" and bench.controller.layout.nf:
-                break
-            if form != "weighted":
-                bench.controller.formulation = make_formulation(
-                    form, solver if solver != "-" else "proxsuite", "kinematic")
-            levels = len({t.level for t in bench.controller.tasks if t.level > 0})
-            times, failures = time_integrated(bench, steps, warmup)
-            out.append(BenchResult(stack, form, levels, solver, bench.nv, steps, failures,
-                                   summarize(times)))
-            echo(_row(out[-1]))
+            for backend in backends_for(form, solver, backends):
+                name = solver if solver != "-" else "proxsuite"
+                try:
+                    bench = wbc_bench.BUILDERS[stack](robots, f"{name} {backend}")
+                except NotCompilableError as exc:
+                    echo(f"[bench] {stack} {form} compiled: skipped ({exc})")
+                    continue
+                if form == "osc" and bench.controller.layout.nf:
+                    break
+                if form != "weighted":
+                    bench.controller.formulation = make_formulation(form, name, "kinematic")
+                levels = len({t.level for t in bench.controller.tasks if t.level > 0})
+                times, failures = time_integrated(bench, steps, warmup)
+                out.append(BenchResult(stack, form, levels, solver, bench.nv, steps, failures,
+                                       summarize(times), backend))
+                echo(_row(out[-1]))
     return out
 
 
@@ -282,24 +327,24 @@ def time_integrated(bench, steps: int, warmup: int) -> tuple[dict[str, np.ndarra
 
 
 def fit_exponent(results: list[BenchResult], formulation: str, solver: str,
-                 levels: int = 2) -> float | None:
+                 levels: int = 2, backend: str = "python") -> float | None:
     """k in median total ∝ nv^k over the chains (least squares in log-log)."""
     pts = [(r.nv, r.phases["total"][0]) for r in results
            if r.stack.startswith("chain") and r.formulation == formulation
-           and r.solver == solver and r.levels == levels]
+           and r.solver == solver and r.levels == levels and r.backend == backend]
     if len(pts) < 2:
         return None
     n, t = np.log(np.array(pts)).T
     return float(np.polyfit(n, t, 1)[0])
 
 
-HEADER = (f"{'case':42s} {'nv':>3s} {'fail':>4s} | " + " | ".join(
+HEADER = (f"{'case':51s} {'nv':>3s} {'fail':>4s} | " + " | ".join(
     f"{p:>5s} p50/p99" for p in PHASES) + " | max")
 
 
 def _row(r: BenchResult) -> str:
     cells = " | ".join(f"{r.phases[p][0]:6.0f}/{r.phases[p][1]:<6.0f}" for p in PHASES)
-    return f"{r.label:42s} {r.nv:3d} {r.failures:4d} | {cells} | {r.phases['total'][2]:.0f}"
+    return f"{r.label:51s} {r.nv:3d} {r.failures:4d} | {cells} | {r.phases['total'][2]:.0f}"
 
 
 def machine_description() -> str:
@@ -550,6 +595,12 @@ def add_arguments(p) -> None:
     p.add_argument("--solvers", nargs="+", default=None, metavar="S",
                    help="QP solvers (default: every installed one of proxsuite, daqp, "
                    "quadprog, osqp)")
+    p.add_argument("--backends", nargs="+", default=["python", "compiled"], metavar="B",
+                   choices=["python", "compiled"],
+                   help="controller backends (default both; the compiled one covers the "
+                   "weighted QP on ProxSuite for the stacks `wbc.compiled` lists, and is "
+                   "skipped, with the reason, elsewhere); with --peers each is one wbc side "
+                   "per solver")
     p.add_argument("--steps", type=int, default=2000, help="timed steps per case (2000)")
     p.add_argument("--warmup", type=int, default=200, help="untimed steps first (200)")
     p.add_argument("--quick", action="store_true",
@@ -602,17 +653,22 @@ def main(args) -> int:
         libs = limit_blas_threads(args.blas_threads)
         print(f"# BLAS threads: {args.blas_threads} ({', '.join(libs) or 'no OpenBLAS found'})")
     if args.peers:
-        return run_peer_comparison(args, args.solvers or ["proxsuite"], steps, warmup)
+        sides = [s if b == "python" else f"{s} {b}" for s in args.solvers or ["proxsuite"]
+                 for b in backends_for("weighted", s, args.backends)]
+        return run_peer_comparison(args, sides, steps, warmup)
     print(f"# {steps} timed steps per case after {warmup}; times in µs per control step")
     print(HEADER)
-    results = run_cases(args.stacks, args.formulations, solvers, steps, warmup, chains)
+    results = run_cases(args.stacks, args.formulations, solvers, steps, warmup, chains,
+                        backends=args.backends)
     exponents = {}
     for form in args.formulations:
         for solver in (solvers if form != "osc" else ["-"]):
-            k = fit_exponent(results, form, solver)
-            if k is not None:
-                exponents[f"{form} {solver}"] = k
-                print(f"# growth with DOF (chains): {form} {solver}: median total ∝ n^{k:.2f}")
+            for backend in backends_for(form, solver, args.backends):
+                k = fit_exponent(results, form, solver, backend=backend)
+                if k is not None:
+                    name = f"{form} {solver}" + (" compiled" if backend == "compiled" else "")
+                    exponents[name] = k
+                    print(f"# growth with DOF (chains): {name}: median total ∝ n^{k:.2f}")
     if args.out:
         write_json(results, Path(args.out), {"steps": steps, "warmup": warmup,
                                              "exponents": exponents})

@@ -29,7 +29,8 @@ import yaml
 
 from wbc import metrics_contact  # noqa: F401  (registers the 'contacts' metric)
 from wbc import references as refs
-from wbc.controller import Controller
+from wbc.compiled import NotCompilableError
+from wbc.controller import BACKENDS, Controller
 from wbc.formulations import (
     FORMULATIONS,
     SINGULARITY_THRESHOLD,
@@ -606,7 +607,7 @@ SCENARIO_KEYS = {
 }
 REGRESSION_KEYS = {"duration"}
 CONTROLLER_KEYS = {"formulation", "solver", "rate_hz", "metric", "safe_damping", "osc_damping",
-                   "safe_mode_after", "singularity_threshold", "singularity_damping"}
+                   "safe_mode_after", "singularity_threshold", "singularity_damping", "backend"}
 PLANT_KEYS = {"payload", "mass_scale", "timestep", "noise", "delay_steps", "joint_damping",
               "joint_friction"}
 
@@ -761,6 +762,7 @@ def _build_scenario(doc: Node, name: str, quick: bool = False,
     singularity = SingularityDamping(
         _opt(ctrl, "singularity_threshold", lambda n: n.number(0.0), SINGULARITY_THRESHOLD),
         _opt(ctrl, "singularity_damping", lambda n: n.number(0.0, strict_min=True), None))
+    backend = _opt(ctrl, "backend", lambda n: n.string(BACKENDS), "python")
     duration = doc.child("duration").number(0.0, strict_min=True)
     full_duration, short = duration, None
     if doc.has("regression"):
@@ -827,8 +829,11 @@ def _build_scenario(doc: Node, name: str, quick: bool = False,
         form = make_formulation(formulation, solver, metric, osc_damping, singularity)
         controller = Controller(model, tasks, form, dt=dt, safe_damping=safe_damping,
                                 safe_mode_after=_opt(ctrl, "safe_mode_after",
-                                                     lambda n: n.integer(1), 200))
+                                                     lambda n: n.integer(1), 200),
+                                backend=backend)
         controller.initialize(q0)
+    except NotCompilableError as exc:
+        raise ctrl.child("backend").error(str(exc)) from None
     except ValueError as exc:
         raise doc.error(str(exc)) from None
 

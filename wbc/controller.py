@@ -16,6 +16,12 @@ the last finite state. A NaN or infinite torque never leaves `step`. A failed st
 by a normal attempt at the next one; after ``safe_mode_after`` consecutive failures (default
 200, i.e. 0.2 s at 1 kHz) the controller latches **safe mode**: every later step sends the safe
 torque until `Controller.reset_safe_mode` is called.
+
+Backends (``backend``): ``"python"`` runs the step above in Python; ``"compiled"`` runs it in one
+C++ call (`wbc.compiled`: the same terms and torques in 15–20 µs instead of 250–500 µs on a
+7-DOF arm) for the stacks it covers, and refuses the others at `initialize` with the reason. A
+step the compiled kernel does not solve is run again by the Python path, so the guards above
+are the same.
 """
 
 from __future__ import annotations
@@ -32,6 +38,9 @@ from wbc.model import RobotModel
 from wbc.tasks.base import Contact, LinearTerm, Task, TaskContext, VariableLayout, all_finite
 
 log = logging.getLogger("wbc.controller")
+
+#: how a step is computed: in Python, or in one C++ call (`wbc.compiled`)
+BACKENDS = ("python", "compiled")
 
 
 @dataclass
@@ -51,7 +60,9 @@ class Controller:
 
     def __init__(self, model: RobotModel, tasks: list[Task], formulation: Formulation,
                  dt: float = 1e-3, safe_damping: float | np.ndarray = 1.0,
-                 safe_mode_after: int | None = 200) -> None:
+                 safe_mode_after: int | None = 200, backend: str = "python") -> None:
+        if backend not in BACKENDS:
+            raise ValueError(f"backend must be one of {', '.join(BACKENDS)}, got {backend!r}")
         names = [t.name for t in tasks]
         duplicates = sorted({n for n in names if names.count(n) > 1})
         if duplicates:
@@ -75,6 +86,11 @@ class Controller:
         self._last_finite = (model.q.copy(), np.zeros(model.nv))
         # a fixed base has no unactuated rows: base_dynamics would return None
         self._base_rows = model.base_kind != "fixed"
+        self.backend = backend
+        #: the compiled step (`wbc.compiled.CompiledStep`), built by `initialize`
+        self.compiled = None
+        #: the state of the last compiled step, when self.model was not updated at it
+        self._model_behind: tuple[np.ndarray, np.ndarray] | None = None
 
     def task(self, name: str) -> Task:
         for t in self.tasks:
@@ -88,6 +104,19 @@ class Controller:
             task.initialize(self.model, q0)
         self._last_finite = (np.asarray(q0, float).copy(), np.zeros(self.model.nv))
         self.model.update(q0, np.zeros(self.model.nv))
+        self._model_behind = None
+        if self.backend == "compiled":
+            from wbc.compiled import CompiledStep
+
+            self.compiled = CompiledStep(self)  # NotCompilableError (a ValueError) says why not
+
+    def updated_model(self) -> RobotModel:
+        """`model`, updated at the state of the last step (the compiled backend leaves it
+        behind: its model lives in C++)."""
+        if self._model_behind is not None:
+            self.model.update(*self._model_behind)
+            self._model_behind = None
+        return self.model
 
     # ------------------------------------------------------------------ one step
     @property
@@ -108,8 +137,13 @@ class Controller:
                 self._last_finite = (np.asarray(q, float).copy(), np.asarray(v, float).copy())
             return self._safe(t_start, f"safe mode (latched after {self.safe_mode_after} "
                                        "consecutive failures; call reset_safe_mode())")
+        if self.compiled is not None:
+            out = self._step_compiled(t_start, t, q, v)
+            if out is not None:
+                return out
         if not (all_finite(q) and all_finite(v)):
             return self._safe(t_start, "non-finite state (q or v)")
+        self._model_behind = None
         model = self.model
         model.update(q, v)
         self._last_finite = (model.q.copy(), model.v.copy())
@@ -144,6 +178,34 @@ class Controller:
             levels_solved=solution.levels_solved, solution=solution,
             timing_us=_timing(t_start, t_model, t_tasks, t_solve, t_end),
         )
+
+    def _step_compiled(self, t_start: float, t: float, q: np.ndarray,
+                       v: np.ndarray) -> ControlOutput | None:
+        """The step in C++; None hands it to the Python path (not solved there, or a
+        reference the kernel cannot follow)."""
+        compiled = self.compiled
+        if not compiled.references_current():
+            log.warning("step %d: a task reference is not compiled: the controller runs in "
+                        "Python from now on", self.step_count)
+            self.compiled = None
+            return None
+        q = np.array(q, dtype=float)  # copies: the caller may reuse its arrays
+        v = np.array(v, dtype=float)
+        status, tau, x, info = compiled.step(t, q, v, self.dt)
+        if status != 0:
+            cause = compiled.describe(status)
+            compiled.handed_over[cause] = compiled.handed_over.get(cause, 0) + 1
+            return None
+        self._last_finite = self._model_behind = (q, v)
+        self.consecutive_failures = 0
+        t_model, t_tasks, t_solve, damped = info.tolist()
+        solution = Solution(tau=tau, x=x, ok=True, status="solved",
+                            levels_solved=compiled.levels, damped=int(damped))
+        total = (time.perf_counter() - t_start) * 1e6
+        return ControlOutput(tau=tau, ok=True, status="solved", fallback=None,
+                             levels_solved=compiled.levels, solution=solution,
+                             timing_us={"model": t_model, "tasks": t_tasks, "solve": t_solve,
+                                        "total": total})
 
     def _evaluate(self, ctx: TaskContext) -> StackTerms:
         hard: list[tuple[Task, LinearTerm]] = []

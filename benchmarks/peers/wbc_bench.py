@@ -112,8 +112,10 @@ class _Common(stacks.IntegratedState):
         self.model = robot.pin_model
         self.nq, self.nv = robot.nq, robot.nv
         self.v = np.zeros(robot.nv)
+        solver, _, backend = solver.partition(" ")  # "proxsuite compiled": the C++ backend
         formulation = make_formulation("weighted", solver, "kinematic")
-        self.controller = Controller(robot, tasks, formulation, dt=stacks.DT)
+        self.controller = Controller(robot, tasks, formulation, dt=stacks.DT,
+                                     backend=backend or "python")
         self.controller.initialize(self.q)
         self.timings: list[dict[str, float]] = []
         self.t = 0.0
@@ -203,7 +205,7 @@ class PandaArm(_Common):
         self.notes = notes
 
     def track(self) -> dict[str, float]:
-        e = self.ee.tracking_errors(self.robot, self.t)  # at the step's state
+        e = self.ee.tracking_errors(self.controller.updated_model(), self.t)  # step's state
         return {"ee_position_mm": 1e3 * e["position"],
                 "ee_orientation_deg": float(self._np.degrees(e["orientation"]))}
 
@@ -290,7 +292,8 @@ class TalosHumanoid(_Common):
         self.notes = notes
 
     def track(self) -> dict[str, float]:
-        return {"com_mm": 1e3 * self.com.tracking_errors(self.robot, self.t)["position"]}
+        model = self.controller.updated_model()  # at the step's state
+        return {"com_mm": 1e3 * self.com.tracking_errors(model, self.t)["position"]}
 
     def final(self) -> dict[str, float]:
         """Drift of the soles over the run [mm] (the contacts hold them by velocity damping)."""

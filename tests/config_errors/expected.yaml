@@ -5,7 +5,7 @@
 circle_bad_plane: ':8: references.tool.plane: found ''xw''; expected one of xy, yz, xz'
 circle_missing_frequency: ':7: references.tool: missing required key ''frequency_hz'''
 circle_negative_radius: ':8: references.tool.radius: found -0.1; expected a number > 0'
-controller_unknown_key: ':6: controller.rate: unknown key; allowed here: formulation, '
+controller_unknown_key: ':6: controller.rate: unknown key; allowed here: backend, formulation, '
 disturbance_force_length: ':7: disturbances[0].force: found a list of 2; expected a list of 3 numbers'
 disturbance_unknown_body: ':7: disturbances[0].body: the plant has no body ''hand'''
 duration_inf: ':5: duration: found inf; expected a finite number'

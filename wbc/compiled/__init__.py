@@ -1,0 +1,287 @@
+"""The compiled backend: the whole control step in one C++ call (``controller.backend: compiled``).
+
+Why. On the 7-DOF arms the Python step costs 200–500 µs, of which Pinocchio takes about 5 and
+the QP solver 10–40: the rest is several hundred NumPy and binding calls of 0.2–3 µs each
+(benchmarks/PROFILE.md). No rearrangement of Python calls gets near TSID's or placo's
+10–30 µs; one compiled call per step does. `wbc/compiled/kernel.cpp` is that call: Pinocchio's
+C++ algorithms, the tasks' terms, the weighted QP's costs with their singularity damping, and
+ProxSuite's C++ solver, on buffers allocated once.
+
+What it is not: a second controller. The Python classes stay the definition. `CompiledStep`
+reads every parameter from the controller's own objects after `Controller.initialize`
+(the Pinocchio model joint by joint, each task's gains, mask, limits and reference), each C++
+piece is the twin of one Python function (kernel.cpp names it), and tests/test_compiled.py
+checks that both give the same model terms, task terms and torques. A step the kernel does not
+solve (a non-finite state or term, a QP that ProxSuite does not solve, a non-finite solution)
+is run again by the Python path, with its retries, DAQP fallback, diagnosis and safe torque:
+the compiled backend changes the time a step takes, never what a failing step does.
+
+What it covers (anything else is refused with the reason, `NotCompilableError`):
+
+- a fixed-base robot (no contacts), the weighted QP with the ProxSuite solver, either metric,
+  with the singularity damping;
+- tasks ``frame_pose``, ``frame_position``, ``frame_orientation`` (world task axes, no
+  integral action; position reference a set point or a `Circle`, orientation fixed),
+  ``posture`` (a set point), ``joint_limits``, ``torque_limits``.
+
+A task's reference may be replaced during a run (`Task.set_reference`): the kernel picks the
+new one up at the next step; one it cannot compile switches the controller back to the Python
+path, with a warning. Every other parameter (gains, masks, weights, levels, limits, a torque
+limit's ``scale``) is copied when the kernel is built, at `Controller.initialize`: call it again
+after changing one.
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from wbc.references import Circle, FixedOrientation, SetPoint
+
+if TYPE_CHECKING:
+    from wbc.controller import Controller
+
+log = logging.getLogger("wbc.compiled")
+
+#: the kernel's step statuses (kernel.cpp, ``enum Status``)
+STATUS = {0: "solved", 1: "non-finite state (q or v)", 2: "non-finite task term",
+          3: "QP not solved by the compiled ProxSuite", 4: "non-finite solution"}
+
+
+class NotCompilableError(ValueError):
+    """The controller uses something the compiled kernel does not implement (the message
+    lists every such thing)."""
+
+
+def kernel_module() -> Any:
+    """The extension `wbc.compiled._kernel`; NotCompilableError says why when it is missing."""
+    try:
+        from wbc.compiled import _kernel
+    except ImportError as exc:
+        raise NotCompilableError(
+            f"the compiled kernel is not built ({exc}); reinstall wbc with a C++17 compiler "
+            "(`pip install -e .` builds wbc/compiled/kernel.cpp)") from None
+    return _kernel
+
+
+def _se3_matrix(placement) -> np.ndarray:
+    return np.asarray(placement.homogeneous, dtype=float)
+
+
+def build_model(kernel: Any, pin_model) -> None:
+    """Rebuild ``pin_model`` in the kernel: joints (type, parent, placement), the inertia each
+    joint carries, armature and gravity. Raises NotCompilableError for a joint type it lacks."""
+    for j in range(1, pin_model.njoints):
+        joint = pin_model.joints[j]
+        kind = joint.shortname()
+        axis = np.zeros(3)
+        if kind in ("JointModelRevoluteUnaligned", "JointModelPrismaticUnaligned"):
+            axis = np.asarray(joint.extract().axis, dtype=float)
+        inertia = pin_model.inertias[j]
+        try:
+            kernel.add_joint(kind, int(pin_model.parents[j]),
+                             _se3_matrix(pin_model.jointPlacements[j]), axis, pin_model.names[j],
+                             float(inertia.mass), np.asarray(inertia.lever, dtype=float),
+                             np.asarray(inertia.inertia, dtype=float))
+        except ValueError as exc:
+            raise NotCompilableError(str(exc)) from None
+    kernel.set_dynamics(np.asarray(pin_model.armature, dtype=float),
+                        np.asarray(pin_model.gravity.linear, dtype=float))
+
+
+# --------------------------------------------------------------------------- tasks
+#: task class → function(kernel, index, task, model, frames) that adds it to the kernel and
+#: returns its reference syncer (or None), or raises NotCompilableError
+Compiler = Callable[..., "Callable[[], bool] | None"]
+_COMPILERS: dict[type, Compiler] = {}
+
+
+def compiles(*classes: type) -> Callable[[Compiler], Compiler]:
+    """Register the kernel counterpart of task classes (exact classes: a subclass that changes
+    `compute` is not the same task)."""
+
+    def decorate(fn: Compiler) -> Compiler:
+        for cls in classes:
+            _COMPILERS[cls] = fn
+        return fn
+
+    return decorate
+
+
+def _frame_slot(kernel: Any, model, frames: dict[str, int], name: str) -> int:
+    if name not in frames:
+        pm = model.pin_model
+        frame = pm.frames[model.frame_id(name)]
+        frames[name] = kernel.add_frame(name, int(frame.parentJoint),
+                                        _se3_matrix(frame.placement))
+    return frames[name]
+
+
+def _register_frame_tasks() -> None:
+    from wbc.tasks.frame_orientation import FrameOrientationTask
+    from wbc.tasks.frame_pose import FramePoseTask
+    from wbc.tasks.frame_position import FramePositionTask
+
+    @compiles(FramePoseTask, FramePositionTask, FrameOrientationTask)
+    def frame_task(kernel, index, task, model, frames):
+        problems = []
+        if task.task_frame != "world":
+            problems.append(f"task_frame {task.task_frame!r} (only 'world' is compiled)")
+        if np.any(task.ki):
+            problems.append("integral action (ki > 0)")
+        if problems:
+            raise NotCompilableError(f"task {task.name!r}: " + ", ".join(problems))
+        slot = _frame_slot(kernel, model, frames, task.frame)
+        linear, angular = "linear" in task.components, "angular" in task.components
+        kernel.add_frame_task(task.name, task.level, task.weight, slot, linear, angular,
+                              np.flatnonzero(task.mask).tolist(), task.kp, task.kd)
+        state: dict[str, Any] = {}
+
+        def sync() -> bool:
+            ref = task.reference
+            if ref.position is not state.get("p"):
+                if not _set_position(kernel, index, task.name, ref.position):
+                    return False
+                state["p"] = ref.position
+            if ref.orientation is not state.get("R"):
+                if ref.orientation is not None:
+                    if type(ref.orientation) is not FixedOrientation:
+                        log.warning("task %r: orientation reference %s is not compiled",
+                                    task.name, type(ref.orientation).__name__)
+                        return False
+                    kernel.set_orientation_fixed(index, ref.orientation.rotation)
+                state["R"] = ref.orientation
+            return True
+
+        if not sync():
+            raise NotCompilableError(f"task {task.name!r}: its reference is not compiled (set "
+                                "points, circles and fixed orientations are)")
+        return sync
+
+
+def _set_position(kernel: Any, index: int, name: str, ref) -> bool:
+    if ref is None:
+        return True
+    if type(ref) is SetPoint:
+        kernel.set_position_setpoint(index, ref.value)
+    elif type(ref) is Circle:
+        e1, e2 = int(np.flatnonzero(ref.e1)[0]), int(np.flatnonzero(ref.e2)[0])
+        kernel.set_position_circle(index, ref.center, ref.radius, e1, e2, ref.frequency,
+                                   ref.phase)
+    else:
+        log.warning("task %r: position reference %s is not compiled", name, type(ref).__name__)
+        return False
+    return True
+
+
+def _register_joint_tasks() -> None:
+    from wbc.tasks.joint_limits import JointLimitsTask
+    from wbc.tasks.posture import PostureTask
+    from wbc.tasks.torque_limits import TorqueLimitsTask
+
+    @compiles(PostureTask)
+    def posture(kernel, index, task, model, frames):
+        if type(task.reference) is not SetPoint:
+            raise NotCompilableError(f"task {task.name!r}: posture reference "
+                                f"{type(task.reference).__name__} (only a set point is compiled)")
+        kernel.add_posture(task.name, task.level, task.weight, task._q_idx.tolist(),
+                           model.actuated.tolist(), task.kp, task.kd, task.reference.value)
+        state = {"ref": task.reference}
+
+        def sync() -> bool:
+            ref = task.reference
+            if ref is not state["ref"]:
+                if type(ref) is not SetPoint:
+                    log.warning("task %r: posture reference %s is not compiled", task.name,
+                                type(ref).__name__)
+                    return False
+                kernel.set_posture_target(index, ref.value)
+                state["ref"] = ref
+            return True
+
+        return sync
+
+    @compiles(JointLimitsTask)
+    def joint_limits(kernel, index, task, model, frames):
+        kernel.add_joint_limits(task.name, task.level, task._q_idx.tolist(),
+                                task._v_idx.tolist(), task.q_min, task.q_max, task.dq_max,
+                                task.ddq_max)
+
+    @compiles(TorqueLimitsTask)
+    def torque_limits(kernel, index, task, model, frames):
+        kernel.add_torque_limits(task.name, task.level, task.scale)
+
+
+_register_frame_tasks()
+_register_joint_tasks()
+
+
+# --------------------------------------------------------------------------- the step
+class CompiledStep:
+    """The kernel built from an initialised `Controller`; `step` returns the controller's
+    `ControlOutput`, or None when the Python path must run this step."""
+
+    def __init__(self, controller: Controller) -> None:
+        from wbc.formulations.weighted import WeightedQP
+        from wbc.qp import ProxSuiteSolver
+
+        model, formulation = controller.model, controller.formulation
+        problems = []
+        if not isinstance(formulation, WeightedQP):
+            problems.append(f"formulation {formulation.name!r} (only 'weighted' is compiled)")
+        elif not isinstance(formulation.solver, ProxSuiteSolver):
+            problems.append(f"solver {formulation.solver.name!r} (only 'proxsuite' is compiled)")
+        if model.base_kind != "fixed" or controller.layout.nf:
+            problems.append(f"a {model.base_kind} base with {len(controller.layout.contacts)} "
+                            "contacts (only a fixed base without contacts is compiled)")
+        for task in controller.tasks:
+            if type(task) not in _COMPILERS:
+                problems.append(f"task {task.name!r} of type {task.type_name!r}")
+        if problems:
+            raise NotCompilableError("the compiled backend does not implement: "
+                                     + "; ".join(problems))
+        kernel = kernel_module().Kernel()
+        build_model(kernel, model.pin_model)
+        kernel.set_actuators(model.actuated.tolist(), model.tau_min, model.tau_max)
+        frames: dict[str, int] = {}
+        self._syncs = []
+        for index, task in enumerate(controller.tasks):
+            sync = _COMPILERS[type(task)](kernel, index, task, model, frames)
+            if sync is not None:
+                self._syncs.append(sync)
+        solver, damping = formulation.solver, formulation.singularity
+        kernel.set_formulation(formulation.metric == "dynamic", damping.threshold,
+                               damping.threshold if damping.max_damping is None
+                               else damping.max_damping,
+                               solver.tolerance, solver.max_iter, solver.max_iter_inner)
+        kernel.finalize()
+        offsets = np.array(kernel.joint_offsets()).reshape(-1, 2)
+        expected = [(j.idx_q, j.idx_v) for j in list(model.pin_model.joints)[1:]]
+        if kernel.nq != model.nq or kernel.nv != model.nv or \
+                [tuple(o) for o in offsets.tolist()] != expected:
+            raise NotCompilableError("the kernel's model does not match Pinocchio's joint layout")
+        self.kernel = kernel
+        self._tau, self._x, self._info = kernel.outputs()  # views, overwritten by each step
+        self.levels = len({t.level for t in controller.tasks if t.level > 0})
+        #: steps the kernel handed to the Python path, by cause
+        self.handed_over: dict[str, int] = {}
+
+    def references_current(self) -> bool:
+        """Bring replaced references into the kernel; False when one cannot be compiled."""
+        return all(sync() for sync in self._syncs)
+
+    def describe(self, status: int) -> str:
+        """The cause of a step's status (with the task, for a non-finite term)."""
+        cause = STATUS.get(status, f"status {status}")
+        culprit = self.kernel.culprit
+        return f"{cause} (task {culprit!r})" if culprit else cause
+
+    def step(self, t: float, q: np.ndarray, v: np.ndarray, dt: float
+             ) -> tuple[int, np.ndarray, np.ndarray, np.ndarray]:
+        """(status, τ, x, info) of one kernel step: τ and x are fresh arrays, info the kernel's
+        view (model, tasks, solve µs, damped directions), valid until the next step."""
+        status = self.kernel.step(t, q, v, dt)
+        return status, self._tau.copy(), self._x.copy(), self._info

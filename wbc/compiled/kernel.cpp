@@ -1,0 +1,924 @@
+// The compiled control step of wbc: the same step as the Python path, in one call.
+//
+//     (q, v) -> model update -> every task's linear term -> weighted QP -> tau
+//
+// Python builds a `Kernel` from the controller's objects (wbc/compiled/__init__.py): the
+// Pinocchio model joint by joint, then one C++ task per Python task, with the same
+// parameters. Each piece below is the C++ twin of one Python function and says which; the
+// Python code holds the derivations, the tests (tests/test_compiled.py) check that the two
+// give the same terms and torques. Nothing here allocates in `step` after the first call
+// with a given problem shape.
+//
+// Status of a step (`Kernel.step`): 0 solved; anything else (a non-finite state or term, a
+// QP that did not solve, a non-finite solution) is reported to Python, which runs that step
+// through the Python path, with its retries, diagnosis and safe torque.
+
+#include <pinocchio/multibody.hpp>
+#include <pinocchio/algorithm/aba.hpp>
+#include <pinocchio/algorithm/center-of-mass.hpp>
+#include <pinocchio/algorithm/compute-all-terms.hpp>
+#include <pinocchio/algorithm/frames.hpp>
+#include <pinocchio/algorithm/jacobian.hpp>
+#include <pinocchio/algorithm/kinematics.hpp>
+#include <pinocchio/spatial.hpp>
+
+#include <proxsuite/proxqp/dense/dense.hpp>
+
+#include <pybind11/eigen.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <numeric>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace py = pybind11;
+
+namespace wbc {
+
+using Vec = Eigen::VectorXd;
+using Mat = Eigen::MatrixXd;
+using Vec3 = Eigen::Vector3d;
+using Mat3 = Eigen::Matrix3d;
+using Mat4 = Eigen::Matrix4d;
+using Clock = std::chrono::steady_clock;
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+enum Status : int {
+  kSolved = 0,
+  kNonFiniteState = 1,
+  kNonFiniteTerm = 2,
+  kQPFailed = 3,
+  kNonFiniteSolution = 4,
+};
+
+inline double micros(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double, std::micro>(b - a).count();
+}
+
+inline pinocchio::SE3 se3(const Mat4& T) {
+  return pinocchio::SE3(Mat3(T.topLeftCorner<3, 3>()), Vec3(T.topRightCorner<3, 1>()));
+}
+
+// --------------------------------------------------------------------------- the model
+// wbc.model.RobotModel.update and its frame accessors (world-aligned: LOCAL_WORLD_ALIGNED).
+struct FrameSlot {
+  pinocchio::FrameIndex id;
+  Mat J;             // 6 x nv
+  Eigen::Matrix<double, 6, 1> velocity, drift;
+  long stamp = -1;   // update count at which J, velocity and drift were computed
+};
+
+struct Robot {
+  pinocchio::Model model;
+  std::unique_ptr<pinocchio::Data> data;
+  std::vector<int> actuated;  // velocity index of each actuator
+  Vec tau_min, tau_max;
+  Mat M, Minv;
+  Vec h, zero_v;
+  long updates = 0;
+  long minv_stamp = -1;
+  std::vector<FrameSlot> frames;
+
+  void finalize() {
+    data = std::make_unique<pinocchio::Data>(model);
+    M = Mat::Zero(model.nv, model.nv);
+    Minv = Mat::Zero(model.nv, model.nv);
+    h = Vec::Zero(model.nv);
+    zero_v = Vec::Zero(model.nv);
+  }
+
+  int na() const { return static_cast<int>(actuated.size()); }
+
+  // computeAllTerms, then the second-order kinematics with v̇ = 0 (data.a: the drift J̇ v)
+  void update(const Eigen::Ref<const Vec>& q, const Eigen::Ref<const Vec>& v) {
+    pinocchio::computeAllTerms(model, *data, q, v);
+    pinocchio::centerOfMass(model, *data, q, v, zero_v);
+    pinocchio::updateFramePlacements(model, *data);
+    M = data->M.selfadjointView<Eigen::Upper>();  // Pinocchio fills the upper triangle
+    h = data->nle;
+    ++updates;
+  }
+
+  const Mat& M_inv(const Eigen::Ref<const Vec>& q) {
+    if (minv_stamp != updates) {
+      pinocchio::computeMinverse(model, *data, q);
+      Minv = data->Minv.selfadjointView<Eigen::Upper>();
+      minv_stamp = updates;
+    }
+    return Minv;
+  }
+
+  FrameSlot& frame(int slot) {
+    FrameSlot& f = frames[slot];
+    if (f.stamp != updates) {
+      f.J.setZero();
+      pinocchio::getFrameJacobian(model, *data, f.id, pinocchio::LOCAL_WORLD_ALIGNED, f.J);
+      f.velocity =
+          pinocchio::getFrameVelocity(model, *data, f.id, pinocchio::LOCAL_WORLD_ALIGNED)
+              .toVector();
+      f.drift = pinocchio::getFrameClassicalAcceleration(model, *data, f.id,
+                                                          pinocchio::LOCAL_WORLD_ALIGNED)
+                    .toVector();
+      f.stamp = updates;
+    }
+    return f;
+  }
+};
+
+// --------------------------------------------------------------------------- terms, tasks
+// wbc.tasks.base.LinearTerm: l <= A x <= u, or A x = b (lower = upper = b).
+struct Term {
+  Mat A;
+  Vec lower, upper;
+  bool equality = true;
+
+  bool finite() const {
+    if (!A.allFinite()) return false;
+    if (equality) return lower.allFinite();
+    return !(lower.array().isNaN().any() || upper.array().isNaN().any());
+  }
+};
+
+struct StepContext {
+  Robot& robot;
+  const Eigen::Ref<const Vec>& q;
+  const Eigen::Ref<const Vec>& v;
+  double t, dt;
+};
+
+struct Task {
+  std::string name;
+  int level = 1;
+  double weight = 1.0;
+  Term term;
+
+  virtual ~Task() = default;
+  virtual void compute(StepContext& ctx) = 0;
+};
+
+// wbc.tasks.frame.FrameTask.compute, world task axes, no integral action:
+//   A = J[rows] (v̇ columns), b = (ẍ_d + K_d (ẋ_d − ẋ) + K_p e − J̇ v)[rows],
+//   e = (p_d − p; log3(R_d Rᵀ)).
+struct FrameTask : Task {
+  int slot = 0;
+  bool linear = true, angular = true;  // the components, in this order
+  std::vector<int> rows;               // selected rows of the stacked components (mask)
+  Vec kp, kd;                          // 3 per component
+  // position reference: 0 set point (p_set), 1 circle (wbc.references.Circle)
+  int position_kind = 0;
+  Vec3 p_set = Vec3::Zero(), center = Vec3::Zero();
+  double radius = 0.0, omega = 0.0, phase = 0.0;
+  int e1 = 0, e2 = 2;
+  Mat3 R_ref = Mat3::Identity();  // orientation reference: fixed (FixedOrientation)
+  Vec err, derr, ff, drift, b6;
+  Mat J6;
+
+  void setup(int nv, int n) {
+    const int size = 3 * (int(linear) + int(angular));
+    err = derr = ff = drift = b6 = Vec::Zero(size);
+    J6 = Mat::Zero(size, nv);
+    term.A = Mat::Zero(rows.size(), n);
+    term.lower = term.upper = Vec::Zero(rows.size());
+    term.equality = true;
+  }
+
+  void compute(StepContext& ctx) override {
+    FrameSlot& f = ctx.robot.frame(slot);
+    const pinocchio::SE3& oMf = ctx.robot.data->oMf[f.id];
+    int k = 0;
+    if (linear) {
+      Vec3 p = p_set, dp = Vec3::Zero(), ddp = Vec3::Zero();
+      if (position_kind == 1) {  // Circle.sample
+        const double phi = omega * ctx.t + phase, c = std::cos(phi), s = std::sin(phi);
+        p = center;
+        p[e1] += radius * c;
+        p[e2] += radius * s;
+        dp[e1] = radius * omega * -s;
+        dp[e2] = radius * omega * c;
+        ddp[e1] = -radius * omega * omega * c;
+        ddp[e2] = -radius * omega * omega * s;
+      }
+      err.segment<3>(0) = p - oMf.translation();
+      derr.segment<3>(0) = dp - f.velocity.head<3>();
+      ff.segment<3>(0) = ddp;
+      drift.segment<3>(0) = f.drift.head<3>();
+      J6.topRows<3>() = f.J.topRows<3>();
+      k = 3;
+    }
+    if (angular) {
+      err.segment<3>(k) = pinocchio::log3(Mat3(R_ref * oMf.rotation().transpose()));
+      derr.segment<3>(k) = -f.velocity.tail<3>();
+      ff.segment<3>(k).setZero();
+      drift.segment<3>(k) = f.drift.tail<3>();
+      J6.middleRows<3>(k) = f.J.bottomRows<3>();
+    }
+    b6 = ff + kd.cwiseProduct(derr) + kp.cwiseProduct(err) - drift;
+    const int nv = ctx.robot.model.nv;
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+      term.A.row(i).head(nv) = J6.row(rows[i]);
+      term.lower[i] = b6[rows[i]];
+    }
+    term.upper = term.lower;
+  }
+};
+
+// wbc.tasks.posture.PostureTask.compute with a set point:
+//   S v̇ = K_d (0 − q̇) + K_p (q_d − q) on the actuated joints.
+struct PostureTask : Task {
+  std::vector<int> q_idx, v_idx;
+  Vec kp, kd, target;
+
+  void setup(int n) {
+    const int na = static_cast<int>(v_idx.size());
+    term.A = Mat::Zero(na, n);
+    for (int i = 0; i < na; ++i) term.A(i, v_idx[i]) = 1.0;
+    term.lower = term.upper = Vec::Zero(na);
+    term.equality = true;
+  }
+
+  void compute(StepContext& ctx) override {
+    for (std::size_t i = 0; i < v_idx.size(); ++i) {
+      const double e = target[i] - ctx.q[q_idx[i]];
+      term.lower[i] = 0.0 + kd[i] * (0.0 - ctx.v[v_idx[i]]) + kp[i] * e;
+    }
+    term.upper = term.lower;
+  }
+};
+
+// wbc.tasks.joint_limits.ViableBounds (Del Prete 2018), entry by entry in the same order.
+struct JointLimitsTask : Task {
+  std::vector<int> q_idx, v_idx;
+  Vec q_min, q_max, dq_max, ddq_max;
+
+  void setup(int n) {
+    const int na = static_cast<int>(v_idx.size());
+    term.A = Mat::Zero(na, n);
+    for (int i = 0; i < na; ++i) term.A(i, v_idx[i]) = 1.0;
+    term.lower = term.upper = Vec::Zero(na);
+    term.equality = false;
+  }
+
+  // the largest q̈ after which the joint can still brake with a before `limit`
+  static double viable(double q, double dq, double limit, double a_dt2, double dt,
+                       double dt2, double neg_a) {
+    const double disc = a_dt2 * (a_dt2 - 4.0 * dq * dt + 8.0 * (limit - q));
+    const double root =
+        (-(2.0 * dq * dt + a_dt2) + std::sqrt(std::max(disc, 0.0))) / (2.0 * dt2);
+    return disc >= 0.0 ? root : neg_a;
+  }
+
+  void compute(StepContext& ctx) override {
+    const double dt = ctx.dt, dt2 = dt * dt;
+    for (std::size_t i = 0; i < v_idx.size(); ++i) {
+      const double q = ctx.q[q_idx[i]], dq = ctx.v[v_idx[i]], a = ddq_max[i];
+      const double a_dt2 = a * dt2, dt_dq = dt * dq;
+      const double pos_u = 2.0 * (q_max[i] - q - dt_dq) / dt2;
+      const double pos_l = 2.0 * (q_min[i] - q - dt_dq) / dt2;
+      const double via_u = viable(q, dq, q_max[i], a_dt2, dt, dt2, -a);
+      const double via_l = viable(-q, -dq, -q_min[i], a_dt2, dt, dt2, -a);
+      const double vel_u = (dq_max[i] - dq) / dt, vel_l = (-dq_max[i] - dq) / dt;
+      double upper = std::min(std::min(pos_u, via_u), std::min(vel_u, a));
+      double lower = std::max(std::max(pos_l, -via_l), std::max(vel_l, -a));
+      if (lower > upper) {  // brake towards the middle of the range
+        const double inward = q > 0.5 * (q_min[i] + q_max[i]) ? lower : upper;
+        lower = upper = inward;
+      }
+      term.lower[i] = lower;
+      term.upper[i] = upper;
+    }
+  }
+};
+
+// wbc.tasks.torque_limits.TorqueLimitsTask.compute:
+//   s τ_min − h ≤ S M v̇ ≤ s τ_max − h (actuated rows).
+struct TorqueLimitsTask : Task {
+  double scale = 1.0;
+
+  void setup(int na, int n) {
+    term.A = Mat::Zero(na, n);
+    term.lower = term.upper = Vec::Zero(na);
+    term.equality = false;
+  }
+
+  void compute(StepContext& ctx) override {
+    Robot& r = ctx.robot;
+    const int nv = r.model.nv;
+    for (int i = 0; i < r.na(); ++i) {
+      const int j = r.actuated[i];
+      term.A.row(i).head(nv) = r.M.row(j);
+      term.lower[i] = scale * r.tau_min[i] - r.h[j];
+      term.upper[i] = scale * r.tau_max[i] - r.h[j];
+    }
+  }
+};
+
+// --------------------------------------------------------------------------- formulation
+// wbc.formulations.base: the residual metric, the singularity damping, the costs.
+struct Damping {
+  double threshold = 0.08;  // ε (0: off)
+  double lam_max = 0.08;    // λ_max
+
+  double damping_sq(double g) const {  // SingularityDamping.damping_sq
+    if (threshold == 0.0) return 0.0;
+    return lam_max * lam_max * std::max(1.0 - (g / threshold) * (g / threshold), 0.0);
+  }
+};
+
+constexpr double kHessianRegularization = 1e-10;
+constexpr double kMaxPriorityRatio = 1e6;
+
+inline double floor_of(const Vec& sigma_sq) {  // base._floor
+  return 1e-9 * sigma_sq.sum() / std::max<Eigen::Index>(sigma_sq.size(), 1) + 1e-12;
+}
+
+inline void sym_eig(const Mat& S, Vec& w, Mat& V) {  // base._eigh (ascending, clipped at 0)
+  Eigen::SelfAdjointEigenSolver<Mat> es(0.5 * (S + S.transpose()));
+  if (es.info() != Eigen::Success) throw std::runtime_error("eigendecomposition failed");
+  w = es.eigenvalues().cwiseMax(0.0);
+  V = es.eigenvectors();
+}
+
+inline Mat spd_inverse(const Mat& A) {  // wbc.linalg.spd_inverse
+  Eigen::LLT<Mat> llt(A);
+  if (llt.info() != Eigen::Success) throw std::runtime_error("matrix is not positive definite");
+  Mat inv = llt.solve(Mat::Identity(A.rows(), A.cols()));
+  return 0.5 * (inv + inv.transpose());
+}
+
+struct Cost {  // weight · ½‖A x − b‖²_W as (H, g)
+  Mat H;
+  Vec g;
+  int damped = 0;
+};
+
+class WeightedQP {
+ public:
+  bool dynamic = true;  // residual metric: Λ (dynamic) or identity (kinematic)
+  Damping damping;
+  double tolerance = 1e-7;
+  int max_iter = 50, max_iter_in = 10;
+
+  // wbc.formulations.weighted.WeightedQP.solve; returns a Status
+  int solve(Robot& robot, const Eigen::Ref<const Vec>& q,
+            const std::vector<Task*>& hard, const std::vector<std::vector<Task*>>& levels,
+            int n, Vec& x, int& damped) {
+    // the costs from the last level up (each level's damping reference x_ref is the
+    // unconstrained minimiser of the levels below)
+    const int L = static_cast<int>(levels.size());
+    costs_.assign(L, {});
+    H_below_.setZero(n, n);
+    g_below_.setZero(n);
+    damped = 0;
+    for (int k = L - 1; k >= 0; --k) {
+      bool have_ref = false;
+      for (Task* task : levels[k]) {
+        if (!task->term.equality) continue;
+        costs_[k].push_back(cost(robot, q, *task, n, have_ref));
+        damped += costs_[k].back().damped;
+      }
+      for (const Cost& c : costs_[k]) {
+        H_below_ += c.H;
+        g_below_ += c.g;
+      }
+    }
+    // summed again from the first level down, in the stack's order
+    H_.setZero(n, n);
+    g_.setZero(n);
+    for (int k = 0; k < L; ++k)
+      for (const Cost& c : costs_[k]) {
+        H_ += c.H;
+        g_ += c.g;
+      }
+    // hard equalities, then hard inequalities, then the levels' inequalities
+    int n_eq = 0, n_in = 0;
+    for (Task* t : hard) (t->term.equality ? n_eq : n_in) += int(t->term.A.rows());
+    for (const auto& level : levels)
+      for (Task* t : level)
+        if (!t->term.equality) n_in += int(t->term.A.rows());
+    A_.resize(n_eq, n);
+    b_.resize(n_eq);
+    C_.resize(n_in, n);
+    l_.resize(n_in);
+    u_.resize(n_in);
+    int ie = 0, ii = 0;
+    auto put_ineq = [&](const Term& term) {
+      const int m = int(term.A.rows());
+      C_.middleRows(ii, m) = term.A;
+      l_.segment(ii, m) = term.lower.cwiseMax(-1e20);  // ProxSuite wants finite bounds
+      u_.segment(ii, m) = term.upper.cwiseMin(1e20);
+      ii += m;
+    };
+    for (Task* t : hard) {
+      const Term& term = t->term;
+      const int m = int(term.A.rows());
+      if (term.equality) {
+        A_.middleRows(ie, m) = term.A;
+        b_.segment(ie, m) = term.lower;
+        ie += m;
+      } else {
+        put_ineq(term);
+      }
+    }
+    for (const auto& level : levels)
+      for (Task* t : level)
+        if (!t->term.equality) put_ineq(t->term);
+    regularize(H_);
+    // QPSolver.solve: scale the objective so that max |H_ii| = 1
+    const double scale = H_.size() ? H_.diagonal().cwiseAbs().maxCoeff() : 1.0;
+    if (!std::isfinite(scale)) return kQPFailed;
+    if (scale > 0.0) {
+      H_ /= scale;
+      g_ /= scale;
+    }
+    return qp_solve(n, n_eq, n_in, x);
+  }
+
+  void reset() { shape_ = {-1, -1, -1}; }
+
+ private:
+  std::vector<std::vector<Cost>> costs_;
+  Mat H_below_, H_, A_, C_;
+  Vec g_below_, g_, b_, l_, u_, x_ref_;
+  std::unique_ptr<proxsuite::proxqp::dense::QP<double>> qp_;
+  std::array<int, 3> shape_{-1, -1, -1};
+
+  static void regularize(Mat& H) {  // base.regularize
+    const double diag = H.size() ? H.diagonal().cwiseAbs().maxCoeff() : 1.0;
+    H.diagonal().array() += kHessianRegularization * std::max(diag, 1.0);
+  }
+
+  // the unconstrained minimiser of the levels below: regularize(H_below) x = −g_below
+  const Vec* reference(bool& have_ref) {
+    if (!have_ref) {
+      have_ref = true;
+      if ((H_below_.array() != 0.0).any()) {
+        Mat Hr = H_below_;
+        regularize(Hr);
+        Eigen::LLT<Mat> llt(Hr);
+        if (llt.info() != Eigen::Success)
+          throw std::runtime_error("matrix is not positive definite");
+        x_ref_ = llt.solve(-g_below_);
+      } else {
+        x_ref_.resize(0);
+      }
+    }
+    return x_ref_.size() ? &x_ref_ : nullptr;
+  }
+
+  // base.task_cost + base.least_squares_cost for an equality task on v̇
+  Cost cost(Robot& robot, const Eigen::Ref<const Vec>& q, const Task& task, int n,
+            bool& have_ref) {
+    const Term& term = task.term;
+    const Mat& A = term.A;
+    const Vec& b = term.lower;
+    const int m = int(A.rows()), nv = robot.model.nv;
+    Cost out;
+    const bool any = (A.array() != 0.0).any();  // a task switched off has A = 0
+    if (any && damping.threshold != 0.0) {
+      // base.spectrum
+      const auto Av = A.leftCols(nv);
+      const Mat K = Av * Av.transpose();
+      Mat K_shift = K;
+      K_shift.diagonal().array() -= damping.threshold * damping.threshold;
+      Eigen::LLT<Mat> llt(K_shift);
+      if (llt.info() != Eigen::Success) {
+        Vec kappa, sigma_sq;
+        Mat Wk, U;
+        sym_eig(K, kappa, Wk);
+        if (dynamic) {
+          sym_eig(Av * robot.M_inv(q) * Av.transpose(), sigma_sq, U);
+        } else {
+          sigma_sq = kappa;
+          U = Wk;
+        }
+        const double tiny = 1e-12 * kappa.sum() / m + 1e-300;
+        const Mat WU = Wk.transpose() * U;
+        Vec inv_g_sq(m);
+        for (int j = 0; j < m; ++j) {
+          double s = 0.0;
+          for (int i = 0; i < m; ++i) s += WU(i, j) * WU(i, j) / std::max(kappa[i], tiny);
+          inv_g_sq[j] = s;
+        }
+        // np.argsort(inv_g_sq, kind="stable")[::-1]
+        std::vector<int> order(m);
+        std::iota(order.begin(), order.end(), 0);
+        std::stable_sort(order.begin(), order.end(),
+                         [&](int a, int c) { return inv_g_sq[a] < inv_g_sq[c]; });
+        std::reverse(order.begin(), order.end());
+        Vec ig(m), ss(m), lam_sq(m), g_sq(m);
+        Mat Uo(m, m);
+        for (int i = 0; i < m; ++i) {
+          ig[i] = inv_g_sq[order[i]];
+          ss[i] = sigma_sq[order[i]];
+          Uo.col(i) = U.col(order[i]);
+          g_sq[i] = 1.0 / ig[i];
+          lam_sq[i] = damping.damping_sq(std::sqrt(g_sq[i]));
+        }
+        int d = 0;
+        for (int i = 0; i < m; ++i) d += (lam_sq[i] * kMaxPriorityRatio > g_sq[i]);
+        if (d > 0) {
+          Vec phi = Vec::Ones(m);
+          for (int i = 0; i < d; ++i) phi[i] = g_sq[i] / (g_sq[i] + lam_sq[i]);
+          const Vec* x0 = reference(have_ref);
+          const Vec residual = x0 ? Vec(b - A * (*x0)) : b;
+          const Vec b_hat =
+              b - Uo * ((Vec::Ones(m) - phi).cwiseProduct(Uo.transpose() * residual));
+          Mat W;
+          if (dynamic) {  // Spectrum.damped_inertia
+            const double delta = floor_of(ss);
+            W = Uo * (phi.array() / (ss.array() + delta)).matrix().asDiagonal() *
+                Uo.transpose();
+            W = 0.5 * (W + W.transpose()).eval();
+          } else {
+            W = Uo * phi.asDiagonal() * Uo.transpose();
+          }
+          least_squares(A, b_hat, &W, task.weight, out);
+          out.damped = d;
+          return out;
+        }
+      }
+    }
+    if (dynamic && any) {
+      // base.residual_weight: Λ = (A M⁻¹ Aᵀ + δ I)⁻¹
+      const auto Av = A.leftCols(nv);
+      Mat inv_lam = Av * robot.M_inv(q) * Av.transpose();
+      const Vec diag = inv_lam.diagonal();
+      inv_lam.diagonal().array() += floor_of(diag);
+      const Mat W = spd_inverse(inv_lam);
+      least_squares(A, b, &W, task.weight, out);
+    } else if (dynamic) {
+      // A = 0: Λ of a zero A is (δ I)⁻¹ with δ = 1e-12; its cost is zero either way
+      const Mat W = Mat::Identity(m, m) / 1e-12;
+      least_squares(A, b, &W, task.weight, out);
+    } else {
+      least_squares(A, b, nullptr, task.weight, out);
+    }
+    (void)n;
+    return out;
+  }
+
+  static void least_squares(const Mat& A, const Vec& b, const Mat* W, double weight,
+                            Cost& out) {  // base.least_squares_cost
+    if (W) {
+      const Mat WA = (*W) * A;
+      out.H = weight * (A.transpose() * WA);
+      out.g = -weight * (WA.transpose() * b);
+    } else {
+      out.H = weight * (A.transpose() * A);
+      out.g = -weight * (A.transpose() * b);
+    }
+  }
+
+  // wbc.qp.ProxSuiteSolver._solve's first attempt (created once per shape, warm-started)
+  int qp_solve(int n, int n_eq, int n_in, Vec& x) {
+    using namespace proxsuite::proxqp;
+    const std::array<int, 3> shape{n, n_eq, n_in};
+    if (shape != shape_) {
+      qp_ = std::make_unique<dense::QP<double>>(n, n_eq, n_in);
+      qp_->settings.eps_abs = tolerance;
+      qp_->settings.eps_rel = 0.0;
+      qp_->settings.max_iter = max_iter;
+      qp_->settings.max_iter_in = max_iter_in;
+      qp_->settings.verbose = false;
+      qp_->settings.initial_guess = InitialGuessStatus::EQUALITY_CONSTRAINED_INITIAL_GUESS;
+      qp_->init(H_, g_, A_, b_, C_, l_, u_);
+      shape_ = shape;
+    } else {
+      qp_->settings.initial_guess = InitialGuessStatus::WARM_START_WITH_PREVIOUS_RESULT;
+      qp_->update(H_, g_, A_, b_, C_, l_, u_);
+    }
+    qp_->solve();
+    if (qp_->results.info.status != QPSolverOutput::PROXQP_SOLVED) {
+      reset();  // start cold next time (the Python path handles this step)
+      return kQPFailed;
+    }
+    x = qp_->results.x;
+    if (!x.allFinite()) {
+      reset();
+      return kNonFiniteSolution;
+    }
+    return kSolved;
+  }
+};
+
+// --------------------------------------------------------------------------- the kernel
+class Kernel {
+ public:
+  Kernel() = default;
+
+  // ---- model (wbc.model.RobotModel's Pinocchio model, rebuilt joint by joint)
+  int add_joint(const std::string& type, int parent, const Mat4& placement, const Vec3& axis,
+                const std::string& name, double mass, const Vec3& lever, const Mat3& inertia) {
+    using namespace pinocchio;
+    JointModel joint;
+    if (type == "JointModelRX") joint = JointModelRX();
+    else if (type == "JointModelRY") joint = JointModelRY();
+    else if (type == "JointModelRZ") joint = JointModelRZ();
+    else if (type == "JointModelRevoluteUnaligned") joint = JointModelRevoluteUnaligned(axis);
+    else if (type == "JointModelPX") joint = JointModelPX();
+    else if (type == "JointModelPY") joint = JointModelPY();
+    else if (type == "JointModelPZ") joint = JointModelPZ();
+    else if (type == "JointModelPrismaticUnaligned") joint = JointModelPrismaticUnaligned(axis);
+    else if (type == "JointModelFreeFlyer") joint = JointModelFreeFlyer();
+    else throw std::invalid_argument("joint " + name + ": type " + type + " is not compiled");
+    const JointIndex id = robot_.model.addJoint(JointIndex(parent), joint, se3(placement), name);
+    robot_.model.appendBodyToJoint(id, Inertia(mass, lever, Symmetric3(inertia)),
+                                   SE3::Identity());
+    return int(id);
+  }
+
+  void set_dynamics(const Vec& armature, const Vec3& gravity) {
+    robot_.model.armature = armature;
+    robot_.model.gravity.linear(gravity);
+  }
+
+  int add_frame(const std::string& name, int parent_joint, const Mat4& placement) {
+    const auto id = robot_.model.addFrame(pinocchio::Frame(
+        name, pinocchio::JointIndex(parent_joint), se3(placement), pinocchio::OP_FRAME));
+    FrameSlot slot;
+    slot.id = id;
+    robot_.frames.push_back(slot);
+    return int(robot_.frames.size()) - 1;
+  }
+
+  void set_actuators(const std::vector<int>& v_idx, const Vec& tau_min, const Vec& tau_max) {
+    robot_.actuated = v_idx;
+    robot_.tau_min = tau_min;
+    robot_.tau_max = tau_max;
+  }
+
+  // ---- tasks, in the controller's order
+  void add_frame_task(const std::string& name, int level, double weight, int slot, bool linear,
+                      bool angular, const std::vector<int>& rows, const Vec& kp, const Vec& kd) {
+    auto t = std::make_unique<FrameTask>();
+    t->name = name;
+    t->level = level;
+    t->weight = weight;
+    t->slot = slot;
+    t->linear = linear;
+    t->angular = angular;
+    t->rows = rows;
+    t->kp = kp;
+    t->kd = kd;
+    tasks_.push_back(std::move(t));
+  }
+
+  void set_position_setpoint(int task, const Vec3& p) {
+    auto& t = frame_task(task);
+    t.position_kind = 0;
+    t.p_set = p;
+  }
+
+  void set_position_circle(int task, const Vec3& center, double radius, int e1, int e2,
+                           double frequency_hz, double phase) {
+    auto& t = frame_task(task);
+    t.position_kind = 1;
+    t.center = center;
+    t.radius = radius;
+    t.e1 = e1;
+    t.e2 = e2;
+    t.omega = 2.0 * M_PI * frequency_hz;
+    t.phase = phase;
+  }
+
+  void set_orientation_fixed(int task, const Mat3& R) { frame_task(task).R_ref = R; }
+
+  void add_posture(const std::string& name, int level, double weight,
+                   const std::vector<int>& q_idx, const std::vector<int>& v_idx, const Vec& kp,
+                   const Vec& kd, const Vec& target) {
+    auto t = std::make_unique<PostureTask>();
+    t->name = name;
+    t->level = level;
+    t->weight = weight;
+    t->q_idx = q_idx;
+    t->v_idx = v_idx;
+    t->kp = kp;
+    t->kd = kd;
+    t->target = target;
+    tasks_.push_back(std::move(t));
+  }
+
+  void set_posture_target(int task, const Vec& target) {
+    auto* t = dynamic_cast<PostureTask*>(tasks_.at(task).get());
+    if (!t) throw std::invalid_argument("task " + std::to_string(task) + " is not a posture");
+    if (target.size() != t->target.size()) throw std::invalid_argument("posture target size");
+    t->target = target;
+  }
+
+  void add_joint_limits(const std::string& name, int level, const std::vector<int>& q_idx,
+                        const std::vector<int>& v_idx, const Vec& q_min, const Vec& q_max,
+                        const Vec& dq_max, const Vec& ddq_max) {
+    auto t = std::make_unique<JointLimitsTask>();
+    t->name = name;
+    t->level = level;
+    t->q_idx = q_idx;
+    t->v_idx = v_idx;
+    t->q_min = q_min;
+    t->q_max = q_max;
+    t->dq_max = dq_max;
+    t->ddq_max = ddq_max;
+    tasks_.push_back(std::move(t));
+  }
+
+  void add_torque_limits(const std::string& name, int level, double scale) {
+    auto t = std::make_unique<TorqueLimitsTask>();
+    t->name = name;
+    t->level = level;
+    t->scale = scale;
+    tasks_.push_back(std::move(t));
+  }
+
+  void set_formulation(bool dynamic, double threshold, double lam_max, double tolerance,
+                       int max_iter, int max_iter_in) {
+    qp_.dynamic = dynamic;
+    qp_.damping.threshold = threshold;
+    qp_.damping.lam_max = lam_max;
+    qp_.tolerance = tolerance;
+    qp_.max_iter = max_iter;
+    qp_.max_iter_in = max_iter_in;
+  }
+
+  // ---- after the model and the tasks: sizes, buffers, the level structure
+  void finalize() {
+    robot_.finalize();
+    const int nv = robot_.model.nv, n = nv;  // no contact forces in the compiled path yet
+    n_ = n;
+    for (FrameSlot& f : robot_.frames) f.J = Mat::Zero(6, nv);
+    hard_.clear();
+    levels_.clear();
+    std::vector<int> level_ids;
+    for (auto& t : tasks_) {
+      if (auto* f = dynamic_cast<FrameTask*>(t.get())) f->setup(nv, n);
+      else if (auto* p = dynamic_cast<PostureTask*>(t.get())) p->setup(n);
+      else if (auto* j = dynamic_cast<JointLimitsTask*>(t.get())) j->setup(n);
+      else if (auto* tl = dynamic_cast<TorqueLimitsTask*>(t.get())) tl->setup(robot_.na(), n);
+      if (t->level == 0) hard_.push_back(t.get());
+      else if (std::find(level_ids.begin(), level_ids.end(), t->level) == level_ids.end())
+        level_ids.push_back(t->level);
+    }
+    std::sort(level_ids.begin(), level_ids.end());
+    for (int id : level_ids) {
+      std::vector<Task*> level;
+      for (auto& t : tasks_)
+        if (t->level == id) level.push_back(t.get());
+      levels_.push_back(level);
+    }
+    x_ = Vec::Zero(n);
+    tau_ = Vec::Zero(robot_.na());
+    generalized_ = Vec::Zero(nv);
+    info_ = Vec::Zero(4);
+  }
+
+  // One control step at time t from q (nq) and v (nv), float64 and contiguous. Returns the
+  // Status; the results are in the arrays of `outputs` (τ, x and, in `info`, the model /
+  // tasks / solve times [µs] and the number of damped directions), overwritten by the next
+  // step. The name of a task whose term was not finite is in `culprit`.
+  int step(double t, const py::array_t<double, py::array::c_style>& q_in,
+           const py::array_t<double, py::array::c_style>& v_in, double dt) {
+    const auto t0 = Clock::now();
+    const int nq = robot_.model.nq, nv = robot_.model.nv;
+    if (q_in.ndim() != 1 || q_in.shape(0) != nq || v_in.ndim() != 1 || v_in.shape(0) != nv)
+      throw std::invalid_argument("step: q must have " + std::to_string(nq) + " and v " +
+                                  std::to_string(nv) + " entries");
+    const Eigen::Map<const Vec> q_map(q_in.data(), nq), v_map(v_in.data(), nv);
+    const Eigen::Ref<const Vec> q(q_map), v(v_map);
+    int damped = 0;
+    culprit_.clear();
+    int status = kSolved;
+    info_.setZero();
+    if (!(q.allFinite() && v.allFinite())) return kNonFiniteState;
+    robot_.update(q, v);
+    const auto t1 = Clock::now();
+    StepContext ctx{robot_, q, v, t, dt};
+    for (auto& task : tasks_) {
+      task->compute(ctx);
+      if (!task->term.finite()) {
+        culprit_ = task->name;
+        return kNonFiniteTerm;
+      }
+    }
+    const auto t2 = Clock::now();
+    try {
+      status = qp_.solve(robot_, q, hard_, levels_, n_, x_, damped);
+    } catch (const std::exception&) {
+      status = kQPFailed;
+      qp_.reset();
+    }
+    if (status == kSolved) {
+      // base.torques_from_solution: τ = S (M v̇ + h)
+      generalized_.noalias() = robot_.M * x_.head(nv);
+      generalized_ += robot_.h;
+      for (int i = 0; i < robot_.na(); ++i) tau_[i] = generalized_[robot_.actuated[i]];
+      if (!tau_.allFinite()) status = kNonFiniteSolution;
+    }
+    const auto t3 = Clock::now();
+    info_ << micros(t0, t1), micros(t1, t2), micros(t2, t3), double(damped);
+    return status;
+  }
+
+  // (τ, x, info) as NumPy views of the kernel's own buffers (read-only; copy what you keep)
+  py::tuple outputs(py::object self) {
+    auto view = [&](Vec& buffer) {
+      py::array_t<double> a({buffer.size()}, {sizeof(double)}, buffer.data(), self);
+      py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
+      return a;
+    };
+    return py::make_tuple(view(tau_), view(x_), view(info_));
+  }
+
+  const std::string& culprit() const { return culprit_; }
+
+  // ---- inspection, for the tests
+  py::tuple model_terms(const Eigen::Ref<const Vec>& q, const Eigen::Ref<const Vec>& v) {
+    robot_.update(q, v);
+    return py::make_tuple(robot_.M, robot_.h, Mat(robot_.M_inv(q)));
+  }
+
+  py::tuple frame_terms(int slot, const Eigen::Ref<const Vec>& q,
+                        const Eigen::Ref<const Vec>& v) {
+    robot_.update(q, v);
+    FrameSlot& f = robot_.frame(slot);
+    const auto& oMf = robot_.data->oMf[f.id];
+    return py::make_tuple(Vec3(oMf.translation()), Mat3(oMf.rotation()), f.J,
+                          Vec(f.velocity), Vec(f.drift));
+  }
+
+  // the term of task i at (t, q, v), as computed inside `step`
+  py::tuple task_term(int i, double t, const Eigen::Ref<const Vec>& q,
+                      const Eigen::Ref<const Vec>& v, double dt) {
+    robot_.update(q, v);
+    StepContext ctx{robot_, q, v, t, dt};
+    Task& task = *tasks_.at(i);
+    task.compute(ctx);
+    return py::make_tuple(task.term.A, task.term.lower, task.term.upper, task.term.equality);
+  }
+
+  int nq() const { return robot_.model.nq; }
+  int nv() const { return robot_.model.nv; }
+  std::vector<int> joint_offsets() const {
+    std::vector<int> out;
+    for (std::size_t j = 1; j < robot_.model.joints.size(); ++j) {
+      out.push_back(robot_.model.joints[j].idx_q());
+      out.push_back(robot_.model.joints[j].idx_v());
+    }
+    return out;
+  }
+  void reset() { qp_.reset(); }
+
+ private:
+  Robot robot_;
+  std::vector<std::unique_ptr<Task>> tasks_;
+  std::vector<Task*> hard_;
+  std::vector<std::vector<Task*>> levels_;
+  WeightedQP qp_;
+  int n_ = 0;
+  Vec x_, tau_, generalized_, info_;
+  std::string culprit_;
+
+  FrameTask& frame_task(int i) {
+    auto* t = dynamic_cast<FrameTask*>(tasks_.at(i).get());
+    if (!t) throw std::invalid_argument("task " + std::to_string(i) + " is not a frame task");
+    return *t;
+  }
+};
+
+}  // namespace wbc
+
+PYBIND11_MODULE(_kernel, m) {
+  using wbc::Kernel;
+  m.doc() = "The compiled control step of wbc (see wbc/compiled/__init__.py).";
+  py::class_<Kernel>(m, "Kernel")
+      .def(py::init<>())
+      .def("add_joint", &Kernel::add_joint)
+      .def("set_dynamics", &Kernel::set_dynamics)
+      .def("add_frame", &Kernel::add_frame)
+      .def("set_actuators", &Kernel::set_actuators)
+      .def("add_frame_task", &Kernel::add_frame_task)
+      .def("set_position_setpoint", &Kernel::set_position_setpoint)
+      .def("set_position_circle", &Kernel::set_position_circle)
+      .def("set_orientation_fixed", &Kernel::set_orientation_fixed)
+      .def("add_posture", &Kernel::add_posture)
+      .def("set_posture_target", &Kernel::set_posture_target)
+      .def("add_joint_limits", &Kernel::add_joint_limits)
+      .def("add_torque_limits", &Kernel::add_torque_limits)
+      .def("set_formulation", &Kernel::set_formulation)
+      .def("finalize", &Kernel::finalize)
+      .def("step", &Kernel::step)
+      .def("outputs", [](py::object self) { return self.cast<Kernel&>().outputs(self); })
+      .def_property_readonly("culprit", &Kernel::culprit)
+      .def("model_terms", &Kernel::model_terms)
+      .def("frame_terms", &Kernel::frame_terms)
+      .def("task_term", &Kernel::task_term)
+      .def("joint_offsets", &Kernel::joint_offsets)
+      .def("reset", &Kernel::reset)
+      .def_property_readonly("nq", &Kernel::nq)
+      .def_property_readonly("nv", &Kernel::nv);
+}
