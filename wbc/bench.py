@@ -528,7 +528,12 @@ def peer_table(rows: list[dict]) -> str:
                     and e["side"].startswith("wbc") and e["rounds"]), None)
         for e in (e for e in summary if e["stack"] == stack):
             if not e["rounds"]:
-                lines.append(f"{stack:22s} {e['side']:15s} error: {e['errors'][0]}")
+                error = e["errors"][0]
+                if _not_compiled(error):
+                    lines.append(f"{stack:22s} {e['side']:15s} not compiled: "
+                                 f"{error.split(': ', 1)[1]}")
+                else:
+                    lines.append(f"{stack:22s} {e['side']:15s} error: {error}")
                 continue
             sz = e["sizes"]
             cells = (f"{stack:22s} {e['side']:15s} {e['median_us']:8.1f} {e['p99_us']:8.1f} "
@@ -581,7 +586,12 @@ def run_peer_comparison(args, solvers: list[str], steps: int, warmup: int) -> in
                 "rounds": args.rounds, "summary": peer_summary(rows),
                 "ratios": peer_ratios(rows), "runs": rows}
         Path(args.out).write_text(json.dumps(data, indent=2))
-    return 0 if all("error" not in r for r in rows) else 1
+    return 0 if all("error" not in r or _not_compiled(r["error"]) for r in rows) else 1
+
+
+def _not_compiled(error: str) -> bool:
+    """A compiled wbc side on a stack the kernel does not cover: reported, not a failure."""
+    return error.startswith("NotCompilableError")
 
 
 def add_arguments(p) -> None:

@@ -97,10 +97,11 @@ struct Robot {
 
   int na() const { return static_cast<int>(actuated.size()); }
 
-  // computeAllTerms, then the second-order kinematics with v̇ = 0 (data.a: the drift J̇ v)
+  // computeAllTerms, then the second-order kinematics with v̇ = 0 (data.a: the drift J̇ v;
+  // the Python path gets the same data.a from centerOfMass(q, v, 0))
   void update(const Eigen::Ref<const Vec>& q, const Eigen::Ref<const Vec>& v) {
     pinocchio::computeAllTerms(model, *data, q, v);
-    pinocchio::centerOfMass(model, *data, q, v, zero_v);
+    pinocchio::forwardKinematics(model, *data, q, v, zero_v);
     pinocchio::updateFramePlacements(model, *data);
     M = data->M.selfadjointView<Eigen::Upper>();  // Pinocchio fills the upper triangle
     h = data->nle;
@@ -154,11 +155,18 @@ struct StepContext {
   double t, dt;
 };
 
+struct Cost {  // weight · ½‖A x − b‖²_W as (H, g)
+  Mat H;
+  Vec g;
+  int damped = 0;
+};
+
 struct Task {
   std::string name;
   int level = 1;
   double weight = 1.0;
   Term term;
+  Cost cost;  // an equality task's cost in the weighted QP (buffers kept across steps)
 
   virtual ~Task() = default;
   virtual void compute(StepContext& ctx) = 0;
@@ -335,7 +343,8 @@ struct Damping {
 constexpr double kHessianRegularization = 1e-10;
 constexpr double kMaxPriorityRatio = 1e6;
 
-inline double floor_of(const Vec& sigma_sq) {  // base._floor
+template <typename Derived>
+double floor_of(const Eigen::MatrixBase<Derived>& sigma_sq) {  // base._floor
   return 1e-9 * sigma_sq.sum() / std::max<Eigen::Index>(sigma_sq.size(), 1) + 1e-12;
 }
 
@@ -345,19 +354,6 @@ inline void sym_eig(const Mat& S, Vec& w, Mat& V) {  // base._eigh (ascending, c
   w = es.eigenvalues().cwiseMax(0.0);
   V = es.eigenvectors();
 }
-
-inline Mat spd_inverse(const Mat& A) {  // wbc.linalg.spd_inverse
-  Eigen::LLT<Mat> llt(A);
-  if (llt.info() != Eigen::Success) throw std::runtime_error("matrix is not positive definite");
-  Mat inv = llt.solve(Mat::Identity(A.rows(), A.cols()));
-  return 0.5 * (inv + inv.transpose());
-}
-
-struct Cost {  // weight · ½‖A x − b‖²_W as (H, g)
-  Mat H;
-  Vec g;
-  int damped = 0;
-};
 
 class WeightedQP {
  public:
@@ -373,7 +369,6 @@ class WeightedQP {
     // the costs from the last level up (each level's damping reference x_ref is the
     // unconstrained minimiser of the levels below)
     const int L = static_cast<int>(levels.size());
-    costs_.assign(L, {});
     H_below_.setZero(n, n);
     g_below_.setZero(n);
     damped = 0;
@@ -381,22 +376,24 @@ class WeightedQP {
       bool have_ref = false;
       for (Task* task : levels[k]) {
         if (!task->term.equality) continue;
-        costs_[k].push_back(cost(robot, q, *task, n, have_ref));
-        damped += costs_[k].back().damped;
+        compute_cost(robot, q, *task, have_ref);
+        damped += task->cost.damped;
       }
-      for (const Cost& c : costs_[k]) {
-        H_below_ += c.H;
-        g_below_ += c.g;
-      }
+      for (Task* task : levels[k])
+        if (task->term.equality) {
+          H_below_ += task->cost.H;
+          g_below_ += task->cost.g;
+        }
     }
     // summed again from the first level down, in the stack's order
     H_.setZero(n, n);
     g_.setZero(n);
     for (int k = 0; k < L; ++k)
-      for (const Cost& c : costs_[k]) {
-        H_ += c.H;
-        g_ += c.g;
-      }
+      for (Task* task : levels[k])
+        if (task->term.equality) {
+          H_ += task->cost.H;
+          g_ += task->cost.g;
+        }
     // hard equalities, then hard inequalities, then the levels' inequalities
     int n_eq = 0, n_in = 0;
     for (Task* t : hard) (t->term.equality ? n_eq : n_in) += int(t->term.A.rows());
@@ -444,8 +441,9 @@ class WeightedQP {
   void reset() { shape_ = {-1, -1, -1}; }
 
  private:
-  std::vector<std::vector<Cost>> costs_;
   Mat H_below_, H_, A_, C_;
+  Mat K_, W_, WA_;
+  Eigen::LLT<Mat> llt_;
   Vec g_below_, g_, b_, l_, u_, x_ref_;
   std::unique_ptr<proxsuite::proxqp::dense::QP<double>> qp_;
   std::array<int, 3> shape_{-1, -1, -1};
@@ -474,22 +472,23 @@ class WeightedQP {
   }
 
   // base.task_cost + base.least_squares_cost for an equality task on v̇
-  Cost cost(Robot& robot, const Eigen::Ref<const Vec>& q, const Task& task, int n,
-            bool& have_ref) {
+  void compute_cost(Robot& robot, const Eigen::Ref<const Vec>& q, Task& task, bool& have_ref) {
     const Term& term = task.term;
     const Mat& A = term.A;
     const Vec& b = term.lower;
     const int m = int(A.rows()), nv = robot.model.nv;
-    Cost out;
+    Cost& out = task.cost;
+    out.damped = 0;
     const bool any = (A.array() != 0.0).any();  // a task switched off has A = 0
     if (any && damping.threshold != 0.0) {
-      // base.spectrum
+      // base.spectrum: A_v A_vᵀ − ε² I positive definite → every g_i > ε, nothing damped
       const auto Av = A.leftCols(nv);
-      const Mat K = Av * Av.transpose();
-      Mat K_shift = K;
-      K_shift.diagonal().array() -= damping.threshold * damping.threshold;
-      Eigen::LLT<Mat> llt(K_shift);
-      if (llt.info() != Eigen::Success) {
+      K_.noalias() = Av * Av.transpose();
+      K_.diagonal().array() -= damping.threshold * damping.threshold;
+      llt_.compute(K_);
+      if (llt_.info() != Eigen::Success) {
+        K_.diagonal().array() += damping.threshold * damping.threshold;
+        const Mat K = K_;
         Vec kappa, sigma_sq;
         Mat Wk, U;
         sym_eig(K, kappa, Wk);
@@ -542,38 +541,45 @@ class WeightedQP {
           }
           least_squares(A, b_hat, &W, task.weight, out);
           out.damped = d;
-          return out;
+          return;
         }
       }
     }
     if (dynamic && any) {
       // base.residual_weight: Λ = (A M⁻¹ Aᵀ + δ I)⁻¹
       const auto Av = A.leftCols(nv);
-      Mat inv_lam = Av * robot.M_inv(q) * Av.transpose();
-      const Vec diag = inv_lam.diagonal();
-      inv_lam.diagonal().array() += floor_of(diag);
-      const Mat W = spd_inverse(inv_lam);
-      least_squares(A, b, &W, task.weight, out);
+      K_.noalias() = Av * robot.M_inv(q) * Av.transpose();
+      const double delta = floor_of(K_.diagonal());
+      K_.diagonal().array() += delta;
+      llt_.compute(K_);
+      if (llt_.info() != Eigen::Success)
+        throw std::runtime_error("matrix is not positive definite");
+      W_.setIdentity(m, m);
+      llt_.solveInPlace(W_);
+      W_ = 0.5 * (W_ + W_.transpose()).eval();
+      least_squares(A, b, &W_, task.weight, out);
     } else if (dynamic) {
       // A = 0: Λ of a zero A is (δ I)⁻¹ with δ = 1e-12; its cost is zero either way
-      const Mat W = Mat::Identity(m, m) / 1e-12;
-      least_squares(A, b, &W, task.weight, out);
+      W_ = Mat::Identity(m, m) / 1e-12;
+      least_squares(A, b, &W_, task.weight, out);
     } else {
       least_squares(A, b, nullptr, task.weight, out);
     }
-    (void)n;
-    return out;
   }
 
-  static void least_squares(const Mat& A, const Vec& b, const Mat* W, double weight,
-                            Cost& out) {  // base.least_squares_cost
+  void least_squares(const Mat& A, const Vec& b, const Mat* W, double weight,
+                     Cost& out) {  // base.least_squares_cost
     if (W) {
-      const Mat WA = (*W) * A;
-      out.H = weight * (A.transpose() * WA);
-      out.g = -weight * (WA.transpose() * b);
+      WA_.noalias() = (*W) * A;
+      out.H.noalias() = A.transpose() * WA_;
+      out.H *= weight;
+      out.g.noalias() = WA_.transpose() * b;
+      out.g *= -weight;
     } else {
-      out.H = weight * (A.transpose() * A);
-      out.g = -weight * (A.transpose() * b);
+      out.H.noalias() = A.transpose() * A;
+      out.H *= weight;
+      out.g.noalias() = A.transpose() * b;
+      out.g *= -weight;
     }
   }
 
