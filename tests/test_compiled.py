@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from wbc.compiled import CompiledStep, NotCompilableError
+from wbc.compiled import Build, CompiledStep, NotCompilableError
 from wbc.config import ConfigError, load_scenario
 from wbc.controller import Controller
 from wbc.formulations import SingularityDamping, make_formulation
@@ -78,9 +78,7 @@ def test_kernel_model_equals_pinocchio(robot: str):
     c.initialize(q0)
     kernel = c.compiled.kernel
     frame = model.frame_names()[-1]
-    from wbc.compiled import _frame_slot
-
-    slot = _frame_slot(kernel, model, {}, frame)
+    slot = Build(kernel, model, c.tasks).frame_slot(frame)
     kernel.finalize()  # buffers for the frame added after the first finalize
     for q, v in random_states(model, q0, 20):
         M, h, Minv = kernel.model_terms(q, v)
@@ -102,7 +100,7 @@ def test_kernel_task_terms_equal_python(wam, frame_task):
     q0 = wam.keyframe("ready")
     mask = None if frame_task is FramePoseTask else [True, False, True]
     _, compiled = pair(wam, q0, frame_task=frame_task, mask=mask)
-    kernel, model = compiled.compiled.kernel, compiled.model
+    model = compiled.model
     layout = compiled.layout
     # random states, and states at and beyond the joint limits (the viability branches)
     states = list(random_states(model, q0, 30, seed=1))
@@ -116,9 +114,20 @@ def test_kernel_task_terms_equal_python(wam, frame_task):
         t = 0.37 * k
         model.update(q, v)
         ctx = TaskContext(model=model, layout=layout, t=t, dt=1e-3, bias=model.h.copy())
-        for i, task in enumerate(compiled.tasks):
-            (term,) = task.compute_terms(ctx)
-            A, lower, upper, equality = kernel.task_term(i, t, q, v, 1e-3)
+        assert_terms_equal(compiled, ctx, t, q, v)
+
+
+def assert_terms_equal(controller: Controller, ctx: TaskContext, t: float, q: np.ndarray,
+                       v: np.ndarray) -> None:
+    """Every task's terms from the kernel equal the Python task's at (t, q, v)."""
+    kernel = controller.compiled.kernel
+    for task in controller.tasks:
+        task.begin_step(ctx)
+    for i, task in enumerate(controller.tasks):
+        terms = task.compute_terms(ctx)
+        compiled = kernel.task_terms(i, t, q, v, ctx.dt)
+        assert len(compiled) == len(terms), task.name
+        for term, (A, lower, upper, equality) in zip(terms, compiled, strict=True):
             assert equality == term.equality, task.name
             np.testing.assert_allclose(A, term.A, rtol=0, atol=1e-12, err_msg=task.name)
             np.testing.assert_allclose(lower, term.lower, rtol=1e-12, atol=1e-9,
@@ -236,6 +245,112 @@ def test_replaced_references_are_followed(wam, caplog):
     np.testing.assert_allclose(b.tau, a.tau, atol=1e-6)
 
 
+# ---------------------------------------------------------------------------- contacts
+def biped_stack(model: RobotModel, q0: np.ndarray):
+    """biped_balance's contacts, torques, CoM (a sinusoid), torso pitch and posture, with each
+    foot's net wrench regularised (`contact_wrench`) instead of the force share."""
+    from wbc.references import Sinusoid
+    from wbc.tasks.com import CoMTask
+    from wbc.tasks.contact import PointContactTask
+    from wbc.tasks.contact_wrench import ContactWrenchTask
+
+    model.update(q0, np.zeros(model.nv))
+    sites = ["left_heel", "left_toe", "right_heel", "right_toe"]
+    tasks = [PointContactTask(s, s, friction=0.8, fz_min=1.0, level=0) for s in sites]
+    tasks.append(TorqueLimitsTask("torques"))
+    com = CoMTask("com", kp=30.0, mask=[True, False, True], level=1, weight=1.0)
+    com.set_reference(Sinusoid(model.com.copy(), [0.02, 0.0, 0.01], 0.5))
+    tasks += [com, FrameOrientationTask("torso", "torso", kp=100.0, mask=[False, True, False],
+                                        level=1, weight=1.0),
+              PostureTask("posture", kp=25.0, level=2, weight=1e-3),
+              ContactWrenchTask("left_wrench", "left_heel", sites[:2], level=2, weight=1e-5),
+              ContactWrenchTask("right_wrench", "right_heel", sites[2:], level=2, weight=1e-5)]
+    return tasks
+
+
+def test_biped_contacts_equal_python():
+    """Planar base rows, heel/toe groups (projected right-hand sides, the planar y rows pinned
+    to f_y = 0), cones, CoM, contact wrench: terms and closed-loop torques as in Python."""
+    from tests.conftest import ROBOTS
+    from wbc.constraints import base_dynamics
+    from wbc.sim import Plant
+
+    model = RobotModel.from_mjcf(ROBOTS["planar_biped"])
+    q0 = model.keyframe("stand")
+    controllers = []
+    for backend in ("python", "compiled"):
+        c = Controller(model.copy(), biped_stack(model, q0), make_formulation("weighted"),
+                       backend=backend)
+        c.initialize(q0)
+        controllers.append(c)
+    python, compiled = controllers
+    m = compiled.model
+    for k, (q, v) in enumerate(random_states(m, q0, 10, seed=3)):
+        m.update(q, v)
+        ctx = TaskContext(model=m, layout=compiled.layout, t=0.1 * k, dt=1e-3, bias=m.h.copy())
+        assert_terms_equal(compiled, ctx, 0.1 * k, q, v)
+        A, b = compiled.compiled.kernel.base_term(q, v)
+        base = base_dynamics(m, compiled.layout, m.h)
+        np.testing.assert_allclose(A, base.A, atol=1e-12)
+        np.testing.assert_allclose(b, base.b, atol=1e-10)
+    plant = Plant(ROOT / "robots/planar_biped/scene.xml", model)
+    plant.reset(q0)
+    worst = 0.0
+    for k in range(1000):
+        q, v = plant.joint_state()
+        a, b = python.step(k * 1e-3, q, v), compiled.step(k * 1e-3, q, v)
+        assert a.ok and b.ok and b.fallback is None
+        worst = max(worst, float(np.max(np.abs(a.tau - b.tau))))
+        plant.apply_torques(a.tau)
+        plant.step(1)
+    assert compiled.compiled.handed_over == {}
+    assert worst < 1e-6, worst  # ProxSuite's tolerance 1e-7 on forces of ~100 N
+
+
+def test_switching_contact_steps_run_in_python():
+    from tests.conftest import ROBOTS
+
+    model = RobotModel.from_mjcf(ROBOTS["planar_biped"])
+    q0 = model.keyframe("stand")
+    c = Controller(model, biped_stack(model, q0), make_formulation("weighted"),
+                   backend="compiled")
+    c.initialize(q0)
+    c.task("left_toe").release(0.0, 0.2)
+    out = c.step(0.1, q0, np.zeros(model.nv))
+    assert out.ok and c.compiled.handed_over == {"a contact is switching": 1}
+    c.task("left_toe").make_contact()
+    assert c.step(0.2, q0, np.zeros(model.nv)).ok
+    assert c.compiled.handed_over == {"a contact is switching": 1}
+
+
+def test_free_flyer_model_equals_pinocchio(tmp_path):
+    """A free-flyer root (from a URDF) rebuilt in the kernel: M and h as Pinocchio's."""
+    links = "".join(f'<link name="l{i}"><inertial><origin xyz="0 0 0.1"/><mass value="{1 + i}"/>'
+                    f'<inertia ixx="0.01" iyy="0.02" izz="0.03" ixy="0" ixz="0" iyz="0"/>'
+                    f'</inertial></link>' for i in range(3))
+    joints = "".join(f'<joint name="j{i}" type="revolute"><parent link="l{i - 1}"/>'
+                     f'<child link="l{i}"/><origin xyz="0 0.1 0.2" rpy="0.1 0.2 0.3"/>'
+                     f'<axis xyz="0.6 0 0.8"/><limit lower="-2" upper="2" effort="10" '
+                     f'velocity="3"/></joint>' for i in (1, 2))
+    path = tmp_path / "ff.urdf"
+    path.write_text(f'<robot name="ff">{links}{joints}</robot>')
+    model = RobotModel.from_urdf(path, root="free")
+    q0 = model.neutral()
+    c = Controller(model, [PostureTask("posture", level=1)], make_formulation("weighted"),
+                   backend="compiled")
+    c.initialize(q0)
+    rng = np.random.default_rng(5)
+    for _ in range(10):
+        import pinocchio as pin
+
+        q = pin.randomConfiguration(model.pin_model, -np.ones(model.nq), np.ones(model.nq))
+        v = rng.standard_normal(model.nv)
+        M, h, _ = c.compiled.kernel.model_terms(q, v)
+        model.update(q, v)
+        np.testing.assert_allclose(M, model.M, atol=1e-12)
+        np.testing.assert_allclose(h, model.h, atol=1e-12)
+
+
 # ---------------------------------------------------------------------------- refusals
 def test_uncompilable_stacks_say_why(wam):
     q0 = wam.keyframe("ready")
@@ -265,7 +380,7 @@ def test_yaml_backend_compiled_on_a_biped_names_the_key(tmp_path):
                                       "controller.formulation=weighted"])
     message = str(err.value)
     assert str(path) in message and "controller.backend" in message
-    assert "planar base" in message and "contact" in message
+    assert "angular_momentum" in message and "contact_force_share" in message
 
 
 def test_compiled_step_built_only_for_the_controllers_objects(wam):

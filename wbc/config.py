@@ -19,6 +19,7 @@ import inspect
 import itertools
 import math
 import re
+import types
 import typing
 from dataclasses import dataclass
 from pathlib import Path
@@ -359,7 +360,9 @@ def _check_task_names(task: Task, model: RobotModel | None) -> None:
 
 def _convert(node: Node, hint: Any, key: str, model: RobotModel) -> Any:
     """Validate a task parameter against its annotation and convert it."""
-    args = set(typing.get_args(hint)) or {hint}
+    # a union's members; any other hint (list[str] included) is itself
+    union = typing.get_origin(hint) in (typing.Union, types.UnionType)
+    args = set(typing.get_args(hint)) if union else {hint}
     is_gain = key in ("kp", "kd")
     if node.value is None and type(None) in args:
         return None

@@ -189,6 +189,10 @@ class Controller:
                         "Python from now on", self.step_count)
             self.compiled = None
             return None
+        if not compiled.contacts_steady():  # a contact ramp or switch: the Python path's
+            cause = "a contact is switching"
+            compiled.handed_over[cause] = compiled.handed_over.get(cause, 0) + 1
+            return None
         q = np.array(q, dtype=float)  # copies: the caller may reuse its arrays
         v = np.array(v, dtype=float)
         status, tau, x, info = compiled.step(t, q, v, self.dt)

@@ -28,9 +28,9 @@ How each stack is made equal to the peers' (``README.md``, "The stacks"):
   0 ≤ f_z ≤ 1e4 N per corner, kc = 10 (a = −kc J v: TSID's kp 0 / kd 10); the floating-base
   rows of the equation of motion (added by the controller); ``com`` (kp 100, kd 20, weight
   1) on c₀ + 0.03 sin(ωt) e_y (`wbc.references.Sinusoid`); ``posture`` on the 32 actuated
-  joints (kp 10, kd 2√10, weight 1e-3, half-sitting); and `SoleWrenchRegularization`
-  1e-5 ‖w‖² on each foot's 6-D wrench about the sole frame (TSID's force regularisation with
-  axis weights 1). ``talos_humanoid_bounds`` adds ``joint_limits`` (ā = 20) and
+  joints (kp 10, kd 2√10, weight 1e-3, half-sitting); and `ContactWrenchTask`
+  1e-5 ‖w‖² on each foot's 6-D wrench about the sole frame (`contact_wrench`, TSID's force
+  regularisation with axis weights 1). ``talos_humanoid_bounds`` adds ``joint_limits`` (ā = 20) and
   ``torque_limits`` on the 32 joints.
 
 Usage: python wbc_bench.py --robots ROBOTS_JSON [--stacks a,b] [--steps N] [--warmup N]
@@ -52,51 +52,6 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import stacks  # noqa: E402
 
 PHASES = ("model", "tasks", "solve", "total")
-
-
-def _sole_wrench_task():
-    """The `SoleWrenchRegularization` class (defined lazily: wbc is imported only when used)."""
-    import numpy as np
-
-    from wbc.tasks.base import LinearTerm, Task, TaskContext
-
-    class SoleWrenchRegularization(Task):
-        """w = Σ_i (f_i; (p_i − p_o) × f_i) = 0 as a least-squares term: one foot's 6-D wrench.
-
-        f_i are the foot's corner forces (world axes), p_i the corners, p_o the sole frame's
-        origin. TSID regularises the same wrench expressed in the sole frame, Rᵀ w; with all
-        axis weights 1 the two costs are equal (‖Rᵀ w‖ = ‖w‖).
-        """
-
-        def __init__(self, name: str, sole: str, contacts: list[tuple[str, str]],
-                     level: int = 1, weight: float = 1e-5) -> None:
-            super().__init__(name, level, weight)
-            self.sole = sole
-            self.contacts = list(contacts)  # (contact name, corner frame)
-            self._b = np.zeros(6)
-            self._A0: np.ndarray | None = None
-
-        def compute(self, ctx: TaskContext) -> LinearTerm:
-            model, layout = ctx.model, ctx.layout
-            if self._A0 is None or self._A0.shape[1] != layout.n:
-                # force rows (constant): Σ f_i; the moment rows are filled per step
-                self._cols = np.concatenate([np.arange(layout.n)[layout.force(c)]
-                                             for c, _ in self.contacts])
-                self._A0 = layout.zeros(6)
-                self._A0[0:3, self._cols] = np.tile(np.eye(3), len(self.contacts))
-                self._S = np.zeros((3, 3 * len(self.contacts)))
-            p_o = model.frame_position(self.sole)
-            r = np.array([model.frame_position(f) for _, f in self.contacts]) - p_o
-            rx, ry, rz = r.T
-            S = self._S  # [r_i]× side by side: (p_i − p_o) × f_i = [r_i]× f_i
-            S[0, 1::3], S[0, 2::3] = -rz, ry
-            S[1, 0::3], S[1, 2::3] = rz, -rx
-            S[2, 0::3], S[2, 1::3] = -ry, rx
-            A = self._A0.copy()
-            A[3:6, self._cols] = S
-            return LinearTerm.eq(A, self._b)
-
-    return SoleWrenchRegularization
 
 
 class _Common(stacks.IntegratedState):
@@ -221,6 +176,7 @@ class TalosHumanoid(_Common):
         from wbc.references import Sinusoid
         from wbc.tasks.com import CoMTask
         from wbc.tasks.contact import PointContactTask
+        from wbc.tasks.contact_wrench import ContactWrenchTask
         from wbc.tasks.joint_limits import JointLimitsTask
         from wbc.tasks.posture import PostureTask
         from wbc.tasks.torque_limits import TorqueLimitsTask
@@ -256,16 +212,13 @@ class TalosHumanoid(_Common):
         self.feet0 = {s: robot.frame_position(s).copy() for s in cfg["feet"]}
 
         tasks = []
-        Reg = _sole_wrench_task()
         for sole in cfg["feet"]:
-            names = []
             for frame in corner_frames[sole]:
                 tasks.append(PointContactTask(frame, frame, friction=cfg["mu"], fz_min=0.0,
                                               fz_max=cfg["fz_max"], kc=cfg["contact"]["kd"],
                                               level=0))
-                names.append((frame, frame))
-            tasks.append(Reg(f"{sole}_wrench", sole, names, level=1,
-                             weight=cfg["force_regularization"]))
+            tasks.append(ContactWrenchTask(f"{sole}_wrench", sole, corner_frames[sole],
+                                           level=1, weight=cfg["force_regularization"]))
         c0 = robot.com.copy()
         s = cfg["sway"]
         amplitude = np.zeros(3)
@@ -278,7 +231,7 @@ class TalosHumanoid(_Common):
         tasks += [com, posture]
         notes = ["4 point_contact per foot at the sole corners (x +-0.10, y +-0.065), mu=0.3 "
                  "outer pyramid per corner, 0 <= fz <= 1e4 N per corner, kc 10 (level 0); "
-                 "1e-5 ||w||^2 of each foot's 6-D wrench (SoleWrenchRegularization)",
+                 "1e-5 ||w||^2 of each foot's 6-D wrench (contact_wrench)",
                  "weighted QP, kinematic (Euclidean) residual metric; equalities: 6 "
                  "floating-base rows + 8 x 3 corner rows (rank 18: the corners of a foot are "
                  "one rigid body; wbc projects them onto a consistent right-hand side)"]

@@ -18,11 +18,15 @@ the compiled backend changes the time a step takes, never what a failing step do
 
 What it covers (anything else is refused with the reason, `NotCompilableError`):
 
-- a fixed-base robot (no contacts), the weighted QP with the ProxSuite solver, either metric,
-  with the singularity damping;
+- a fixed, planar or free-flyer base, the weighted QP with the ProxSuite solver, either
+  metric, with the singularity damping;
 - tasks ``frame_pose``, ``frame_position``, ``frame_orientation`` (world task axes, no
   integral action; position reference a set point or a `Circle`, orientation fixed),
-  ``posture`` (a set point), ``joint_limits``, ``torque_limits``.
+  ``posture`` (a set point), ``joint_limits``, ``torque_limits``, ``com`` (a set point or a
+  `Sinusoid`), ``contact_wrench``, and ``point_contact`` at level 0 with the world z normal
+  and no YAML schedule (``release_at``, ``contact_at``). A contact that is switching (a release
+  or touchdown ramp, or released) makes the Python path run those steps: the kernel runs the
+  steady contact phases only.
 
 A task's reference may be replaced during a run (`Task.set_reference`): the kernel picks the
 new one up at the next step; one it cannot compile switches the controller back to the Python
@@ -35,11 +39,14 @@ from __future__ import annotations
 
 import logging
 from collections.abc import Callable
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from wbc.model import RobotModel
 from wbc.references import Circle, FixedOrientation, SetPoint
+from wbc.tasks.base import Task
 
 if TYPE_CHECKING:
     from wbc.controller import Controller
@@ -93,9 +100,29 @@ def build_model(kernel: Any, pin_model) -> None:
 
 
 # --------------------------------------------------------------------------- tasks
-#: task class → function(kernel, index, task, model, frames) that adds it to the kernel and
-#: returns its reference syncer (or None), or raises NotCompilableError
-Compiler = Callable[..., "Callable[[], bool] | None"]
+@dataclass
+class Build:
+    """What a task's compiler sees: the kernel being built, the controller's model and tasks."""
+
+    kernel: Any
+    model: RobotModel
+    tasks: list[Task]
+    frames: dict[str, int] = field(default_factory=dict)
+
+    def frame_slot(self, name: str) -> int:
+        """The kernel's slot of a frame (added on first use)."""
+        if name not in self.frames:
+            frame = self.model.pin_model.frames[self.model.frame_id(name)]
+            self.frames[name] = self.kernel.add_frame(name, int(frame.parentJoint),
+                                                      _se3_matrix(frame.placement))
+        return self.frames[name]
+
+
+#: task class → function(build, index, task) that adds the task to the kernel and returns
+#: a check run before every step (or None), or raises NotCompilableError. A check returns
+#: False when the kernel cannot follow the task any more (the controller goes on in Python);
+#: one marked ``per_step`` returning False hands that step only to the Python path.
+Compiler = Callable[[Build, int, Any], "Callable[[], bool] | None"]
 _COMPILERS: dict[type, Compiler] = {}
 
 
@@ -111,22 +138,14 @@ def compiles(*classes: type) -> Callable[[Compiler], Compiler]:
     return decorate
 
 
-def _frame_slot(kernel: Any, model, frames: dict[str, int], name: str) -> int:
-    if name not in frames:
-        pm = model.pin_model
-        frame = pm.frames[model.frame_id(name)]
-        frames[name] = kernel.add_frame(name, int(frame.parentJoint),
-                                        _se3_matrix(frame.placement))
-    return frames[name]
-
-
 def _register_frame_tasks() -> None:
     from wbc.tasks.frame_orientation import FrameOrientationTask
     from wbc.tasks.frame_pose import FramePoseTask
     from wbc.tasks.frame_position import FramePositionTask
 
     @compiles(FramePoseTask, FramePositionTask, FrameOrientationTask)
-    def frame_task(kernel, index, task, model, frames):
+    def frame_task(build, index, task):
+        kernel = build.kernel
         problems = []
         if task.task_frame != "world":
             problems.append(f"task_frame {task.task_frame!r} (only 'world' is compiled)")
@@ -134,7 +153,7 @@ def _register_frame_tasks() -> None:
             problems.append("integral action (ki > 0)")
         if problems:
             raise NotCompilableError(f"task {task.name!r}: " + ", ".join(problems))
-        slot = _frame_slot(kernel, model, frames, task.frame)
+        slot = build.frame_slot(task.frame)
         linear, angular = "linear" in task.components, "angular" in task.components
         kernel.add_frame_task(task.name, task.level, task.weight, slot, linear, angular,
                               np.flatnonzero(task.mask).tolist(), task.kp, task.kd)
@@ -183,7 +202,8 @@ def _register_joint_tasks() -> None:
     from wbc.tasks.torque_limits import TorqueLimitsTask
 
     @compiles(PostureTask)
-    def posture(kernel, index, task, model, frames):
+    def posture(build, index, task):
+        kernel, model = build.kernel, build.model
         if type(task.reference) is not SetPoint:
             raise NotCompilableError(f"task {task.name!r}: posture reference "
                                 f"{type(task.reference).__name__} (only a set point is compiled)")
@@ -205,18 +225,95 @@ def _register_joint_tasks() -> None:
         return sync
 
     @compiles(JointLimitsTask)
-    def joint_limits(kernel, index, task, model, frames):
+    def joint_limits(build, index, task):
+        kernel = build.kernel
         kernel.add_joint_limits(task.name, task.level, task._q_idx.tolist(),
                                 task._v_idx.tolist(), task.q_min, task.q_max, task.dq_max,
                                 task.ddq_max)
 
     @compiles(TorqueLimitsTask)
-    def torque_limits(kernel, index, task, model, frames):
+    def torque_limits(build, index, task):
+        kernel = build.kernel
         kernel.add_torque_limits(task.name, task.level, task.scale)
+
+
+def _register_contact_tasks() -> None:
+    from wbc.references import Sinusoid
+    from wbc.tasks.com import CoMTask
+    from wbc.tasks.contact import PointContactTask
+    from wbc.tasks.contact_wrench import ContactWrenchTask
+
+    @compiles(PointContactTask)
+    def point_contact(build, index, task):
+        kernel, model = build.kernel, build.model
+        problems = []
+        if task.level != 0:
+            problems.append(f"level {task.level} (only hard contacts, level 0, are compiled)")
+        if task.release_at is not None or task.contact_at is not None:
+            problems.append("a release_at / contact_at schedule")
+        if not np.array_equal(task.contact.normal, [0.0, 0.0, 1.0]):
+            problems.append("a normal other than world z")
+        if problems:
+            raise NotCompilableError(f"task {task.name!r}: " + ", ".join(problems))
+        slot = build.frame_slot(task.frame)
+        mu = task.contact.friction / np.sqrt(2.0) if task.inscribed else task.contact.friction
+        kernel.add_point_contact(task.name, slot, model.frame_parent_joint(task.frame), task.kc,
+                                 mu, task.fz_min_nominal, task.fz_max_nominal)
+        contact = task.contact
+
+        def steady() -> bool:  # active, nominal bounds, no ramp: else Python runs the step
+            return (contact.active and task._release is None and task._made_at is None
+                    and contact.fz_max == task.fz_max_nominal
+                    and contact.fz_min == task.fz_min_nominal)
+
+        steady.per_step = True
+        return steady
+
+    @compiles(CoMTask)
+    def com(build, index, task):
+        kernel = build.kernel
+        kernel.add_com(task.name, task.level, task.weight, np.flatnonzero(task.mask).tolist(),
+                       task.kp, task.kd)
+        state = {"ref": None}
+
+        def sync() -> bool:
+            ref = task.reference
+            if ref is state["ref"]:
+                return True
+            zero = np.zeros(3)
+            if type(ref) is SetPoint:
+                kernel.set_com_reference(index, 0, ref.value, zero, zero, zero)
+            elif type(ref) is Sinusoid:
+                kernel.set_com_reference(index, 1, ref.offset, ref.amplitude,
+                                         ref.w / (2.0 * np.pi), ref.phase)
+            else:
+                log.warning("task %r: CoM reference %s is not compiled", task.name,
+                            type(ref).__name__)
+                return False
+            state["ref"] = ref
+            return True
+
+        if not sync():
+            raise NotCompilableError(f"task {task.name!r}: its reference is not compiled (set "
+                                     "points and sinusoids are)")
+        return sync
+
+    @compiles(ContactWrenchTask)
+    def contact_wrench(build, index, task):
+        kernel = build.kernel
+        names = [t.name for t in build.tasks]
+        missing = [c for c in task.contacts if c not in names]
+        if missing:
+            raise NotCompilableError(f"task {task.name!r}: no contact task "
+                                     f"{', '.join(missing)}")
+        slot = build.frame_slot(task.frame)
+        kernel.add_contact_wrench(task.name, task.level, task.weight, slot,
+                                  [names.index(c) for c in task.contacts])
 
 
 _register_frame_tasks()
 _register_joint_tasks()
+_register_contact_tasks()
 
 
 # --------------------------------------------------------------------------- the step
@@ -234,9 +331,6 @@ class CompiledStep:
             problems.append(f"formulation {formulation.name!r} (only 'weighted' is compiled)")
         elif not isinstance(formulation.solver, ProxSuiteSolver):
             problems.append(f"solver {formulation.solver.name!r} (only 'proxsuite' is compiled)")
-        if model.base_kind != "fixed" or controller.layout.nf:
-            problems.append(f"a {model.base_kind} base with {len(controller.layout.contacts)} "
-                            "contacts (only a fixed base without contacts is compiled)")
         for task in controller.tasks:
             if type(task) not in _COMPILERS:
                 problems.append(f"task {task.name!r} of type {task.type_name!r}")
@@ -246,12 +340,22 @@ class CompiledStep:
         kernel = kernel_module().Kernel()
         build_model(kernel, model.pin_model)
         kernel.set_actuators(model.actuated.tolist(), model.tau_min, model.tau_max)
-        frames: dict[str, int] = {}
-        self._syncs = []
+        if model.base_kind != "fixed":
+            kernel.set_base(model.unactuated.tolist())
+        build = Build(kernel, model, controller.tasks)
+        self._syncs, self._steady = [], []
+        errors = []
         for index, task in enumerate(controller.tasks):
-            sync = _COMPILERS[type(task)](kernel, index, task, model, frames)
-            if sync is not None:
-                self._syncs.append(sync)
+            try:
+                check = _COMPILERS[type(task)](build, index, task)
+            except NotCompilableError as exc:
+                errors.append(str(exc))
+                continue
+            if check is not None:
+                (self._steady if getattr(check, "per_step", False) else self._syncs).append(check)
+        if errors:
+            raise NotCompilableError("the compiled backend does not implement: "
+                                     + "; ".join(errors))
         solver, damping = formulation.solver, formulation.singularity
         kernel.set_formulation(formulation.metric == "dynamic", damping.threshold,
                                damping.threshold if damping.max_damping is None
@@ -272,6 +376,10 @@ class CompiledStep:
     def references_current(self) -> bool:
         """Bring replaced references into the kernel; False when one cannot be compiled."""
         return all(sync() for sync in self._syncs)
+
+    def contacts_steady(self) -> bool:
+        """Every contact active with its nominal bounds (no ramp): the kernel's case."""
+        return all(steady() for steady in self._steady)
 
     def describe(self, status: int) -> str:
         """The cause of a step's status (with the task, for a non-finite term)."""

@@ -86,6 +86,8 @@ struct Robot {
   long updates = 0;
   long minv_stamp = -1;
   std::vector<FrameSlot> frames;
+  std::vector<int> unactuated;  // the base rows of the equation of motion
+  bool need_com = false;        // a CoM task reads J̇_com v (data.acom)
 
   void finalize() {
     data = std::make_unique<pinocchio::Data>(model);
@@ -101,7 +103,8 @@ struct Robot {
   // the Python path gets the same data.a from centerOfMass(q, v, 0))
   void update(const Eigen::Ref<const Vec>& q, const Eigen::Ref<const Vec>& v) {
     pinocchio::computeAllTerms(model, *data, q, v);
-    pinocchio::forwardKinematics(model, *data, q, v, zero_v);
+    if (need_com) pinocchio::centerOfMass(model, *data, q, v, zero_v);
+    else pinocchio::forwardKinematics(model, *data, q, v, zero_v);
     pinocchio::updateFramePlacements(model, *data);
     M = data->M.selfadjointView<Eigen::Upper>();  // Pinocchio fills the upper triangle
     h = data->nle;
@@ -148,11 +151,14 @@ struct Term {
   }
 };
 
+struct Contacts;
+
 struct StepContext {
   Robot& robot;
   const Eigen::Ref<const Vec>& q;
   const Eigen::Ref<const Vec>& v;
   double t, dt;
+  Contacts& contacts;
 };
 
 struct Cost {  // weight · ½‖A x − b‖²_W as (H, g)
@@ -170,7 +176,103 @@ struct Task {
 
   virtual ~Task() = default;
   virtual void compute(StepContext& ctx) = 0;
+  virtual Term* second_term() { return nullptr; }  // a contact's friction cone
 };
+
+// ---- contacts: wbc.tasks.contact (steady contacts: active, nominal bounds, no ramp)
+constexpr double kZeroRowTolerance = 1e-12;
+
+struct ContactSite {
+  int slot = 0;          // frame slot of the site
+  int parent = 0;        // joint carrying it: contacts on one body form a group
+  int force_col = 0;     // first of its 3 force columns in x
+  double kc = 10.0;
+  Eigen::Matrix<double, 3, 1> rhs;  // its rows of the group's consistent right-hand side
+  std::array<bool, 3> zero{false, false, false};
+  int movable = 3;
+};
+
+// PointContactTask.consistent_rhs for every group, once per step: b_g = −J̇ v − K_c J v of the
+// group's movable rows, projected onto range(J_g) (the SVD J_g = U Σ Vᵀ, rank: σ > 1e-9
+// max(σ₁, 1)); a group of one keeps its b.
+struct Contacts {
+  std::vector<ContactSite> sites;
+  std::vector<std::vector<int>> groups;  // site indices per body, in task order
+  Mat Jg;
+  Vec bg;
+
+  void update(Robot& robot, const Eigen::Ref<const Vec>& v) {
+    for (const auto& group : groups) {
+      const double kc = sites[group.front()].kc;  // the group's first contact computes it
+      int rows = 0;
+      for (int i : group) {
+        ContactSite& c = sites[i];
+        FrameSlot& f = robot.frame(c.slot);
+        c.movable = 0;
+        for (int a = 0; a < 3; ++a) {
+          c.zero[a] = f.J.row(a).norm() <= kZeroRowTolerance;
+          c.movable += !c.zero[a];
+        }
+        rows += c.movable;
+      }
+      Jg.resize(rows, robot.model.nv);
+      bg.resize(rows);
+      int r = 0;
+      for (int i : group) {
+        ContactSite& c = sites[i];
+        FrameSlot& f = robot.frame(c.slot);
+        const Eigen::Vector3d rhs = -f.drift.head<3>() - kc * (f.J.topRows<3>() * v);
+        for (int a = 0; a < 3; ++a)
+          if (!c.zero[a]) {
+            Jg.row(r) = f.J.row(a);
+            bg[r++] = rhs[a];
+          }
+      }
+      if (group.size() > 1) {
+        Eigen::JacobiSVD<Mat> svd(Jg, Eigen::ComputeThinU);
+        const Vec& sv = svd.singularValues();
+        const double cut = 1e-9 * std::max(sv.size() ? sv[0] : 0.0, 1.0);
+        int rank = 0;
+        for (Eigen::Index k = 0; k < sv.size(); ++k) rank += sv[k] > cut;
+        const auto Ur = svd.matrixU().leftCols(rank);
+        bg = Ur * (Ur.transpose() * bg).eval();
+      }
+      r = 0;
+      for (int i : group) {
+        ContactSite& c = sites[i];
+        for (int k = 0; k < c.movable; ++k) c.rhs[k] = bg[r++];
+      }
+    }
+  }
+};
+
+// PointContactTask.acceleration_term and cone_term: J_c v̇ = b_c on the movable axes (f = 0
+// along the others), and fz_min ≤ f_z ≤ fz_max, (±t_i − μ' n)ᵀ f ≤ 0 (n = z, t = x, y).
+struct PointContactTask : Task {
+  int site = 0;
+  double mu = 1.0, fz_min = 0.0, fz_max = 1e4;
+  Term cone;
+
+  void setup(int n, int force_col) {
+    term.A = Mat::Zero(3, n);
+    term.lower = term.upper = Vec::Zero(3);
+    term.equality = true;
+    cone.A = Mat::Zero(5, n);
+    // friction_rows: n, t1 − μ n, −t1 − μ n, t2 − μ n, −t2 − μ n with (t1, t2, n) = (x, y, z)
+    const double D[5][3] = {{0, 0, 1}, {1, 0, -mu}, {-1, 0, -mu}, {0, 1, -mu}, {0, -1, -mu}};
+    for (int r = 0; r < 5; ++r)
+      for (int c = 0; c < 3; ++c) cone.A(r, force_col + c) = D[r][c];
+    cone.lower = Vec::Constant(5, -kInf);
+    cone.upper = Vec::Zero(5);
+    cone.lower[0] = fz_min;
+    cone.upper[0] = fz_max;
+    cone.equality = false;
+  }
+
+  void compute(StepContext& ctx) override;
+  Term* second_term() override { return &cone; }
+};
+
 
 // wbc.tasks.frame.FrameTask.compute, world task axes, no integral action:
 //   A = J[rows] (v̇ columns), b = (ẍ_d + K_d (ẋ_d − ẋ) + K_p e − J̇ v)[rows],
@@ -316,15 +418,121 @@ struct TorqueLimitsTask : Task {
     term.equality = false;
   }
 
+  void compute(StepContext& ctx) override;
+};
+
+// wbc.tasks.com.CoMTask.compute: J_com v̇ = (c̈_d + K_d (ċ_d − ċ) + K_p (c_d − c) − J̇_com v)[mask]
+struct CoMTask : Task {
+  std::vector<int> rows;
+  Vec3 kp, kd;
+  // reference: 0 set point (offset), 1 Sinusoid (offset + amplitude sin(ω t + phase))
+  int kind = 0;
+  Vec3 offset = Vec3::Zero(), amplitude = Vec3::Zero(), omega = Vec3::Zero(),
+       phase = Vec3::Zero();
+
+  void setup(int n) {
+    term.A = Mat::Zero(rows.size(), n);
+    term.lower = term.upper = Vec::Zero(rows.size());
+    term.equality = true;
+  }
+
   void compute(StepContext& ctx) override {
-    Robot& r = ctx.robot;
-    const int nv = r.model.nv;
-    for (int i = 0; i < r.na(); ++i) {
-      const int j = r.actuated[i];
-      term.A.row(i).head(nv) = r.M.row(j);
-      term.lower[i] = scale * r.tau_min[i] - r.h[j];
-      term.upper[i] = scale * r.tau_max[i] - r.h[j];
+    const auto& data = *ctx.robot.data;
+    Vec3 c = offset, dc = Vec3::Zero(), ddc = Vec3::Zero();
+    if (kind == 1) {  // Sinusoid.sample
+      for (int i = 0; i < 3; ++i) {
+        const double arg = omega[i] * ctx.t + phase[i];
+        c[i] = offset[i] + amplitude[i] * std::sin(arg);
+        dc[i] = amplitude[i] * omega[i] * std::cos(arg);
+        ddc[i] = -amplitude[i] * (omega[i] * omega[i]) * std::sin(arg);
+      }
     }
+    const Vec3 acc =
+        ddc + kd.cwiseProduct(dc - data.vcom[0]) + kp.cwiseProduct(c - data.com[0]);
+    const Vec3 b = acc - data.acom[0];
+    const int nv = ctx.robot.model.nv;
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+      term.A.row(i).head(nv) = data.Jcom.row(rows[i]);
+      term.lower[i] = b[rows[i]];
+    }
+    term.upper = term.lower;
+  }
+};
+
+// wbc.tasks.contact_wrench.ContactWrenchTask: Σ_i (f_i; (p_i − p_o) × f_i) = 0
+struct ContactWrenchTask : Task {
+  int slot = 0;               // the frame o
+  std::vector<int> sites;     // contact sites (indices into Contacts)
+
+  void setup(int n, const Contacts& contacts) {
+    term.A = Mat::Zero(6, n);
+    for (int i : sites) term.A.block<3, 3>(0, contacts.sites[i].force_col).setIdentity();
+    term.lower = term.upper = Vec::Zero(6);
+    term.equality = true;
+  }
+
+  void compute(StepContext& ctx) override {
+    const Vec3 p_o = ctx.robot.data->oMf[ctx.robot.frames[slot].id].translation();
+    for (int i : sites) {
+      const ContactSite& c = ctx.contacts.sites[i];
+      const Vec3 r = ctx.robot.data->oMf[ctx.robot.frames[c.slot].id].translation() - p_o;
+      auto S = term.A.block<3, 3>(3, c.force_col);  // [r]×
+      S << 0.0, -r[2], r[1], r[2], 0.0, -r[0], -r[1], r[0], 0.0;
+    }
+  }
+};
+
+void PointContactTask::compute(StepContext& ctx) {
+  const ContactSite& c = ctx.contacts.sites[site];
+  const FrameSlot& f = ctx.robot.frames[c.slot];
+  const int nv = ctx.robot.model.nv;
+  term.A.setZero();
+  term.lower.setZero();
+  int k = 0;
+  for (int a = 0; a < 3; ++a)
+    if (!c.zero[a]) {
+      term.A.row(k).head(nv) = f.J.row(a);
+      term.lower[k] = c.rhs[k];
+      ++k;
+    }
+  for (int a = 0; a < 3; ++a)
+    if (c.zero[a]) term.A(k++, c.force_col + a) = 1.0;
+  term.upper = term.lower;
+}
+
+void TorqueLimitsTask::compute(StepContext& ctx) {
+  Robot& r = ctx.robot;
+  const int nv = r.model.nv;
+  for (int i = 0; i < r.na(); ++i) {
+    const int j = r.actuated[i];
+    term.A.row(i).head(nv) = r.M.row(j);
+    for (const ContactSite& c : ctx.contacts.sites)
+      term.A.block<1, 3>(i, c.force_col) = -r.frames[c.slot].J.block<3, 1>(0, j).transpose();
+    term.lower[i] = scale * r.tau_min[i] - r.h[j];
+    term.upper[i] = scale * r.tau_max[i] - r.h[j];
+  }
+}
+
+// constraints.base_dynamics: [M_u  −J_{c,u}ᵀ] x = −h_u on the unactuated rows u
+struct BaseDynamics {
+  Term term;
+
+  void setup(int nu, int n) {
+    term.A = Mat::Zero(nu, n);
+    term.lower = term.upper = Vec::Zero(nu);
+    term.equality = true;
+  }
+
+  void compute(Robot& r, const Contacts& contacts) {
+    const int nv = r.model.nv;
+    for (std::size_t i = 0; i < r.unactuated.size(); ++i) {
+      const int u = r.unactuated[i];
+      term.A.row(i).head(nv) = r.M.row(u);
+      for (const ContactSite& c : contacts.sites)
+        term.A.block<1, 3>(i, c.force_col) = -r.frames[c.slot].J.block<3, 1>(0, u).transpose();
+      term.lower[i] = -r.h[u];
+    }
+    term.upper = term.lower;
   }
 };
 
@@ -363,8 +571,9 @@ class WeightedQP {
   int max_iter = 50, max_iter_in = 10;
 
   // wbc.formulations.weighted.WeightedQP.solve; returns a Status
+  // hard: the level-0 terms (base rows first); levels: the tasks of levels 1, 2, …
   int solve(Robot& robot, const Eigen::Ref<const Vec>& q,
-            const std::vector<Task*>& hard, const std::vector<std::vector<Task*>>& levels,
+            const std::vector<Term*>& hard, const std::vector<std::vector<Task*>>& levels,
             int n, Vec& x, int& damped) {
     // the costs from the last level up (each level's damping reference x_ref is the
     // unconstrained minimiser of the levels below)
@@ -396,7 +605,7 @@ class WeightedQP {
         }
     // hard equalities, then hard inequalities, then the levels' inequalities
     int n_eq = 0, n_in = 0;
-    for (Task* t : hard) (t->term.equality ? n_eq : n_in) += int(t->term.A.rows());
+    for (Term* t : hard) (t->equality ? n_eq : n_in) += int(t->A.rows());
     for (const auto& level : levels)
       for (Task* t : level)
         if (!t->term.equality) n_in += int(t->term.A.rows());
@@ -413,8 +622,8 @@ class WeightedQP {
       u_.segment(ii, m) = term.upper.cwiseMin(1e20);
       ii += m;
     };
-    for (Task* t : hard) {
-      const Term& term = t->term;
+    for (Term* t : hard) {
+      const Term& term = *t;
       const int m = int(term.A.rows());
       if (term.equality) {
         A_.middleRows(ie, m) = term.A;
@@ -480,6 +689,11 @@ class WeightedQP {
     Cost& out = task.cost;
     out.damped = 0;
     const bool any = (A.array() != 0.0).any();  // a task switched off has A = 0
+    const bool forces = A.cols() > nv && (A.rightCols(A.cols() - nv).array() != 0.0).any();
+    if (forces) {  // base.residual_weight and task_cost: identity metric, no damping
+      least_squares(A, b, nullptr, task.weight, out);
+      return;
+    }
     if (any && damping.threshold != 0.0) {
       // base.spectrum: A_v A_vᵀ − ε² I positive definite → every g_i > ε, nothing damped
       const auto Av = A.leftCols(nv);
@@ -742,6 +956,66 @@ class Kernel {
     tasks_.push_back(std::move(t));
   }
 
+  // a floating or planar base: the unactuated velocity indices (constraints.base_dynamics)
+  void set_base(const std::vector<int>& unactuated) { robot_.unactuated = unactuated; }
+
+  // a steady point contact at level 0; its force columns follow in the order of addition
+  void add_point_contact(const std::string& name, int slot, int parent_joint, double kc,
+                         double mu, double fz_min, double fz_max) {
+    ContactSite site;
+    site.slot = slot;
+    site.parent = parent_joint;
+    site.kc = kc;
+    contacts_.sites.push_back(site);
+    auto t = std::make_unique<PointContactTask>();
+    t->name = name;
+    t->level = 0;
+    t->site = int(contacts_.sites.size()) - 1;
+    t->mu = mu;
+    t->fz_min = fz_min;
+    t->fz_max = fz_max;
+    tasks_.push_back(std::move(t));
+  }
+
+  void add_com(const std::string& name, int level, double weight, const std::vector<int>& rows,
+               const Vec3& kp, const Vec3& kd) {
+    auto t = std::make_unique<CoMTask>();
+    t->name = name;
+    t->level = level;
+    t->weight = weight;
+    t->rows = rows;
+    t->kp = kp;
+    t->kd = kd;
+    robot_.need_com = true;
+    tasks_.push_back(std::move(t));
+  }
+
+  void set_com_reference(int task, int kind, const Vec3& offset, const Vec3& amplitude,
+                         const Vec3& frequency_hz, const Vec3& phase) {
+    auto* t = dynamic_cast<CoMTask*>(tasks_.at(task).get());
+    if (!t) throw std::invalid_argument("task " + std::to_string(task) + " is not a CoM task");
+    t->kind = kind;
+    t->offset = offset;
+    t->amplitude = amplitude;
+    t->omega = 2.0 * M_PI * frequency_hz;
+    t->phase = phase;
+  }
+
+  void add_contact_wrench(const std::string& name, int level, double weight, int slot,
+                          const std::vector<int>& contact_tasks) {
+    auto t = std::make_unique<ContactWrenchTask>();
+    t->name = name;
+    t->level = level;
+    t->weight = weight;
+    t->slot = slot;
+    for (int i : contact_tasks) {
+      auto* c = dynamic_cast<PointContactTask*>(tasks_.at(i).get());
+      if (!c) throw std::invalid_argument("task " + std::to_string(i) + " is not a contact");
+      t->sites.push_back(c->site);
+    }
+    tasks_.push_back(std::move(t));
+  }
+
   void set_formulation(bool dynamic, double threshold, double lam_max, double tolerance,
                        int max_iter, int max_iter_in) {
     qp_.dynamic = dynamic;
@@ -755,20 +1029,43 @@ class Kernel {
   // ---- after the model and the tasks: sizes, buffers, the level structure
   void finalize() {
     robot_.finalize();
-    const int nv = robot_.model.nv, n = nv;  // no contact forces in the compiled path yet
+    const int nv = robot_.model.nv;
+    const int n = nv + 3 * int(contacts_.sites.size());  // x = [v̇; f_1; …; f_k]
     n_ = n;
     for (FrameSlot& f : robot_.frames) f.J = Mat::Zero(6, nv);
+    contacts_.groups.clear();
+    for (std::size_t i = 0; i < contacts_.sites.size(); ++i) {
+      ContactSite& c = contacts_.sites[i];
+      c.force_col = nv + 3 * int(i);
+      auto g = std::find_if(contacts_.groups.begin(), contacts_.groups.end(),
+                            [&](const std::vector<int>& grp) {
+                              return contacts_.sites[grp.front()].parent == c.parent;
+                            });
+      if (g == contacts_.groups.end()) contacts_.groups.push_back({int(i)});
+      else g->push_back(int(i));
+    }
     hard_.clear();
     levels_.clear();
+    if (!robot_.unactuated.empty()) {
+      base_.setup(int(robot_.unactuated.size()), n);
+      hard_.push_back(&base_.term);
+    }
     std::vector<int> level_ids;
     for (auto& t : tasks_) {
       if (auto* f = dynamic_cast<FrameTask*>(t.get())) f->setup(nv, n);
       else if (auto* p = dynamic_cast<PostureTask*>(t.get())) p->setup(n);
       else if (auto* j = dynamic_cast<JointLimitsTask*>(t.get())) j->setup(n);
       else if (auto* tl = dynamic_cast<TorqueLimitsTask*>(t.get())) tl->setup(robot_.na(), n);
-      if (t->level == 0) hard_.push_back(t.get());
-      else if (std::find(level_ids.begin(), level_ids.end(), t->level) == level_ids.end())
+      else if (auto* c = dynamic_cast<PointContactTask*>(t.get()))
+        c->setup(n, contacts_.sites[c->site].force_col);
+      else if (auto* com = dynamic_cast<CoMTask*>(t.get())) com->setup(n);
+      else if (auto* w = dynamic_cast<ContactWrenchTask*>(t.get())) w->setup(n, contacts_);
+      if (t->level == 0) {
+        hard_.push_back(&t->term);
+        if (Term* second = t->second_term()) hard_.push_back(second);
+      } else if (std::find(level_ids.begin(), level_ids.end(), t->level) == level_ids.end()) {
         level_ids.push_back(t->level);
+      }
     }
     std::sort(level_ids.begin(), level_ids.end());
     for (int id : level_ids) {
@@ -803,14 +1100,17 @@ class Kernel {
     if (!(q.allFinite() && v.allFinite())) return kNonFiniteState;
     robot_.update(q, v);
     const auto t1 = Clock::now();
-    StepContext ctx{robot_, q, v, t, dt};
+    contacts_.update(robot_, v);
+    StepContext ctx{robot_, q, v, t, dt, contacts_};
     for (auto& task : tasks_) {
       task->compute(ctx);
-      if (!task->term.finite()) {
+      const Term* second = task->second_term();
+      if (!task->term.finite() || (second && !second->finite())) {
         culprit_ = task->name;
         return kNonFiniteTerm;
       }
     }
+    if (!robot_.unactuated.empty()) base_.compute(robot_, contacts_);
     const auto t2 = Clock::now();
     try {
       status = qp_.solve(robot_, q, hard_, levels_, n_, x_, damped);
@@ -819,9 +1119,12 @@ class Kernel {
       qp_.reset();
     }
     if (status == kSolved) {
-      // base.torques_from_solution: τ = S (M v̇ + h)
+      // base.torques_from_solution: τ = S (M v̇ + h − Σ J_cᵀ f)
       generalized_.noalias() = robot_.M * x_.head(nv);
       generalized_ += robot_.h;
+      for (const ContactSite& c : contacts_.sites)
+        generalized_.noalias() -=
+            robot_.frames[c.slot].J.topRows<3>().transpose() * x_.segment<3>(c.force_col);
       for (int i = 0; i < robot_.na(); ++i) tau_[i] = generalized_[robot_.actuated[i]];
       if (!tau_.allFinite()) status = kNonFiniteSolution;
     }
@@ -857,14 +1160,28 @@ class Kernel {
                           Vec(f.velocity), Vec(f.drift));
   }
 
-  // the term of task i at (t, q, v), as computed inside `step`
-  py::tuple task_term(int i, double t, const Eigen::Ref<const Vec>& q,
+  // the terms of task i at (t, q, v), as computed inside `step`
+  py::list task_terms(int i, double t, const Eigen::Ref<const Vec>& q,
                       const Eigen::Ref<const Vec>& v, double dt) {
     robot_.update(q, v);
-    StepContext ctx{robot_, q, v, t, dt};
+    contacts_.update(robot_, v);
+    StepContext ctx{robot_, q, v, t, dt, contacts_};
     Task& task = *tasks_.at(i);
     task.compute(ctx);
-    return py::make_tuple(task.term.A, task.term.lower, task.term.upper, task.term.equality);
+    py::list terms;
+    terms.append(py::make_tuple(task.term.A, task.term.lower, task.term.upper,
+                                task.term.equality));
+    if (const Term* c = task.second_term())
+      terms.append(py::make_tuple(c->A, c->lower, c->upper, c->equality));
+    return terms;
+  }
+
+  // the base rows at (q, v) (constraints.base_dynamics)
+  py::tuple base_term(const Eigen::Ref<const Vec>& q, const Eigen::Ref<const Vec>& v) {
+    robot_.update(q, v);
+    contacts_.update(robot_, v);
+    base_.compute(robot_, contacts_);
+    return py::make_tuple(base_.term.A, base_.term.lower);
   }
 
   int nq() const { return robot_.model.nq; }
@@ -882,7 +1199,9 @@ class Kernel {
  private:
   Robot robot_;
   std::vector<std::unique_ptr<Task>> tasks_;
-  std::vector<Task*> hard_;
+  std::vector<Term*> hard_;
+  Contacts contacts_;
+  BaseDynamics base_;
   std::vector<std::vector<Task*>> levels_;
   WeightedQP qp_;
   int n_ = 0;
@@ -915,6 +1234,11 @@ PYBIND11_MODULE(_kernel, m) {
       .def("set_posture_target", &Kernel::set_posture_target)
       .def("add_joint_limits", &Kernel::add_joint_limits)
       .def("add_torque_limits", &Kernel::add_torque_limits)
+      .def("set_base", &Kernel::set_base)
+      .def("add_point_contact", &Kernel::add_point_contact)
+      .def("add_com", &Kernel::add_com)
+      .def("set_com_reference", &Kernel::set_com_reference)
+      .def("add_contact_wrench", &Kernel::add_contact_wrench)
       .def("set_formulation", &Kernel::set_formulation)
       .def("finalize", &Kernel::finalize)
       .def("step", &Kernel::step)
@@ -922,7 +1246,8 @@ PYBIND11_MODULE(_kernel, m) {
       .def_property_readonly("culprit", &Kernel::culprit)
       .def("model_terms", &Kernel::model_terms)
       .def("frame_terms", &Kernel::frame_terms)
-      .def("task_term", &Kernel::task_term)
+      .def("task_terms", &Kernel::task_terms)
+      .def("base_term", &Kernel::base_term)
       .def("joint_offsets", &Kernel::joint_offsets)
       .def("reset", &Kernel::reset)
       .def_property_readonly("nq", &Kernel::nq)

@@ -3,6 +3,7 @@
 from wbc.tasks import (  # noqa: F401  (imported for their registration)
     com,
     contact,
+    contact_wrench,
     force,
     force_regularization,
     frame_orientation,
