@@ -44,3 +44,8 @@ variants:
     controller: {formulation: weighted}
     disturbances:
       - {body: torso, start: 0.5, duration: 0.1, force: [-40.0, 0.0, 0.0]}
+  # the weighted push in one C++ call per step (wbc/compiled): the same thresholds
+  weighted_compiled:
+    controller: {formulation: weighted, backend: compiled}
+    disturbances:
+      - {body: torso, start: 0.5, duration: 0.1, force: [30.0, 0.0, 0.0]}

@@ -32,3 +32,6 @@ expect:
 variants:
   weighted:
     controller: {formulation: weighted}
+  # the same controller in one C++ call per step (wbc/compiled): the same thresholds
+  weighted_compiled:
+    controller: {formulation: weighted, backend: compiled}

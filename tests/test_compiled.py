@@ -7,7 +7,6 @@ including the singularity damping and the hand-over of the steps the kernel does
 
 from __future__ import annotations
 
-import logging
 from pathlib import Path
 
 import numpy as np
@@ -78,7 +77,7 @@ def test_kernel_model_equals_pinocchio(robot: str):
     c.initialize(q0)
     kernel = c.compiled.kernel
     frame = model.frame_names()[-1]
-    slot = Build(kernel, model, c.tasks).frame_slot(frame)
+    slot = Build(kernel, model, c.tasks, c.layout).frame_slot(frame)
     kernel.finalize()  # buffers for the frame added after the first finalize
     for q, v in random_states(model, q0, 20):
         M, h, Minv = kernel.model_terms(q, v)
@@ -121,6 +120,7 @@ def assert_terms_equal(controller: Controller, ctx: TaskContext, t: float, q: np
                        v: np.ndarray) -> None:
     """Every task's terms from the kernel equal the Python task's at (t, q, v)."""
     kernel = controller.compiled.kernel
+    controller.compiled.follow_references(t)  # as a step does first
     for task in controller.tasks:
         task.begin_step(ctx)
     for i, task in enumerate(controller.tasks):
@@ -168,6 +168,33 @@ def test_closed_loop_torques_equal_python(metric):
     np.testing.assert_array_equal(compiled.model.q, q)
 
 
+@pytest.mark.parametrize("name", ["biped_sway", "biped_push"])
+def test_biped_scenarios_torques_equal_python(name):
+    """The biped stacks (waypoint CoM references sampled in Python, angular momentum, force
+    share, pushes) in the plant: the same torques, every step in the kernel."""
+    sc = load_scenario(ROOT / "scenarios" / f"{name}.yaml", variant="weighted")
+    python = sc.controller
+    python.initialize(sc.q0)
+    other = load_scenario(ROOT / "scenarios" / f"{name}.yaml", variant="weighted")
+    compiled = Controller(other.model, other.controller.tasks, make_formulation("weighted"),
+                          backend="compiled")
+    compiled.initialize(sc.q0)
+    plant = sc.plant
+    plant.reset(sc.q0)
+    substeps = round(python.dt / plant.timestep)
+    worst = 0.0
+    for k in range(2500):
+        t = k * python.dt
+        q, v = plant.joint_state()
+        a, b = python.step(t, q, v), compiled.step(t, q, v)
+        assert a.ok and b.ok and b.fallback is None
+        worst = max(worst, float(np.max(np.abs(a.tau - b.tau))))
+        plant.apply_torques(a.tau)
+        plant.step(substeps)
+    assert compiled.compiled.handed_over == {}
+    assert worst < 1e-6, worst
+
+
 def test_singularity_damping_equals_python(wam):
     """Through the stretched elbow (q4 → 0): damped directions and torques as in Python."""
     q0 = wam.keyframe("ready")
@@ -185,7 +212,7 @@ def test_singularity_damping_equals_python(wam):
     assert damped > 0  # the sweep did reach the damped region
 
 
-def test_failed_steps_are_handed_to_python(wam, caplog):
+def test_failed_steps_are_handed_to_python(wam):
     """A NaN state, a NaN reference, an infeasible QP: the outputs of the Python path."""
     q0 = wam.keyframe("ready")
     python, compiled = pair(wam, q0)
@@ -225,7 +252,7 @@ def test_infeasible_qp_is_handed_to_python(wam):
     assert list(compiled.compiled.handed_over) == ["QP not solved by the compiled ProxSuite"]
 
 
-def test_replaced_references_are_followed(wam, caplog):
+def test_replaced_references_are_followed(wam):
     q0 = wam.keyframe("ready")
     python, compiled = pair(wam, q0)
     v = np.zeros(wam.nv)
@@ -236,13 +263,15 @@ def test_replaced_references_are_followed(wam, caplog):
     a, b = python.step(0.0, q0, v), compiled.step(0.0, q0, v)
     assert compiled.compiled is not None
     np.testing.assert_allclose(b.tau, a.tau, atol=1e-8)
-    for c in (python, compiled):  # not compiled: the controller goes on in Python
+    for c in (python, compiled):  # sampled in Python, step by step
         c.task("tool").set_reference(MinJerk(p_new, p_new + 0.05, 0.0, 1.0))
-    with caplog.at_level(logging.WARNING):
-        a, b = python.step(0.5, q0, v), compiled.step(0.5, q0, v)
-    assert compiled.compiled is None and "runs in Python from now on" in caplog.text
-    # the same QP; its Python solver starts cold there (ProxSuite's tolerance is 1e-7)
-    np.testing.assert_allclose(b.tau, a.tau, atol=1e-6)
+        c.task("posture").set_reference(MinJerk(q0[wam.actuated], q0[wam.actuated] + 0.2,
+                                                0.0, 1.0))
+    for t in (0.25, 0.5, 0.75):
+        a, b = python.step(t, q0, v), compiled.step(t, q0, v)
+        assert b.fallback is None
+        np.testing.assert_allclose(b.tau, a.tau, atol=1e-8)
+    assert compiled.compiled.handed_over == {}
 
 
 # ---------------------------------------------------------------------------- contacts
@@ -368,9 +397,9 @@ def test_uncompilable_stacks_say_why(wam):
         Controller(wam, tasks, make_formulation("weighted"), backend="cuda")
 
 
-def test_yaml_backend_compiled_on_a_biped_names_the_key(tmp_path):
-    text = (ROOT / "scenarios" / "biped_sway.yaml").read_text()
-    path = tmp_path / "biped_sway.yaml"
+def test_yaml_backend_compiled_on_a_foot_lift_names_the_key(tmp_path):
+    text = (ROOT / "scenarios" / "biped_foot_lift.yaml").read_text()
+    path = tmp_path / "biped_foot_lift.yaml"
     text = text.replace("robot: robots/", f"robot: {ROOT}/robots/").replace(
         "scene: robots/", f"scene: {ROOT}/robots/").replace("stack: tasks/",
                                                             f"stack: {ROOT}/tasks/")
@@ -380,7 +409,7 @@ def test_yaml_backend_compiled_on_a_biped_names_the_key(tmp_path):
                                       "controller.formulation=weighted"])
     message = str(err.value)
     assert str(path) in message and "controller.backend" in message
-    assert "angular_momentum" in message and "contact_force_share" in message
+    assert "swing_foot" in message and "release_at / contact_at schedule" in message
 
 
 def test_compiled_step_built_only_for_the_controllers_objects(wam):

@@ -181,14 +181,10 @@ class Controller:
 
     def _step_compiled(self, t_start: float, t: float, q: np.ndarray,
                        v: np.ndarray) -> ControlOutput | None:
-        """The step in C++; None hands it to the Python path (not solved there, or a
-        reference the kernel cannot follow)."""
+        """The step in C++; None hands it to the Python path (a contact switching, or a
+        step the kernel did not solve)."""
         compiled = self.compiled
-        if not compiled.references_current():
-            log.warning("step %d: a task reference is not compiled: the controller runs in "
-                        "Python from now on", self.step_count)
-            self.compiled = None
-            return None
+        compiled.follow_references(t)
         if not compiled.contacts_steady():  # a contact ramp or switch: the Python path's
             cause = "a contact is switching"
             compiled.handed_over[cause] = compiled.handed_over.get(cause, 0) + 1

@@ -21,16 +21,18 @@ What it covers (anything else is refused with the reason, `NotCompilableError`):
 - a fixed, planar or free-flyer base, the weighted QP with the ProxSuite solver, either
   metric, with the singularity damping;
 - tasks ``frame_pose``, ``frame_position``, ``frame_orientation`` (world task axes, no
-  integral action; position reference a set point or a `Circle`, orientation fixed),
-  ``posture`` (a set point), ``joint_limits``, ``torque_limits``, ``com`` (a set point or a
-  `Sinusoid`), ``contact_wrench``, and ``point_contact`` at level 0 with the world z normal
-  and no YAML schedule (``release_at``, ``contact_at``). A contact that is switching (a release
-  or touchdown ramp, or released) makes the Python path run those steps: the kernel runs the
-  steady contact phases only.
+  integral action), ``posture``, ``com``, ``angular_momentum``, ``joint_limits``,
+  ``torque_limits``, ``contact_wrench``, ``contact_force_share``, ``regularization``, and
+  ``point_contact`` at level 0 with the world z normal and no YAML schedule (``release_at``,
+  ``contact_at``). A contact that is switching (a release or touchdown ramp, or released)
+  makes the Python path run those steps: the kernel runs the steady contact phases only.
+
+References: set points, circles, sinusoids and fixed orientations are evaluated in C++; any
+other trajectory (waypoints, minimum jerk, …) is sampled by its Python object before each step
+and the sample written into the kernel (a few µs).
 
 A task's reference may be replaced during a run (`Task.set_reference`): the kernel picks the
-new one up at the next step; one it cannot compile switches the controller back to the Python
-path, with a warning. Every other parameter (gains, masks, weights, levels, limits, a torque
+new one up at the next step. Every other parameter (gains, masks, weights, levels, limits, a torque
 limit's ``scale``) is copied when the kernel is built, at `Controller.initialize`: call it again
 after changing one.
 """
@@ -46,7 +48,7 @@ import numpy as np
 
 from wbc.model import RobotModel
 from wbc.references import Circle, FixedOrientation, SetPoint
-from wbc.tasks.base import Task
+from wbc.tasks.base import Task, VariableLayout
 
 if TYPE_CHECKING:
     from wbc.controller import Controller
@@ -107,6 +109,7 @@ class Build:
     kernel: Any
     model: RobotModel
     tasks: list[Task]
+    layout: VariableLayout
     frames: dict[str, int] = field(default_factory=dict)
 
     def frame_slot(self, name: str) -> int:
@@ -119,9 +122,9 @@ class Build:
 
 
 #: task class → function(build, index, task) that adds the task to the kernel and returns
-#: a check run before every step (or None), or raises NotCompilableError. A check returns
-#: False when the kernel cannot follow the task any more (the controller goes on in Python);
-#: one marked ``per_step`` returning False hands that step only to the Python path.
+#: None, a ``sync(t)`` run before every step (it writes the task's reference at time t into
+#: the kernel), or a ``steady()`` check marked ``per_step``: False hands that step to the
+#: Python path. Raises NotCompilableError for what the kernel cannot do.
 Compiler = Callable[[Build, int, Any], "Callable[[], bool] | None"]
 _COMPILERS: dict[type, Compiler] = {}
 
@@ -157,43 +160,60 @@ def _register_frame_tasks() -> None:
         linear, angular = "linear" in task.components, "angular" in task.components
         kernel.add_frame_task(task.name, task.level, task.weight, slot, linear, angular,
                               np.flatnonzero(task.mask).tolist(), task.kp, task.kd)
-        state: dict[str, Any] = {}
+        state: dict[str, Any] = {"p": None, "R": None}
 
-        def sync() -> bool:
+        def sync(t: float) -> None:
             ref = task.reference
-            if ref.position is not state.get("p"):
-                if not _set_position(kernel, index, task.name, ref.position):
-                    return False
-                state["p"] = ref.position
-            if ref.orientation is not state.get("R"):
-                if ref.orientation is not None:
-                    if type(ref.orientation) is not FixedOrientation:
-                        log.warning("task %r: orientation reference %s is not compiled",
-                                    task.name, type(ref.orientation).__name__)
-                        return False
-                    kernel.set_orientation_fixed(index, ref.orientation.rotation)
-                state["R"] = ref.orientation
-            return True
+            position, orientation = ref.position, ref.orientation
+            if position is not state["p"] or state["p_sampled"]:
+                state["p"], state["p_sampled"] = position, False
+                if type(position) is SetPoint:
+                    kernel.set_position_setpoint(index, position.value)
+                elif type(position) is Circle:
+                    e1, e2 = (int(np.flatnonzero(position.e1)[0]),
+                              int(np.flatnonzero(position.e2)[0]))
+                    kernel.set_position_circle(index, position.center, position.radius, e1,
+                                               e2, position.frequency, position.phase)
+                elif position is not None:  # any other trajectory: sampled here, each step
+                    sample = position.sample(t)
+                    kernel.set_position_sample(index, sample.value, sample.velocity,
+                                               sample.acceleration)
+                    state["p_sampled"] = True
+            if orientation is not state["R"] or state["R_sampled"]:
+                state["R"], state["R_sampled"] = orientation, False
+                if type(orientation) is FixedOrientation:
+                    kernel.set_orientation_fixed(index, orientation.rotation)
+                elif orientation is not None:
+                    sample = orientation.sample(t)
+                    kernel.set_orientation_sample(index, sample.rotation, sample.omega,
+                                                  sample.alpha)
+                    state["R_sampled"] = True
 
-        if not sync():
-            raise NotCompilableError(f"task {task.name!r}: its reference is not compiled (set "
-                                "points, circles and fixed orientations are)")
+        state["p_sampled"] = state["R_sampled"] = False
         return sync
 
 
-def _set_position(kernel: Any, index: int, name: str, ref) -> bool:
-    if ref is None:
-        return True
-    if type(ref) is SetPoint:
-        kernel.set_position_setpoint(index, ref.value)
-    elif type(ref) is Circle:
-        e1, e2 = int(np.flatnonzero(ref.e1)[0]), int(np.flatnonzero(ref.e2)[0])
-        kernel.set_position_circle(index, ref.center, ref.radius, e1, e2, ref.frequency,
-                                   ref.phase)
-    else:
-        log.warning("task %r: position reference %s is not compiled", name, type(ref).__name__)
-        return False
-    return True
+def _trajectory_sync(task, push_sample, native=None, set_point=None):
+    """The per-step check of a task with a vector ``reference``: a `SetPoint` is written once
+    (``set_point``, default a sample), a reference ``native`` compiles is set once, any other
+    `Trajectory` is sampled here every step and its sample pushed."""
+    state: dict[str, Any] = {"ref": None, "sampled": False}
+
+    def sync(t: float) -> None:
+        ref = task.reference
+        if ref is state["ref"] and not state["sampled"]:
+            return
+        state["ref"], state["sampled"] = ref, False
+        if type(ref) is SetPoint and set_point is not None:
+            set_point(ref)
+        elif native is not None and native(ref):
+            pass
+        else:
+            sample = ref.sample(t)
+            push_sample(sample.value, sample.velocity, sample.acceleration)
+            state["sampled"] = type(ref) is not SetPoint
+
+    return sync
 
 
 def _register_joint_tasks() -> None:
@@ -204,25 +224,11 @@ def _register_joint_tasks() -> None:
     @compiles(PostureTask)
     def posture(build, index, task):
         kernel, model = build.kernel, build.model
-        if type(task.reference) is not SetPoint:
-            raise NotCompilableError(f"task {task.name!r}: posture reference "
-                                f"{type(task.reference).__name__} (only a set point is compiled)")
         kernel.add_posture(task.name, task.level, task.weight, task._q_idx.tolist(),
-                           model.actuated.tolist(), task.kp, task.kd, task.reference.value)
-        state = {"ref": task.reference}
-
-        def sync() -> bool:
-            ref = task.reference
-            if ref is not state["ref"]:
-                if type(ref) is not SetPoint:
-                    log.warning("task %r: posture reference %s is not compiled", task.name,
-                                type(ref).__name__)
-                    return False
-                kernel.set_posture_target(index, ref.value)
-                state["ref"] = ref
-            return True
-
-        return sync
+                           model.actuated.tolist(), task.kp, task.kd,
+                           np.zeros(len(task._q_idx)))
+        return _trajectory_sync(task, lambda value, velocity, acceleration:
+                                kernel.set_posture_sample(index, value, velocity, acceleration))
 
     @compiles(JointLimitsTask)
     def joint_limits(build, index, task):
@@ -274,29 +280,19 @@ def _register_contact_tasks() -> None:
         kernel = build.kernel
         kernel.add_com(task.name, task.level, task.weight, np.flatnonzero(task.mask).tolist(),
                        task.kp, task.kd)
-        state = {"ref": None}
+        zero = np.zeros(3)
 
-        def sync() -> bool:
-            ref = task.reference
-            if ref is state["ref"]:
-                return True
-            zero = np.zeros(3)
-            if type(ref) is SetPoint:
-                kernel.set_com_reference(index, 0, ref.value, zero, zero, zero)
-            elif type(ref) is Sinusoid:
+        def native(ref) -> bool:
+            if type(ref) is Sinusoid:
                 kernel.set_com_reference(index, 1, ref.offset, ref.amplitude,
                                          ref.w / (2.0 * np.pi), ref.phase)
-            else:
-                log.warning("task %r: CoM reference %s is not compiled", task.name,
-                            type(ref).__name__)
-                return False
-            state["ref"] = ref
-            return True
+                return True
+            return False
 
-        if not sync():
-            raise NotCompilableError(f"task {task.name!r}: its reference is not compiled (set "
-                                     "points and sinusoids are)")
-        return sync
+        return _trajectory_sync(task, lambda value, velocity, acceleration:
+                                kernel.set_com_sample(index, value, velocity, acceleration),
+                                native, lambda ref: kernel.set_com_reference(
+                                    index, 0, ref.value, zero, zero, zero))
 
     @compiles(ContactWrenchTask)
     def contact_wrench(build, index, task):
@@ -311,9 +307,35 @@ def _register_contact_tasks() -> None:
                                   [names.index(c) for c in task.contacts])
 
 
+def _register_other_tasks() -> None:
+    from wbc.tasks.base import TaskContext
+    from wbc.tasks.force_regularization import ContactForceShareTask
+    from wbc.tasks.momentum import AngularMomentumTask
+    from wbc.tasks.regularization import RegularizationTask
+
+    @compiles(AngularMomentumTask)
+    def angular_momentum(build, index, task):
+        kernel = build.kernel
+        kernel.add_angular_momentum(task.name, task.level, task.weight,
+                                    np.flatnonzero(task.mask).tolist(), task.kp)
+        return _trajectory_sync(task, lambda value, velocity, acceleration:
+                                kernel.set_momentum_sample(index, value, velocity))
+
+    @compiles(ContactForceShareTask, RegularizationTask)
+    def constant(build, index, task):
+        # their terms depend on the layout and the contacts' bounds only, which stay nominal
+        # in the kernel's steps (a switching contact hands the step to Python)
+        model = build.model
+        ctx = TaskContext(model=model, layout=build.layout, t=0.0, dt=1e-3, bias=model.h)
+        (term,) = task.compute_terms(ctx)
+        build.kernel.add_constant(task.name, task.level, task.weight, term.A, term.lower,
+                                  term.upper, term.equality)
+
+
 _register_frame_tasks()
 _register_joint_tasks()
 _register_contact_tasks()
+_register_other_tasks()
 
 
 # --------------------------------------------------------------------------- the step
@@ -331,31 +353,28 @@ class CompiledStep:
             problems.append(f"formulation {formulation.name!r} (only 'weighted' is compiled)")
         elif not isinstance(formulation.solver, ProxSuiteSolver):
             problems.append(f"solver {formulation.solver.name!r} (only 'proxsuite' is compiled)")
-        for task in controller.tasks:
-            if type(task) not in _COMPILERS:
-                problems.append(f"task {task.name!r} of type {task.type_name!r}")
-        if problems:
-            raise NotCompilableError("the compiled backend does not implement: "
-                                     + "; ".join(problems))
         kernel = kernel_module().Kernel()
         build_model(kernel, model.pin_model)
         kernel.set_actuators(model.actuated.tolist(), model.tau_min, model.tau_max)
         if model.base_kind != "fixed":
             kernel.set_base(model.unactuated.tolist())
-        build = Build(kernel, model, controller.tasks)
+        build = Build(kernel, model, controller.tasks, controller.layout)
         self._syncs, self._steady = [], []
-        errors = []
-        for index, task in enumerate(controller.tasks):
+        for index, task in enumerate(controller.tasks):  # every problem, not the first one
+            compiler = _COMPILERS.get(type(task))
+            if compiler is None:
+                problems.append(f"task {task.name!r} of type {task.type_name!r}")
+                continue
             try:
-                check = _COMPILERS[type(task)](build, index, task)
+                check = compiler(build, index, task)
             except NotCompilableError as exc:
-                errors.append(str(exc))
+                problems.append(str(exc))
                 continue
             if check is not None:
                 (self._steady if getattr(check, "per_step", False) else self._syncs).append(check)
-        if errors:
+        if problems:
             raise NotCompilableError("the compiled backend does not implement: "
-                                     + "; ".join(errors))
+                                     + "; ".join(problems))
         solver, damping = formulation.solver, formulation.singularity
         kernel.set_formulation(formulation.metric == "dynamic", damping.threshold,
                                damping.threshold if damping.max_damping is None
@@ -369,13 +388,16 @@ class CompiledStep:
             raise NotCompilableError("the kernel's model does not match Pinocchio's joint layout")
         self.kernel = kernel
         self._tau, self._x, self._info = kernel.outputs()  # views, overwritten by each step
+        self.follow_references(0.0)
         self.levels = len({t.level for t in controller.tasks if t.level > 0})
         #: steps the kernel handed to the Python path, by cause
         self.handed_over: dict[str, int] = {}
 
-    def references_current(self) -> bool:
-        """Bring replaced references into the kernel; False when one cannot be compiled."""
-        return all(sync() for sync in self._syncs)
+    def follow_references(self, t: float) -> None:
+        """Bring the references of time t into the kernel: replaced ones, and the samples of
+        those sampled in Python."""
+        for sync in self._syncs:
+            sync(t)
 
     def contacts_steady(self) -> bool:
         """Every contact active with its nominal bounds (no ramp): the kernel's case."""

@@ -16,6 +16,7 @@
 #include <pinocchio/multibody.hpp>
 #include <pinocchio/algorithm/aba.hpp>
 #include <pinocchio/algorithm/center-of-mass.hpp>
+#include <pinocchio/algorithm/centroidal.hpp>
 #include <pinocchio/algorithm/compute-all-terms.hpp>
 #include <pinocchio/algorithm/frames.hpp>
 #include <pinocchio/algorithm/jacobian.hpp>
@@ -282,12 +283,16 @@ struct FrameTask : Task {
   bool linear = true, angular = true;  // the components, in this order
   std::vector<int> rows;               // selected rows of the stacked components (mask)
   Vec kp, kd;                          // 3 per component
-  // position reference: 0 set point (p_set), 1 circle (wbc.references.Circle)
+  // position reference: 0 set point (p_set), 1 circle (wbc.references.Circle), 2 a sample
+  // (p_set, dp_set, ddp_set) that Python writes before each step
   int position_kind = 0;
-  Vec3 p_set = Vec3::Zero(), center = Vec3::Zero();
+  Vec3 p_set = Vec3::Zero(), dp_set = Vec3::Zero(), ddp_set = Vec3::Zero();
+  Vec3 center = Vec3::Zero();
   double radius = 0.0, omega = 0.0, phase = 0.0;
   int e1 = 0, e2 = 2;
-  Mat3 R_ref = Mat3::Identity();  // orientation reference: fixed (FixedOrientation)
+  // orientation reference (R_d, ω_d, α_d): fixed, or a sample written before each step
+  Mat3 R_ref = Mat3::Identity();
+  Vec3 w_ref = Vec3::Zero(), a_ref = Vec3::Zero();
   Vec err, derr, ff, drift, b6;
   Mat J6;
 
@@ -305,7 +310,7 @@ struct FrameTask : Task {
     const pinocchio::SE3& oMf = ctx.robot.data->oMf[f.id];
     int k = 0;
     if (linear) {
-      Vec3 p = p_set, dp = Vec3::Zero(), ddp = Vec3::Zero();
+      Vec3 p = p_set, dp = dp_set, ddp = ddp_set;
       if (position_kind == 1) {  // Circle.sample
         const double phi = omega * ctx.t + phase, c = std::cos(phi), s = std::sin(phi);
         p = center;
@@ -325,8 +330,8 @@ struct FrameTask : Task {
     }
     if (angular) {
       err.segment<3>(k) = pinocchio::log3(Mat3(R_ref * oMf.rotation().transpose()));
-      derr.segment<3>(k) = -f.velocity.tail<3>();
-      ff.segment<3>(k).setZero();
+      derr.segment<3>(k) = w_ref - f.velocity.tail<3>();
+      ff.segment<3>(k) = a_ref;
       drift.segment<3>(k) = f.drift.tail<3>();
       J6.middleRows<3>(k) = f.J.bottomRows<3>();
     }
@@ -340,11 +345,11 @@ struct FrameTask : Task {
   }
 };
 
-// wbc.tasks.posture.PostureTask.compute with a set point:
-//   S v̇ = K_d (0 − q̇) + K_p (q_d − q) on the actuated joints.
+// wbc.tasks.posture.PostureTask.compute:
+//   S v̇ = q̈_d + K_d (q̇_d − q̇) + K_p (q_d − q) on the actuated joints.
 struct PostureTask : Task {
   std::vector<int> q_idx, v_idx;
-  Vec kp, kd, target;
+  Vec kp, kd, target, velocity, acceleration;  // the reference's sample
 
   void setup(int n) {
     const int na = static_cast<int>(v_idx.size());
@@ -357,7 +362,7 @@ struct PostureTask : Task {
   void compute(StepContext& ctx) override {
     for (std::size_t i = 0; i < v_idx.size(); ++i) {
       const double e = target[i] - ctx.q[q_idx[i]];
-      term.lower[i] = 0.0 + kd[i] * (0.0 - ctx.v[v_idx[i]]) + kp[i] * e;
+      term.lower[i] = acceleration[i] + kd[i] * (velocity[i] - ctx.v[v_idx[i]]) + kp[i] * e;
     }
     term.upper = term.lower;
   }
@@ -425,10 +430,11 @@ struct TorqueLimitsTask : Task {
 struct CoMTask : Task {
   std::vector<int> rows;
   Vec3 kp, kd;
-  // reference: 0 set point (offset), 1 Sinusoid (offset + amplitude sin(ω t + phase))
+  // reference: 0 set point (offset), 1 Sinusoid (offset + amplitude sin(ω t + phase)), 2 a
+  // sample (offset, d_offset, dd_offset) written before each step
   int kind = 0;
   Vec3 offset = Vec3::Zero(), amplitude = Vec3::Zero(), omega = Vec3::Zero(),
-       phase = Vec3::Zero();
+       phase = Vec3::Zero(), d_offset = Vec3::Zero(), dd_offset = Vec3::Zero();
 
   void setup(int n) {
     term.A = Mat::Zero(rows.size(), n);
@@ -438,7 +444,7 @@ struct CoMTask : Task {
 
   void compute(StepContext& ctx) override {
     const auto& data = *ctx.robot.data;
-    Vec3 c = offset, dc = Vec3::Zero(), ddc = Vec3::Zero();
+    Vec3 c = offset, dc = d_offset, ddc = dd_offset;
     if (kind == 1) {  // Sinusoid.sample
       for (int i = 0; i < 3; ++i) {
         const double arg = omega[i] * ctx.t + phase[i];
@@ -512,6 +518,41 @@ void TorqueLimitsTask::compute(StepContext& ctx) {
     term.upper[i] = scale * r.tau_max[i] - r.h[j];
   }
 }
+
+// wbc.tasks.momentum.AngularMomentumTask.compute (its own Data, as the Python task's):
+//   (A_G v̇)_ang = (k̇_d + K_p (k_d − k_G) − (Ȧ_G v)_ang)[mask], k_G = (A_G v)_ang
+struct AngularMomentumTask : Task {
+  std::vector<int> rows;
+  Vec3 kp, value = Vec3::Zero(), rate = Vec3::Zero();  // reference k_d and k̇_d
+  std::unique_ptr<pinocchio::Data> data;
+
+  void setup(const pinocchio::Model& model, int n) {
+    data = std::make_unique<pinocchio::Data>(model);
+    term.A = Mat::Zero(rows.size(), n);
+    term.lower = term.upper = Vec::Zero(rows.size());
+    term.equality = true;
+  }
+
+  void compute(StepContext& ctx) override {
+    pinocchio::computeCentroidalMapTimeVariation(ctx.robot.model, *data, ctx.q, ctx.v);
+    const Vec h = data->Ag * ctx.v;
+    const Vec dh = data->dAg * ctx.v;
+    const int nv = ctx.robot.model.nv;
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+      const int r = rows[i];
+      const double kdot = rate[r] + kp[r] * (value[r] - h[3 + r]);
+      term.A.row(i).head(nv) = data->Ag.row(3 + r);
+      term.lower[i] = kdot - dh[3 + r];
+    }
+    term.upper = term.lower;
+  }
+};
+
+// a term that does not change while the contacts are steady (the Python task's own term,
+// computed once: contact_force_share, regularization)
+struct ConstantTask : Task {
+  void compute(StepContext&) override {}
+};
 
 // constraints.base_dynamics: [M_u  −J_{c,u}ᵀ] x = −h_u on the unactuated rows u
 struct BaseDynamics {
@@ -909,7 +950,68 @@ class Kernel {
     t.phase = phase;
   }
 
-  void set_orientation_fixed(int task, const Mat3& R) { frame_task(task).R_ref = R; }
+  void set_orientation_fixed(int task, const Mat3& R) {
+    auto& t = frame_task(task);
+    t.R_ref = R;
+    t.w_ref.setZero();
+    t.a_ref.setZero();
+  }
+
+  // a reference sampled in Python before the step (any Trajectory / OrientationTrajectory)
+  void set_position_sample(int task, const Vec3& p, const Vec3& dp, const Vec3& ddp) {
+    auto& t = frame_task(task);
+    t.position_kind = 2;
+    t.p_set = p;
+    t.dp_set = dp;
+    t.ddp_set = ddp;
+  }
+
+  void set_orientation_sample(int task, const Mat3& R, const Vec3& w, const Vec3& a) {
+    auto& t = frame_task(task);
+    t.R_ref = R;
+    t.w_ref = w;
+    t.a_ref = a;
+  }
+
+  void set_com_sample(int task, const Vec3& c, const Vec3& dc, const Vec3& ddc) {
+    auto* t = dynamic_cast<CoMTask*>(tasks_.at(task).get());
+    if (!t) throw std::invalid_argument("task " + std::to_string(task) + " is not a CoM task");
+    t->kind = 2;
+    t->offset = c;
+    t->d_offset = dc;
+    t->dd_offset = ddc;
+  }
+
+  void add_angular_momentum(const std::string& name, int level, double weight,
+                            const std::vector<int>& rows, const Vec3& kp) {
+    auto t = std::make_unique<AngularMomentumTask>();
+    t->name = name;
+    t->level = level;
+    t->weight = weight;
+    t->rows = rows;
+    t->kp = kp;
+    tasks_.push_back(std::move(t));
+  }
+
+  void set_momentum_sample(int task, const Vec3& value, const Vec3& rate) {
+    auto* t = dynamic_cast<AngularMomentumTask*>(tasks_.at(task).get());
+    if (!t) throw std::invalid_argument("task " + std::to_string(task) + " is not momentum");
+    t->value = value;
+    t->rate = rate;
+  }
+
+  void add_constant(const std::string& name, int level, double weight, const Mat& A,
+                    const Vec& lower, const Vec& upper, bool equality) {
+    auto t = std::make_unique<ConstantTask>();
+    t->name = name;
+    t->level = level;
+    t->weight = weight;
+    t->term.A = A;
+    t->term.lower = lower;
+    t->term.upper = upper;
+    t->term.equality = equality;
+    tasks_.push_back(std::move(t));
+  }
 
   void add_posture(const std::string& name, int level, double weight,
                    const std::vector<int>& q_idx, const std::vector<int>& v_idx, const Vec& kp,
@@ -923,14 +1025,21 @@ class Kernel {
     t->kp = kp;
     t->kd = kd;
     t->target = target;
+    t->velocity = t->acceleration = Vec::Zero(target.size());
     tasks_.push_back(std::move(t));
   }
 
-  void set_posture_target(int task, const Vec& target) {
+  void set_posture_sample(int task, const Vec& target, const Vec& velocity,
+                          const Vec& acceleration) {
     auto* t = dynamic_cast<PostureTask*>(tasks_.at(task).get());
     if (!t) throw std::invalid_argument("task " + std::to_string(task) + " is not a posture");
-    if (target.size() != t->target.size()) throw std::invalid_argument("posture target size");
+    const auto na = t->target.size();
+    if (target.size() != na || velocity.size() != na || acceleration.size() != na)
+      throw std::invalid_argument("posture reference: expected " + std::to_string(na) +
+                                  " values");
     t->target = target;
+    t->velocity = velocity;
+    t->acceleration = acceleration;
   }
 
   void add_joint_limits(const std::string& name, int level, const std::vector<int>& q_idx,
@@ -1060,6 +1169,12 @@ class Kernel {
         c->setup(n, contacts_.sites[c->site].force_col);
       else if (auto* com = dynamic_cast<CoMTask*>(t.get())) com->setup(n);
       else if (auto* w = dynamic_cast<ContactWrenchTask*>(t.get())) w->setup(n, contacts_);
+      else if (auto* am = dynamic_cast<AngularMomentumTask*>(t.get()))
+        am->setup(robot_.model, n);
+      else if (auto* k = dynamic_cast<ConstantTask*>(t.get()); k && k->term.A.cols() != n)
+        throw std::invalid_argument("task " + k->name + ": its term has " +
+                                    std::to_string(k->term.A.cols()) + " columns, x has " +
+                                    std::to_string(n));
       if (t->level == 0) {
         hard_.push_back(&t->term);
         if (Term* second = t->second_term()) hard_.push_back(second);
@@ -1231,7 +1346,13 @@ PYBIND11_MODULE(_kernel, m) {
       .def("set_position_circle", &Kernel::set_position_circle)
       .def("set_orientation_fixed", &Kernel::set_orientation_fixed)
       .def("add_posture", &Kernel::add_posture)
-      .def("set_posture_target", &Kernel::set_posture_target)
+      .def("set_posture_sample", &Kernel::set_posture_sample)
+      .def("set_position_sample", &Kernel::set_position_sample)
+      .def("set_orientation_sample", &Kernel::set_orientation_sample)
+      .def("set_com_sample", &Kernel::set_com_sample)
+      .def("add_angular_momentum", &Kernel::add_angular_momentum)
+      .def("set_momentum_sample", &Kernel::set_momentum_sample)
+      .def("add_constant", &Kernel::add_constant)
       .def("add_joint_limits", &Kernel::add_joint_limits)
       .def("add_torque_limits", &Kernel::add_torque_limits)
       .def("set_base", &Kernel::set_base)
