@@ -5,6 +5,7 @@ with the pinned wheels of pin, cmeel-eigen and proxsuite (installed into pip's b
 environment from [build-system] requires), and pybind11.
 """
 
+import os
 import sys
 from pathlib import Path
 
@@ -23,6 +24,10 @@ def cmeel_include() -> str:
 
 
 include = cmeel_include()
+# -march=native: the kernel is compiled on the machine that runs it (`pip install` from the
+# source tree); AVX2/FMA make ProxSuite's dense factorisations faster (Talos' step 223 → 172 µs,
+# benchmarks/PROFILE.md). WBC_KERNEL_PORTABLE=1 builds for any x86-64 (e.g. for a wheel).
+native = [] if os.environ.get("WBC_KERNEL_PORTABLE") else ["-march=native"]
 kernel = Extension(
     "wbc.compiled._kernel",
     sources=["wbc/compiled/kernel.cpp"],
@@ -33,7 +38,7 @@ kernel = Extension(
                    ("BOOST_FUSION_INVOKE_MAX_ARITY", "12")],
     # -g0: Python's default flags ask for debug information, which triples the build time of
     # these templates
-    extra_compile_args=["-std=c++17", "-O3", "-g0", "-fvisibility=hidden", "-w"],
+    extra_compile_args=["-std=c++17", "-O3", "-g0", *native, "-fvisibility=hidden", "-w"],
     language="c++",
 )
 

@@ -59,8 +59,19 @@ def test_peer_summary_groups_by_stack_and_side():
 def test_peer_table_prints_every_side_ratio_and_error():
     text = bench.peer_table(_rows())
     assert "wbc proxsuite / tsid: median x6.50" in text  # median of 10 and 3
-    assert "talos_humanoid         tsid            error: boom" in text
+    assert "talos_humanoid         tsid                    error: boom" in text
     assert text.count("\n") == 6
+
+
+def test_peer_table_reports_a_stack_the_kernel_does_not_cover():
+    rows = _rows() + [{"peer": "wbc", "side": "wbc proxsuite compiled",
+                       "stack": "talos_humanoid", "round": 0,
+                       "error": "NotCompilableError: the compiled backend does not implement: "
+                       "task 'x' of type 'y'"}]
+    text = bench.peer_table(rows)
+    assert ("talos_humanoid         wbc proxsuite compiled  not compiled: the compiled backend "
+            "does not implement: task 'x' of type 'y'") in text
+    assert bench._not_compiled(rows[-1]["error"]) and not bench._not_compiled("boom")
 
 
 def test_final_state_gap_aligns_joint_coordinates():

@@ -84,7 +84,10 @@ def test_kernel_model_equals_pinocchio(robot: str):
         model.update(q, v)
         np.testing.assert_allclose(M, model.M, rtol=0, atol=1e-12)
         np.testing.assert_allclose(h, model.h, rtol=0, atol=1e-12)
-        np.testing.assert_allclose(Minv, model.M_inv, rtol=1e-12, atol=1e-12)
+        # two inversions whose rounding differs (the kernel is built with FMA): within
+        # cond(M) ε of each other, relative to ‖M⁻¹‖
+        bound = 10 * np.finfo(float).eps * np.linalg.cond(model.M) * np.abs(model.M_inv).max()
+        assert np.abs(Minv - model.M_inv).max() <= bound
         p, R, J, vel, drift = kernel.frame_terms(slot, q, v)
         np.testing.assert_allclose(p, model.frame_position(frame), atol=1e-14)
         np.testing.assert_allclose(R, model.frame_rotation(frame), atol=1e-14)

@@ -497,7 +497,7 @@ def peer_ratios(rows: list[dict]) -> list[dict]:
     return out
 
 
-PEER_HEADER = (f"{'stack':22s} {'side':15s} {'median':>8s} {'p99':>8s} {'max':>8s} "
+PEER_HEADER = (f"{'stack':22s} {'side':23s} {'median':>8s} {'p99':>8s} {'max':>8s} "
                f"{'cpu p50':>8s} {'cpu p99':>8s} {'vars':>4s} {'eq':>3s} {'ineq':>4s} "
                f"{'fail':>4s} {'Δq_end':>8s} | wbc phases p50: model tasks solve")
 
@@ -530,13 +530,13 @@ def peer_table(rows: list[dict]) -> str:
             if not e["rounds"]:
                 error = e["errors"][0]
                 if _not_compiled(error):
-                    lines.append(f"{stack:22s} {e['side']:15s} not compiled: "
+                    lines.append(f"{stack:22s} {e['side']:23s} not compiled: "
                                  f"{error.split(': ', 1)[1]}")
                 else:
-                    lines.append(f"{stack:22s} {e['side']:15s} error: {error}")
+                    lines.append(f"{stack:22s} {e['side']:23s} error: {error}")
                 continue
             sz = e["sizes"]
-            cells = (f"{stack:22s} {e['side']:15s} {e['median_us']:8.1f} {e['p99_us']:8.1f} "
+            cells = (f"{stack:22s} {e['side']:23s} {e['median_us']:8.1f} {e['p99_us']:8.1f} "
                      f"{e['max_us']:8.0f} {e['cpu_median_us']:8.1f} {e['cpu_p99_us']:8.1f} "
                      f"{sz['n_variables']:4d} {sz['n_equalities']:3d} "
                      f"{sz['n_inequalities']:4d} {e['failures']:4d} "
