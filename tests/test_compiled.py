@@ -31,6 +31,36 @@ ROOT = Path(__file__).resolve().parent.parent
 WAM_CIRCLE = ROOT / "scenarios" / "wam_circle.yaml"
 
 
+def exact_agreement(python: Controller, compiled: Controller, exact: Controller, plant,
+                    t0: float, steps: int) -> tuple[float, float, float]:
+    """Run the three on the plant driven by ``python``; the largest |Δτ| of python and compiled
+    to the exact (DAQP) solution of the same QPs, and between them.
+
+    With contacts the kernel gives ProxSuite each foot's acceleration rows reduced to their
+    rank (the same feasible set, full-rank equalities: kernel.cpp, ContactGroup), so the two
+    paths solve equivalent but different QPs, each to ProxSuite's tolerance: what must hold is
+    that the compiled torques are as close to the exact ones as the Python path's.
+    """
+    worst = np.zeros(3)
+    substeps = max(1, round(python.dt / plant.timestep))
+    for k in range(steps):
+        t = t0 + k * python.dt
+        q, v = plant.joint_state()
+        a, b, e = python.step(t, q, v), compiled.step(t, q, v), exact.step(t, q, v)
+        assert a.ok and b.ok and e.ok and b.fallback is None
+        worst = np.maximum(worst, [np.max(np.abs(a.tau - e.tau)),
+                                   np.max(np.abs(b.tau - e.tau)),
+                                   np.max(np.abs(a.tau - b.tau))])
+        plant.apply_torques(a.tau)
+        plant.step(substeps)
+    return tuple(float(w) for w in worst)
+
+
+def assert_as_accurate(python_err: float, compiled_err: float, between: float) -> None:
+    assert compiled_err <= 1.5 * python_err + 1e-9, (python_err, compiled_err)
+    assert between <= python_err + compiled_err + 1e-12
+
+
 def wam_stack(model: RobotModel, q0: np.ndarray, frame_task=FramePoseTask, mask=None):
     model.update(q0, np.zeros(model.nv))
     p0, R0 = model.frame_position("ee").copy(), model.frame_rotation("ee").copy()
@@ -174,28 +204,23 @@ def test_closed_loop_torques_equal_python(metric):
 @pytest.mark.parametrize("name", ["biped_sway", "biped_push"])
 def test_biped_scenarios_torques_equal_python(name):
     """The biped stacks (waypoint CoM references sampled in Python, angular momentum, force
-    share, pushes) in the plant: the same torques, every step in the kernel."""
-    sc = load_scenario(ROOT / "scenarios" / f"{name}.yaml", variant="weighted")
+    share, pushes) in the plant, every step in the kernel: torques as close to the exact QP
+    solution as the Python path's."""
+    path = ROOT / "scenarios" / f"{name}.yaml"
+    sc = load_scenario(path, variant="weighted")
     python = sc.controller
     python.initialize(sc.q0)
-    other = load_scenario(ROOT / "scenarios" / f"{name}.yaml", variant="weighted")
-    compiled = Controller(other.model, other.controller.tasks, make_formulation("weighted"),
-                          backend="compiled")
-    compiled.initialize(sc.q0)
-    plant = sc.plant
-    plant.reset(sc.q0)
-    substeps = round(python.dt / plant.timestep)
-    worst = 0.0
-    for k in range(2500):
-        t = k * python.dt
-        q, v = plant.joint_state()
-        a, b = python.step(t, q, v), compiled.step(t, q, v)
-        assert a.ok and b.ok and b.fallback is None
-        worst = max(worst, float(np.max(np.abs(a.tau - b.tau))))
-        plant.apply_torques(a.tau)
-        plant.step(substeps)
+    others = []
+    for solver, backend in (("proxsuite", "compiled"), ("daqp", "python")):
+        other = load_scenario(path, variant="weighted")
+        c = Controller(other.model, other.controller.tasks,
+                       make_formulation("weighted", solver), backend=backend)
+        c.initialize(sc.q0)
+        others.append(c)
+    compiled, exact = others
+    sc.plant.reset(sc.q0)
+    assert_as_accurate(*exact_agreement(python, compiled, exact, sc.plant, 0.0, 2500))
     assert compiled.compiled.handed_over == {}
-    assert worst < 1e-6, worst
 
 
 def test_singularity_damping_equals_python(wam):
@@ -302,7 +327,8 @@ def biped_stack(model: RobotModel, q0: np.ndarray):
 
 def test_biped_contacts_equal_python():
     """Planar base rows, heel/toe groups (projected right-hand sides, the planar y rows pinned
-    to f_y = 0), cones, CoM, contact wrench: terms and closed-loop torques as in Python."""
+    to f_y = 0), cones, CoM, contact wrench: the terms as in Python, and closed-loop torques as
+    close to the exact QP solution as the Python path's."""
     from tests.conftest import ROBOTS
     from wbc.constraints import base_dynamics
     from wbc.sim import Plant
@@ -316,6 +342,8 @@ def test_biped_contacts_equal_python():
         c.initialize(q0)
         controllers.append(c)
     python, compiled = controllers
+    exact = Controller(model.copy(), biped_stack(model, q0), make_formulation("weighted", "daqp"))
+    exact.initialize(q0)
     m = compiled.model
     for k, (q, v) in enumerate(random_states(m, q0, 10, seed=3)):
         m.update(q, v)
@@ -327,16 +355,8 @@ def test_biped_contacts_equal_python():
         np.testing.assert_allclose(b, base.b, atol=1e-10)
     plant = Plant(ROOT / "robots/planar_biped/scene.xml", model)
     plant.reset(q0)
-    worst = 0.0
-    for k in range(1000):
-        q, v = plant.joint_state()
-        a, b = python.step(k * 1e-3, q, v), compiled.step(k * 1e-3, q, v)
-        assert a.ok and b.ok and b.fallback is None
-        worst = max(worst, float(np.max(np.abs(a.tau - b.tau))))
-        plant.apply_torques(a.tau)
-        plant.step(1)
+    assert_as_accurate(*exact_agreement(python, compiled, exact, plant, 0.0, 1000))
     assert compiled.compiled.handed_over == {}
-    assert worst < 1e-6, worst  # ProxSuite's tolerance 1e-7 on forces of ~100 N
 
 
 def test_switching_contact_steps_run_in_python():

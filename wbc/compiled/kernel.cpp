@@ -184,6 +184,7 @@ struct Task {
 constexpr double kZeroRowTolerance = 1e-12;
 
 struct ContactSite {
+  std::string name;      // its task's
   int slot = 0;          // frame slot of the site
   int parent = 0;        // joint carrying it: contacts on one body form a group
   int force_col = 0;     // first of its 3 force columns in x
@@ -193,20 +194,35 @@ struct ContactSite {
   int movable = 3;
 };
 
+// The point contacts on one rigid body (a foot's corners, heel and toe).
+struct ContactGroup {
+  std::vector<int> members;  // site indices, in task order
+  Mat Jg, Qr;                // the movable rows of the members' J; a basis of range(J_g)
+  Vec bg;
+  Term term;  // the members' acceleration rows for the QP: Q_rᵀ J_g v̇ = Q_rᵀ b_g, then f = 0
+              // on the pinned axes (used instead of the members' own rows when > 1 member)
+};
+
 // PointContactTask.consistent_rhs for every group, once per step: b_g = −J̇ v − K_c J v of the
-// group's movable rows, projected onto range(J_g) (the SVD J_g = U Σ Vᵀ, rank: σ > 1e-9
-// max(σ₁, 1)); a group of one keeps its b.
+// group's movable rows, projected onto range(J_g); a group of one keeps its b. The basis Q_r
+// of range(J_g) comes from a column-pivoted QR of J_g (rank: |R_ii| > 1e-9 max(|R_00|, 1)),
+// the same projector Q_r Q_rᵀ = U_r U_rᵀ as the Python path's SVD, in 8 instead of 12 µs for
+// a 12 × 38 foot. In the QP the group's rows are Q_rᵀ J_g v̇ = Q_rᵀ b_g: rank(J_g) rows with
+// the same solutions as the 3k stacked rows (b_g ∈ range(J_g) after the projection), so the
+// solver gets full-rank equalities (18 instead of 30 rows on Talos).
 struct Contacts {
   std::vector<ContactSite> sites;
-  std::vector<std::vector<int>> groups;  // site indices per body, in task order
-  Mat Jg;
-  Vec bg;
+  std::vector<ContactGroup> groups;
+  std::vector<int> group_of;  // site → group
+  int n = 0;                  // columns of x
+  Eigen::ColPivHouseholderQR<Mat> qr;
 
   void update(Robot& robot, const Eigen::Ref<const Vec>& v) {
-    for (const auto& group : groups) {
-      const double kc = sites[group.front()].kc;  // the group's first contact computes it
-      int rows = 0;
-      for (int i : group) {
+    const int nv = robot.model.nv;
+    for (ContactGroup& g : groups) {
+      const double kc = sites[g.members.front()].kc;  // the group's first contact computes it
+      int rows = 0, pinned = 0;
+      for (int i : g.members) {
         ContactSite& c = sites[i];
         FrameSlot& f = robot.frame(c.slot);
         c.movable = 0;
@@ -215,33 +231,51 @@ struct Contacts {
           c.movable += !c.zero[a];
         }
         rows += c.movable;
+        pinned += 3 - c.movable;
       }
-      Jg.resize(rows, robot.model.nv);
-      bg.resize(rows);
+      g.Jg.resize(rows, nv);
+      g.bg.resize(rows);
       int r = 0;
-      for (int i : group) {
+      for (int i : g.members) {
         ContactSite& c = sites[i];
         FrameSlot& f = robot.frame(c.slot);
         const Eigen::Vector3d rhs = -f.drift.head<3>() - kc * (f.J.topRows<3>() * v);
         for (int a = 0; a < 3; ++a)
           if (!c.zero[a]) {
-            Jg.row(r) = f.J.row(a);
-            bg[r++] = rhs[a];
+            g.Jg.row(r) = f.J.row(a);
+            g.bg[r++] = rhs[a];
           }
       }
-      if (group.size() > 1) {
-        Eigen::JacobiSVD<Mat> svd(Jg, Eigen::ComputeThinU);
-        const Vec& sv = svd.singularValues();
-        const double cut = 1e-9 * std::max(sv.size() ? sv[0] : 0.0, 1.0);
+      if (g.members.size() > 1) {
+        qr.compute(g.Jg);
+        const auto R = qr.matrixQR().diagonal().cwiseAbs();
+        const double cut = 1e-9 * std::max(R.size() ? R[0] : 0.0, 1.0);
         int rank = 0;
-        for (Eigen::Index k = 0; k < sv.size(); ++k) rank += sv[k] > cut;
-        const auto Ur = svd.matrixU().leftCols(rank);
-        bg = Ur * (Ur.transpose() * bg).eval();
+        for (Eigen::Index k = 0; k < R.size(); ++k) rank += R[k] > cut;
+        g.Qr.setIdentity(rows, rank);
+        qr.householderQ().applyThisOnTheLeft(g.Qr);
+        const Vec reduced = g.Qr.transpose() * g.bg;
+        g.bg = g.Qr * reduced;  // the projected b_g
+        Term& t = g.term;
+        if (t.A.rows() != rank + pinned || t.A.cols() != n) {
+          t.A.resize(rank + pinned, n);
+          t.lower.resize(rank + pinned);
+        }
+        t.A.setZero();
+        t.A.topLeftCorner(rank, nv).noalias() = g.Qr.transpose() * g.Jg;
+        t.lower.setZero();
+        t.lower.head(rank) = reduced;
+        int p = rank;
+        for (int i : g.members)
+          for (int a = 0; a < 3; ++a)
+            if (sites[i].zero[a]) t.A(p++, sites[i].force_col + a) = 1.0;
+        t.upper = t.lower;
+        t.equality = true;
       }
       r = 0;
-      for (int i : group) {
+      for (int i : g.members) {
         ContactSite& c = sites[i];
-        for (int k = 0; k < c.movable; ++k) c.rhs[k] = bg[r++];
+        for (int k = 0; k < c.movable; ++k) c.rhs[k] = g.bg[r++];
       }
     }
   }
@@ -1072,6 +1106,7 @@ class Kernel {
   void add_point_contact(const std::string& name, int slot, int parent_joint, double kc,
                          double mu, double fz_min, double fz_max) {
     ContactSite site;
+    site.name = name;
     site.slot = slot;
     site.parent = parent_joint;
     site.kc = kc;
@@ -1143,15 +1178,23 @@ class Kernel {
     n_ = n;
     for (FrameSlot& f : robot_.frames) f.J = Mat::Zero(6, nv);
     contacts_.groups.clear();
+    contacts_.group_of.assign(contacts_.sites.size(), -1);
+    contacts_.n = n;
     for (std::size_t i = 0; i < contacts_.sites.size(); ++i) {
       ContactSite& c = contacts_.sites[i];
       c.force_col = nv + 3 * int(i);
       auto g = std::find_if(contacts_.groups.begin(), contacts_.groups.end(),
-                            [&](const std::vector<int>& grp) {
-                              return contacts_.sites[grp.front()].parent == c.parent;
+                            [&](const ContactGroup& grp) {
+                              return contacts_.sites[grp.members.front()].parent == c.parent;
                             });
-      if (g == contacts_.groups.end()) contacts_.groups.push_back({int(i)});
-      else g->push_back(int(i));
+      if (g == contacts_.groups.end()) {
+        contacts_.groups.emplace_back();
+        contacts_.groups.back().members.push_back(int(i));
+        contacts_.group_of[i] = int(contacts_.groups.size()) - 1;
+      } else {
+        g->members.push_back(int(i));
+        contacts_.group_of[i] = int(g - contacts_.groups.begin());
+      }
     }
     hard_.clear();
     levels_.clear();
@@ -1176,7 +1219,14 @@ class Kernel {
                                     std::to_string(k->term.A.cols()) + " columns, x has " +
                                     std::to_string(n));
       if (t->level == 0) {
-        hard_.push_back(&t->term);
+        auto* contact = dynamic_cast<PointContactTask*>(t.get());
+        if (contact == nullptr) {
+          hard_.push_back(&t->term);
+        } else {  // a group of several: its reduced rows, where its first member's would be
+          ContactGroup& g = contacts_.groups[contacts_.group_of[contact->site]];
+          if (g.members.size() == 1) hard_.push_back(&t->term);
+          else if (g.members.front() == contact->site) hard_.push_back(&g.term);
+        }
         if (Term* second = t->second_term()) hard_.push_back(second);
       } else if (std::find(level_ids.begin(), level_ids.end(), t->level) == level_ids.end()) {
         level_ids.push_back(t->level);
@@ -1225,6 +1275,11 @@ class Kernel {
         return kNonFiniteTerm;
       }
     }
+    for (const ContactGroup& g : contacts_.groups)
+      if (g.members.size() > 1 && !g.term.finite()) {
+        culprit_ = contacts_.sites[g.members.front()].name;
+        return kNonFiniteTerm;
+      }
     if (!robot_.unactuated.empty()) base_.compute(robot_, contacts_);
     const auto t2 = Clock::now();
     try {
