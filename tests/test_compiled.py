@@ -435,6 +435,17 @@ def test_yaml_backend_compiled_on_a_foot_lift_names_the_key(tmp_path):
     assert "swing_foot" in message and "release_at / contact_at schedule" in message
 
 
+def test_a_stale_kernel_is_refused(wam, monkeypatch):
+    """A kernel built from another kernel.cpp (edited since the build) is not used silently."""
+    from wbc.compiled import _kernel
+
+    monkeypatch.setattr(_kernel, "source_sha256", "0" * 64)
+    c = Controller(wam, wam_stack(wam, wam.keyframe("ready")), make_formulation("weighted"),
+                   backend="compiled")
+    with pytest.raises(NotCompilableError, match="built from another version"):
+        c.initialize(wam.keyframe("ready"))
+
+
 def test_compiled_step_built_only_for_the_controllers_objects(wam):
     """CompiledStep reads the initialised tasks (targets 'initial', limits, gains)."""
     q0 = wam.keyframe("ready")

@@ -39,10 +39,11 @@ after changing one.
 
 from __future__ import annotations
 
-import logging
+import hashlib
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 
@@ -52,8 +53,6 @@ from wbc.tasks.base import Task, VariableLayout
 
 if TYPE_CHECKING:
     from wbc.controller import Controller
-
-log = logging.getLogger("wbc.compiled")
 
 #: the kernel's step statuses (kernel.cpp, ``enum Status``)
 STATUS = {0: "solved", 1: "non-finite state (q or v)", 2: "non-finite task term",
@@ -66,13 +65,21 @@ class NotCompilableError(ValueError):
 
 
 def kernel_module() -> Any:
-    """The extension `wbc.compiled._kernel`; NotCompilableError says why when it is missing."""
+    """The extension `wbc.compiled._kernel`; NotCompilableError says why when it is missing,
+    or when it was built from another kernel.cpp than the one beside it (a stale build)."""
     try:
         from wbc.compiled import _kernel
     except ImportError as exc:
         raise NotCompilableError(
             f"the compiled kernel is not built ({exc}); reinstall wbc with a C++17 compiler "
             "(`pip install -e .` builds wbc/compiled/kernel.cpp)") from None
+    source = Path(__file__).with_name("kernel.cpp")
+    if source.is_file():
+        digest = hashlib.sha256(source.read_bytes()).hexdigest()
+        if digest != getattr(_kernel, "source_sha256", None):
+            raise NotCompilableError(
+                f"the compiled kernel was built from another version of {source}; rebuild it "
+                "(`pip install -e .`, or `./dev`, which does so when kernel.cpp changes)")
     return _kernel
 
 
@@ -121,11 +128,18 @@ class Build:
         return self.frames[name]
 
 
-#: task class → function(build, index, task) that adds the task to the kernel and returns
-#: None, a ``sync(t)`` run before every step (it writes the task's reference at time t into
-#: the kernel), or a ``steady()`` check marked ``per_step``: False hands that step to the
-#: Python path. Raises NotCompilableError for what the kernel cannot do.
-Compiler = Callable[[Build, int, Any], "Callable[[], bool] | None"]
+class StepCheck(NamedTuple):
+    """What a compiled task asks to run before every step (either may be None)."""
+
+    #: ``sync(t)`` writes the task's reference at time t into the kernel
+    sync: Callable[[float], None] | None = None
+    #: ``steady()`` False hands this step to the Python path (a contact that is switching)
+    steady: Callable[[], bool] | None = None
+
+
+#: task class → function(build, index, task) that adds the task to the kernel and returns a
+#: `StepCheck` (or None); raises NotCompilableError for what the kernel cannot do
+Compiler = Callable[[Build, int, Any], StepCheck | None]
 _COMPILERS: dict[type, Compiler] = {}
 
 
@@ -190,7 +204,7 @@ def _register_frame_tasks() -> None:
                     state["R_sampled"] = True
 
         state["p_sampled"] = state["R_sampled"] = False
-        return sync
+        return StepCheck(sync=sync)
 
 
 def _trajectory_sync(task, push_sample, native=None, set_point=None):
@@ -213,7 +227,7 @@ def _trajectory_sync(task, push_sample, native=None, set_point=None):
             push_sample(sample.value, sample.velocity, sample.acceleration)
             state["sampled"] = type(ref) is not SetPoint
 
-    return sync
+    return StepCheck(sync=sync)
 
 
 def _register_joint_tasks() -> None:
@@ -272,8 +286,7 @@ def _register_contact_tasks() -> None:
                     and contact.fz_max == task.fz_max_nominal
                     and contact.fz_min == task.fz_min_nominal)
 
-        steady.per_step = True
-        return steady
+        return StepCheck(steady=steady)
 
     @compiles(CoMTask)
     def com(build, index, task):
@@ -371,7 +384,10 @@ class CompiledStep:
                 problems.append(str(exc))
                 continue
             if check is not None:
-                (self._steady if getattr(check, "per_step", False) else self._syncs).append(check)
+                if check.sync is not None:
+                    self._syncs.append(check.sync)
+                if check.steady is not None:
+                    self._steady.append(check.steady)
         if problems:
             raise NotCompilableError("the compiled backend does not implement: "
                                      + "; ".join(problems))

@@ -154,6 +154,13 @@ struct Term {
 
 struct Contacts;
 
+// the sizes a task's buffers need, known once the model and every contact are in
+struct Layout {
+  int nv = 0, n = 0, na = 0;  // x = [v̇ (nv); f] has n entries; na actuators
+  const pinocchio::Model& model;
+  const Contacts& contacts;
+};
+
 struct StepContext {
   Robot& robot;
   const Eigen::Ref<const Vec>& q;
@@ -176,6 +183,7 @@ struct Task {
   Cost cost;  // an equality task's cost in the weighted QP (buffers kept across steps)
 
   virtual ~Task() = default;
+  virtual void setup(const Layout& layout) = 0;  // size the buffers (once, at finalize)
   virtual void compute(StepContext& ctx) = 0;
   virtual Term* second_term() { return nullptr; }  // a contact's friction cone
 };
@@ -288,7 +296,8 @@ struct PointContactTask : Task {
   double mu = 1.0, fz_min = 0.0, fz_max = 1e4;
   Term cone;
 
-  void setup(int n, int force_col) {
+  void setup(const Layout& layout) override {
+    const int n = layout.n, force_col = layout.contacts.sites[site].force_col;
     term.A = Mat::Zero(3, n);
     term.lower = term.upper = Vec::Zero(3);
     term.equality = true;
@@ -330,11 +339,11 @@ struct FrameTask : Task {
   Vec err, derr, ff, drift, b6;
   Mat J6;
 
-  void setup(int nv, int n) {
+  void setup(const Layout& layout) override {
     const int size = 3 * (int(linear) + int(angular));
     err = derr = ff = drift = b6 = Vec::Zero(size);
-    J6 = Mat::Zero(size, nv);
-    term.A = Mat::Zero(rows.size(), n);
+    J6 = Mat::Zero(size, layout.nv);
+    term.A = Mat::Zero(rows.size(), layout.n);
     term.lower = term.upper = Vec::Zero(rows.size());
     term.equality = true;
   }
@@ -379,19 +388,22 @@ struct FrameTask : Task {
   }
 };
 
+// A = the rows of the identity that select v̇_j, j ∈ v_idx (posture, joint limits)
+inline void select_velocities(Term& term, const std::vector<int>& v_idx, int n, bool equality) {
+  const int rows = static_cast<int>(v_idx.size());
+  term.A = Mat::Zero(rows, n);
+  for (int i = 0; i < rows; ++i) term.A(i, v_idx[i]) = 1.0;
+  term.lower = term.upper = Vec::Zero(rows);
+  term.equality = equality;
+}
+
 // wbc.tasks.posture.PostureTask.compute:
 //   S v̇ = q̈_d + K_d (q̇_d − q̇) + K_p (q_d − q) on the actuated joints.
 struct PostureTask : Task {
   std::vector<int> q_idx, v_idx;
   Vec kp, kd, target, velocity, acceleration;  // the reference's sample
 
-  void setup(int n) {
-    const int na = static_cast<int>(v_idx.size());
-    term.A = Mat::Zero(na, n);
-    for (int i = 0; i < na; ++i) term.A(i, v_idx[i]) = 1.0;
-    term.lower = term.upper = Vec::Zero(na);
-    term.equality = true;
-  }
+  void setup(const Layout& layout) override { select_velocities(term, v_idx, layout.n, true); }
 
   void compute(StepContext& ctx) override {
     for (std::size_t i = 0; i < v_idx.size(); ++i) {
@@ -407,13 +419,7 @@ struct JointLimitsTask : Task {
   std::vector<int> q_idx, v_idx;
   Vec q_min, q_max, dq_max, ddq_max;
 
-  void setup(int n) {
-    const int na = static_cast<int>(v_idx.size());
-    term.A = Mat::Zero(na, n);
-    for (int i = 0; i < na; ++i) term.A(i, v_idx[i]) = 1.0;
-    term.lower = term.upper = Vec::Zero(na);
-    term.equality = false;
-  }
+  void setup(const Layout& layout) override { select_velocities(term, v_idx, layout.n, false); }
 
   // the largest q̈ after which the joint can still brake with a before `limit`
   static double viable(double q, double dq, double limit, double a_dt2, double dt,
@@ -451,9 +457,9 @@ struct JointLimitsTask : Task {
 struct TorqueLimitsTask : Task {
   double scale = 1.0;
 
-  void setup(int na, int n) {
-    term.A = Mat::Zero(na, n);
-    term.lower = term.upper = Vec::Zero(na);
+  void setup(const Layout& layout) override {
+    term.A = Mat::Zero(layout.na, layout.n);
+    term.lower = term.upper = Vec::Zero(layout.na);
     term.equality = false;
   }
 
@@ -470,8 +476,8 @@ struct CoMTask : Task {
   Vec3 offset = Vec3::Zero(), amplitude = Vec3::Zero(), omega = Vec3::Zero(),
        phase = Vec3::Zero(), d_offset = Vec3::Zero(), dd_offset = Vec3::Zero();
 
-  void setup(int n) {
-    term.A = Mat::Zero(rows.size(), n);
+  void setup(const Layout& layout) override {
+    term.A = Mat::Zero(rows.size(), layout.n);
     term.lower = term.upper = Vec::Zero(rows.size());
     term.equality = true;
   }
@@ -504,9 +510,9 @@ struct ContactWrenchTask : Task {
   int slot = 0;               // the frame o
   std::vector<int> sites;     // contact sites (indices into Contacts)
 
-  void setup(int n, const Contacts& contacts) {
-    term.A = Mat::Zero(6, n);
-    for (int i : sites) term.A.block<3, 3>(0, contacts.sites[i].force_col).setIdentity();
+  void setup(const Layout& layout) override {
+    term.A = Mat::Zero(6, layout.n);
+    for (int i : sites) term.A.block<3, 3>(0, layout.contacts.sites[i].force_col).setIdentity();
     term.lower = term.upper = Vec::Zero(6);
     term.equality = true;
   }
@@ -560,9 +566,9 @@ struct AngularMomentumTask : Task {
   Vec3 kp, value = Vec3::Zero(), rate = Vec3::Zero();  // reference k_d and k̇_d
   std::unique_ptr<pinocchio::Data> data;
 
-  void setup(const pinocchio::Model& model, int n) {
-    data = std::make_unique<pinocchio::Data>(model);
-    term.A = Mat::Zero(rows.size(), n);
+  void setup(const Layout& layout) override {
+    data = std::make_unique<pinocchio::Data>(layout.model);
+    term.A = Mat::Zero(rows.size(), layout.n);
     term.lower = term.upper = Vec::Zero(rows.size());
     term.equality = true;
   }
@@ -585,6 +591,12 @@ struct AngularMomentumTask : Task {
 // a term that does not change while the contacts are steady (the Python task's own term,
 // computed once: contact_force_share, regularization)
 struct ConstantTask : Task {
+  void setup(const Layout& layout) override {
+    if (term.A.cols() != layout.n)
+      throw std::invalid_argument("task " + name + ": its term has " +
+                                  std::to_string(term.A.cols()) + " columns, x has " +
+                                  std::to_string(layout.n));
+  }
   void compute(StepContext&) override {}
 };
 
@@ -953,28 +965,24 @@ class Kernel {
   // ---- tasks, in the controller's order
   void add_frame_task(const std::string& name, int level, double weight, int slot, bool linear,
                       bool angular, const std::vector<int>& rows, const Vec& kp, const Vec& kd) {
-    auto t = std::make_unique<FrameTask>();
-    t->name = name;
-    t->level = level;
-    t->weight = weight;
+    auto* t = &add<FrameTask>(name, level, weight);
     t->slot = slot;
     t->linear = linear;
     t->angular = angular;
     t->rows = rows;
     t->kp = kp;
     t->kd = kd;
-    tasks_.push_back(std::move(t));
   }
 
   void set_position_setpoint(int task, const Vec3& p) {
-    auto& t = frame_task(task);
+    auto& t = task_as<FrameTask>(task);
     t.position_kind = 0;
     t.p_set = p;
   }
 
   void set_position_circle(int task, const Vec3& center, double radius, int e1, int e2,
                            double frequency_hz, double phase) {
-    auto& t = frame_task(task);
+    auto& t = task_as<FrameTask>(task);
     t.position_kind = 1;
     t.center = center;
     t.radius = radius;
@@ -985,7 +993,7 @@ class Kernel {
   }
 
   void set_orientation_fixed(int task, const Mat3& R) {
-    auto& t = frame_task(task);
+    auto& t = task_as<FrameTask>(task);
     t.R_ref = R;
     t.w_ref.setZero();
     t.a_ref.setZero();
@@ -993,7 +1001,7 @@ class Kernel {
 
   // a reference sampled in Python before the step (any Trajectory / OrientationTrajectory)
   void set_position_sample(int task, const Vec3& p, const Vec3& dp, const Vec3& ddp) {
-    auto& t = frame_task(task);
+    auto& t = task_as<FrameTask>(task);
     t.position_kind = 2;
     t.p_set = p;
     t.dp_set = dp;
@@ -1001,15 +1009,14 @@ class Kernel {
   }
 
   void set_orientation_sample(int task, const Mat3& R, const Vec3& w, const Vec3& a) {
-    auto& t = frame_task(task);
+    auto& t = task_as<FrameTask>(task);
     t.R_ref = R;
     t.w_ref = w;
     t.a_ref = a;
   }
 
   void set_com_sample(int task, const Vec3& c, const Vec3& dc, const Vec3& ddc) {
-    auto* t = dynamic_cast<CoMTask*>(tasks_.at(task).get());
-    if (!t) throw std::invalid_argument("task " + std::to_string(task) + " is not a CoM task");
+    auto* t = &task_as<CoMTask>(task);
     t->kind = 2;
     t->offset = c;
     t->d_offset = dc;
@@ -1018,55 +1025,41 @@ class Kernel {
 
   void add_angular_momentum(const std::string& name, int level, double weight,
                             const std::vector<int>& rows, const Vec3& kp) {
-    auto t = std::make_unique<AngularMomentumTask>();
-    t->name = name;
-    t->level = level;
-    t->weight = weight;
+    auto* t = &add<AngularMomentumTask>(name, level, weight);
     t->rows = rows;
     t->kp = kp;
-    tasks_.push_back(std::move(t));
   }
 
   void set_momentum_sample(int task, const Vec3& value, const Vec3& rate) {
-    auto* t = dynamic_cast<AngularMomentumTask*>(tasks_.at(task).get());
-    if (!t) throw std::invalid_argument("task " + std::to_string(task) + " is not momentum");
+    auto* t = &task_as<AngularMomentumTask>(task);
     t->value = value;
     t->rate = rate;
   }
 
   void add_constant(const std::string& name, int level, double weight, const Mat& A,
                     const Vec& lower, const Vec& upper, bool equality) {
-    auto t = std::make_unique<ConstantTask>();
-    t->name = name;
-    t->level = level;
-    t->weight = weight;
+    auto* t = &add<ConstantTask>(name, level, weight);
     t->term.A = A;
     t->term.lower = lower;
     t->term.upper = upper;
     t->term.equality = equality;
-    tasks_.push_back(std::move(t));
   }
 
   void add_posture(const std::string& name, int level, double weight,
                    const std::vector<int>& q_idx, const std::vector<int>& v_idx, const Vec& kp,
                    const Vec& kd, const Vec& target) {
-    auto t = std::make_unique<PostureTask>();
-    t->name = name;
-    t->level = level;
-    t->weight = weight;
+    auto* t = &add<PostureTask>(name, level, weight);
     t->q_idx = q_idx;
     t->v_idx = v_idx;
     t->kp = kp;
     t->kd = kd;
     t->target = target;
     t->velocity = t->acceleration = Vec::Zero(target.size());
-    tasks_.push_back(std::move(t));
   }
 
   void set_posture_sample(int task, const Vec& target, const Vec& velocity,
                           const Vec& acceleration) {
-    auto* t = dynamic_cast<PostureTask*>(tasks_.at(task).get());
-    if (!t) throw std::invalid_argument("task " + std::to_string(task) + " is not a posture");
+    auto* t = &task_as<PostureTask>(task);
     const auto na = t->target.size();
     if (target.size() != na || velocity.size() != na || acceleration.size() != na)
       throw std::invalid_argument("posture reference: expected " + std::to_string(na) +
@@ -1079,24 +1072,18 @@ class Kernel {
   void add_joint_limits(const std::string& name, int level, const std::vector<int>& q_idx,
                         const std::vector<int>& v_idx, const Vec& q_min, const Vec& q_max,
                         const Vec& dq_max, const Vec& ddq_max) {
-    auto t = std::make_unique<JointLimitsTask>();
-    t->name = name;
-    t->level = level;
+    auto* t = &add<JointLimitsTask>(name, level, 1.0);
     t->q_idx = q_idx;
     t->v_idx = v_idx;
     t->q_min = q_min;
     t->q_max = q_max;
     t->dq_max = dq_max;
     t->ddq_max = ddq_max;
-    tasks_.push_back(std::move(t));
   }
 
   void add_torque_limits(const std::string& name, int level, double scale) {
-    auto t = std::make_unique<TorqueLimitsTask>();
-    t->name = name;
-    t->level = level;
+    auto* t = &add<TorqueLimitsTask>(name, level, 1.0);
     t->scale = scale;
-    tasks_.push_back(std::move(t));
   }
 
   // a floating or planar base: the unactuated velocity indices (constraints.base_dynamics)
@@ -1111,33 +1098,25 @@ class Kernel {
     site.parent = parent_joint;
     site.kc = kc;
     contacts_.sites.push_back(site);
-    auto t = std::make_unique<PointContactTask>();
-    t->name = name;
-    t->level = 0;
+    auto* t = &add<PointContactTask>(name, 0, 1.0);
     t->site = int(contacts_.sites.size()) - 1;
     t->mu = mu;
     t->fz_min = fz_min;
     t->fz_max = fz_max;
-    tasks_.push_back(std::move(t));
   }
 
   void add_com(const std::string& name, int level, double weight, const std::vector<int>& rows,
                const Vec3& kp, const Vec3& kd) {
-    auto t = std::make_unique<CoMTask>();
-    t->name = name;
-    t->level = level;
-    t->weight = weight;
+    auto* t = &add<CoMTask>(name, level, weight);
     t->rows = rows;
     t->kp = kp;
     t->kd = kd;
     robot_.need_com = true;
-    tasks_.push_back(std::move(t));
   }
 
   void set_com_reference(int task, int kind, const Vec3& offset, const Vec3& amplitude,
                          const Vec3& frequency_hz, const Vec3& phase) {
-    auto* t = dynamic_cast<CoMTask*>(tasks_.at(task).get());
-    if (!t) throw std::invalid_argument("task " + std::to_string(task) + " is not a CoM task");
+    auto* t = &task_as<CoMTask>(task);
     t->kind = kind;
     t->offset = offset;
     t->amplitude = amplitude;
@@ -1147,17 +1126,9 @@ class Kernel {
 
   void add_contact_wrench(const std::string& name, int level, double weight, int slot,
                           const std::vector<int>& contact_tasks) {
-    auto t = std::make_unique<ContactWrenchTask>();
-    t->name = name;
-    t->level = level;
-    t->weight = weight;
+    auto* t = &add<ContactWrenchTask>(name, level, weight);
     t->slot = slot;
-    for (int i : contact_tasks) {
-      auto* c = dynamic_cast<PointContactTask*>(tasks_.at(i).get());
-      if (!c) throw std::invalid_argument("task " + std::to_string(i) + " is not a contact");
-      t->sites.push_back(c->site);
-    }
-    tasks_.push_back(std::move(t));
+    for (int i : contact_tasks) t->sites.push_back(task_as<PointContactTask>(i).site);
   }
 
   void set_formulation(bool dynamic, double threshold, double lam_max, double tolerance,
@@ -1203,21 +1174,9 @@ class Kernel {
       hard_.push_back(&base_.term);
     }
     std::vector<int> level_ids;
+    const Layout layout{nv, n, robot_.na(), robot_.model, contacts_};
     for (auto& t : tasks_) {
-      if (auto* f = dynamic_cast<FrameTask*>(t.get())) f->setup(nv, n);
-      else if (auto* p = dynamic_cast<PostureTask*>(t.get())) p->setup(n);
-      else if (auto* j = dynamic_cast<JointLimitsTask*>(t.get())) j->setup(n);
-      else if (auto* tl = dynamic_cast<TorqueLimitsTask*>(t.get())) tl->setup(robot_.na(), n);
-      else if (auto* c = dynamic_cast<PointContactTask*>(t.get()))
-        c->setup(n, contacts_.sites[c->site].force_col);
-      else if (auto* com = dynamic_cast<CoMTask*>(t.get())) com->setup(n);
-      else if (auto* w = dynamic_cast<ContactWrenchTask*>(t.get())) w->setup(n, contacts_);
-      else if (auto* am = dynamic_cast<AngularMomentumTask*>(t.get()))
-        am->setup(robot_.model, n);
-      else if (auto* k = dynamic_cast<ConstantTask*>(t.get()); k && k->term.A.cols() != n)
-        throw std::invalid_argument("task " + k->name + ": its term has " +
-                                    std::to_string(k->term.A.cols()) + " columns, x has " +
-                                    std::to_string(n));
+      t->setup(layout);
       if (t->level == 0) {
         auto* contact = dynamic_cast<PointContactTask*>(t.get());
         if (contact == nullptr) {
@@ -1378,9 +1337,25 @@ class Kernel {
   Vec x_, tau_, generalized_, info_;
   std::string culprit_;
 
-  FrameTask& frame_task(int i) {
-    auto* t = dynamic_cast<FrameTask*>(tasks_.at(i).get());
-    if (!t) throw std::invalid_argument("task " + std::to_string(i) + " is not a frame task");
+  // a new task of type T, appended in the controller's order
+  template <typename T>
+  T& add(const std::string& name, int level, double weight) {
+    auto task = std::make_unique<T>();
+    task->name = name;
+    task->level = level;
+    task->weight = weight;
+    T& out = *task;
+    tasks_.push_back(std::move(task));
+    return out;
+  }
+
+  // task i, which must be a T
+  template <typename T>
+  T& task_as(int i) {
+    auto* t = dynamic_cast<T*>(tasks_.at(i).get());
+    if (!t)
+      throw std::invalid_argument("task " + std::to_string(i) + " (" + tasks_.at(i)->name +
+                                  ") is not of the expected type");
     return *t;
   }
 };
@@ -1390,6 +1365,7 @@ class Kernel {
 PYBIND11_MODULE(_kernel, m) {
   using wbc::Kernel;
   m.doc() = "The compiled control step of wbc (see wbc/compiled/__init__.py).";
+  m.attr("source_sha256") = WBC_KERNEL_SOURCE_SHA256;  // of the kernel.cpp it was built from
   py::class_<Kernel>(m, "Kernel")
       .def(py::init<>())
       .def("add_joint", &Kernel::add_joint)
