@@ -32,16 +32,16 @@ WAM_CIRCLE = ROOT / "scenarios" / "wam_circle.yaml"
 
 
 def exact_agreement(python: Controller, compiled: Controller, exact: Controller, plant,
-                    t0: float, steps: int) -> tuple[float, float, float]:
-    """Run the three on the plant driven by ``python``; the largest |Δτ| of python and compiled
-    to the exact (DAQP) solution of the same QPs, and between them.
+                    t0: float, steps: int) -> tuple[float, float]:
+    """Run the three on the plant driven by ``python``; the largest |Δτ| of python and of
+    compiled to the exact (DAQP) solution of the same QPs.
 
     With contacts the kernel gives ProxSuite each foot's acceleration rows reduced to their
     rank (the same feasible set, full-rank equalities: kernel.cpp, ContactGroup), so the two
     paths solve equivalent but different QPs, each to ProxSuite's tolerance: what must hold is
     that the compiled torques are as close to the exact ones as the Python path's.
     """
-    worst = np.zeros(3)
+    worst = np.zeros(2)
     substeps = max(1, round(python.dt / plant.timestep))
     for k in range(steps):
         t = t0 + k * python.dt
@@ -49,16 +49,16 @@ def exact_agreement(python: Controller, compiled: Controller, exact: Controller,
         a, b, e = python.step(t, q, v), compiled.step(t, q, v), exact.step(t, q, v)
         assert a.ok and b.ok and e.ok and b.fallback is None
         worst = np.maximum(worst, [np.max(np.abs(a.tau - e.tau)),
-                                   np.max(np.abs(b.tau - e.tau)),
-                                   np.max(np.abs(a.tau - b.tau))])
+                                   np.max(np.abs(b.tau - e.tau))])
         plant.apply_torques(a.tau)
         plant.step(substeps)
     return tuple(float(w) for w in worst)
 
 
-def assert_as_accurate(python_err: float, compiled_err: float, between: float) -> None:
+def assert_as_accurate(python_err: float, compiled_err: float) -> None:
+    """The compiled torques are as close to the exact ones as the Python path's (a wrong term
+    in the kernel would be orders of magnitude further)."""
     assert compiled_err <= 1.5 * python_err + 1e-9, (python_err, compiled_err)
-    assert between <= python_err + compiled_err + 1e-12
 
 
 def wam_stack(model: RobotModel, q0: np.ndarray, frame_task=FramePoseTask, mask=None):

@@ -6,8 +6,9 @@
 // Pinocchio model joint by joint, then one C++ task per Python task, with the same
 // parameters. Each piece below is the C++ twin of one Python function and says which; the
 // Python code holds the derivations, the tests (tests/test_compiled.py) check that the two
-// give the same terms and torques. Nothing here allocates in `step` after the first call
-// with a given problem shape.
+// give the same terms and torques. The buffers of the common path (model terms, task terms,
+// costs, the QP's matrices and solver) are kept across steps; the spectra of damped
+// directions and a few small vectors are allocated when they are used.
 //
 // Status of a step (`Kernel.step`): 0 solved; anything else (a non-finite state or term, a
 // QP that did not solve, a non-finite solution) is reported to Python, which runs that step
