@@ -77,11 +77,17 @@ def wam_stack(model: RobotModel, q0: np.ndarray, frame_task=FramePoseTask, mask=
 
 def pair(model: RobotModel, q0: np.ndarray, metric: str = "dynamic",
          singularity: SingularityDamping | None = None, **stack):
-    """The same stack under the Python and the compiled backend (each its own task objects)."""
+    """The same stack under the Python and the compiled backend (each its own task objects).
+
+    The Python side's ProxSuite solves to 1e-12 (at most 1000 iterations): the kernel solves
+    most steps exactly (its active-set steps), and ProxSuite's default 1e-7 leaves ~1e-6 N·m.
+    """
     out = []
     for backend in ("python", "compiled"):
-        c = Controller(model.copy(), wam_stack(model, q0, **stack),
-                       make_formulation("weighted", "proxsuite", metric, singularity=singularity),
+        formulation = make_formulation("weighted", "proxsuite", metric, singularity=singularity)
+        if backend == "python":
+            formulation.solver.tolerance, formulation.solver.max_iter = 1e-12, 1000
+        c = Controller(model.copy(), wam_stack(model, q0, **stack), formulation,
                        backend=backend)
         c.initialize(q0)
         out.append(c)
@@ -170,30 +176,64 @@ def assert_terms_equal(controller: Controller, ctx: TaskContext, t: float, q: np
 
 
 # ---------------------------------------------------------------------------- whole steps
+def wam_circle_trio(metric: str, max_acceleration: float | None = None):
+    """wam_circle's weighted stack three times: Python ProxSuite, compiled, Python DAQP (exact);
+    ``max_acceleration`` replaces the joint bound's |q̈| limit [rad/s²]."""
+    controllers = []
+    for solver, backend in (("proxsuite", "python"), ("proxsuite", "compiled"),
+                            ("daqp", "python")):
+        sc = load_scenario(WAM_CIRCLE, variant="weighted")
+        tasks = sc.controller.tasks
+        if max_acceleration is not None:
+            (i,) = [i for i, t in enumerate(tasks) if isinstance(t, JointLimitsTask)]
+            tasks[i] = JointLimitsTask(tasks[i].name, max_acceleration, level=tasks[i].level)
+        c = Controller(sc.model, tasks, make_formulation("weighted", solver, metric),
+                       backend=backend)
+        c.initialize(sc.q0)
+        controllers.append(c)
+    sc.plant.reset(sc.q0)
+    return (*controllers, sc.plant, sc.q0)
+
+
 @pytest.mark.parametrize("metric", ["dynamic", "kinematic"])
-def test_closed_loop_torques_equal_python(metric):
-    """wam_circle's weighted stack in the plant: the compiled torques are the Python ones."""
-    sc = load_scenario(WAM_CIRCLE, variant="weighted")
-    python = sc.controller
-    python.formulation = make_formulation("weighted", "proxsuite", metric)
-    python.initialize(sc.q0)
-    compiled = Controller(sc.model.copy(), load_scenario(WAM_CIRCLE, variant="weighted")
-                          .controller.tasks, make_formulation("weighted", "proxsuite", metric),
-                          backend="compiled")
-    compiled.initialize(sc.q0)
-    plant = sc.plant
-    plant.reset(sc.q0)
-    worst = 0.0
+def test_closed_loop_torques_as_exact_as_python(metric):
+    """wam_circle's weighted stack in the plant: where no bound is active the kernel solves
+    the QP exactly (Cholesky, every inequality checked) and does not call ProxSuite, so its
+    torques are at least as close to the exact (DAQP) ones as the Python path's (measured:
+    3.8e-6 against 8.5e-4 N·m, dynamic metric)."""
+    python, compiled, exact, plant, _ = wam_circle_trio(metric)
+    assert_as_accurate(*exact_agreement(python, compiled, exact, plant, 0.0, 1500))
+    assert compiled.compiled.handed_over == {}
+    # ProxSuite only on the start's few steps with an active bound (16 or 17 of 1500)
+    assert compiled.compiled.kernel.solver_calls < 50
+
+
+@pytest.mark.parametrize("active_set_steps", [4, 0])
+def test_active_bounds_as_exact_as_python(active_set_steps):
+    """With |q̈| ≤ 2 rad/s² the joint bounds are active in most steps. The kernel's active-set
+    steps solve them exactly; with none allowed (0), its ProxSuite solves every QP. Either
+    way the torques are as close to the exact ones as the Python path's."""
+    python, compiled, exact, plant, _ = wam_circle_trio("dynamic", max_acceleration=2.0)
+    kernel = compiled.compiled.kernel
+    kernel.set_active_set_steps(active_set_steps)
+    held = 0
+    worst = np.zeros(2)
     for k in range(1500):
-        t = k * python.dt
         q, v = plant.joint_state()
-        a, b = python.step(t, q, v), compiled.step(t, q, v)
-        assert a.ok and b.ok and b.fallback is None
-        worst = max(worst, float(np.max(np.abs(a.tau - b.tau))))
+        a, b, e = python.step(k * 1e-3, q, v), compiled.step(k * 1e-3, q, v), \
+            exact.step(k * 1e-3, q, v)
+        assert a.ok and b.ok and e.ok and b.fallback is None
+        held += kernel.active_bounds > 0
+        worst = np.maximum(worst, [np.abs(a.tau - e.tau).max(), np.abs(b.tau - e.tau).max()])
         plant.apply_torques(a.tau)
         plant.step(1)
+    assert_as_accurate(*worst)
     assert compiled.compiled.handed_over == {}
-    assert worst < 1e-8, worst
+    assert held > 1000
+    if active_set_steps:
+        assert kernel.solver_calls < 20
+    else:
+        assert kernel.solver_calls == 1500
     # the compiled backend leaves the Python model behind; updated_model catches it up
     q, v = plant.joint_state()
     compiled.step(1.5, q, v)

@@ -114,7 +114,7 @@ class Controller:
         """`model`, updated at the state of the last step (the compiled backend leaves it
         behind: its model lives in C++)."""
         if self._model_behind is not None:
-            self.model.update(*self._model_behind)
+            self.model.update(*(np.array(a, dtype=float) for a in self._model_behind))
             self._model_behind = None
         return self.model
 
@@ -184,28 +184,31 @@ class Controller:
         """The step in C++; None hands it to the Python path (a contact switching, or a
         step the kernel did not solve)."""
         compiled = self.compiled
-        compiled.follow_references(t)
-        if not compiled.contacts_steady():  # a contact ramp or switch: the Python path's
-            cause = "a contact is switching"
-            compiled.handed_over[cause] = compiled.handed_over.get(cause, 0) + 1
-            return None
-        q = np.array(q, dtype=float)  # copies: the caller may reuse its arrays
-        v = np.array(v, dtype=float)
-        status, tau, x, info = compiled.step(t, q, v, self.dt)
-        if status != 0:
-            cause = compiled.describe(status)
-            compiled.handed_over[cause] = compiled.handed_over.get(cause, 0) + 1
-            return None
-        self._last_finite = self._model_behind = (q, v)
+        if compiled.syncs:
+            compiled.follow_references(t)
+        if compiled.steady_checks and not compiled.contacts_steady():
+            return self._hand_over("a contact is switching")
+        status = compiled.step(t, q, v, self.dt)
+        if status:
+            return self._hand_over(compiled.describe(status))
+        # the kernel's copy of the solved state (read-only views, copied when used)
+        self._last_finite = self._model_behind = compiled.last_state
         self.consecutive_failures = 0
-        t_model, t_tasks, t_solve, damped = info.tolist()
-        solution = Solution(tau=tau, x=x, ok=True, status="solved",
-                            levels_solved=compiled.levels, damped=int(damped))
-        total = (time.perf_counter() - t_start) * 1e6
-        return ControlOutput(tau=tau, ok=True, status="solved", fallback=None,
-                             levels_solved=compiled.levels, solution=solution,
-                             timing_us={"model": t_model, "tasks": t_tasks, "solve": t_solve,
-                                        "total": total})
+        t_model, t_tasks, t_solve, damped = compiled.info.tolist()
+        tau = compiled.tau.copy()
+        # positional (twice as fast as by keyword): Solution(tau, x, ok, status,
+        # levels_solved, clipped, notes, conflicts, damped); ControlOutput(tau, ok, status,
+        # fallback, levels_solved, solution, timing_us)
+        solution = Solution(tau, compiled.x.copy(), True, "solved", compiled.levels, 0, [], [],
+                            int(damped))
+        return ControlOutput(tau, True, "solved", None, compiled.levels, solution,
+                             {"model": t_model, "tasks": t_tasks, "solve": t_solve,
+                              "total": (time.perf_counter() - t_start) * 1e6})
+
+    def _hand_over(self, cause: str) -> None:
+        """Count a step the kernel gives to the Python path, by cause."""
+        handed_over = self.compiled.handed_over
+        handed_over[cause] = handed_over.get(cause, 0) + 1
 
     def _evaluate(self, ctx: TaskContext) -> StackTerms:
         hard: list[tuple[Task, LinearTerm]] = []
@@ -235,7 +238,7 @@ class Controller:
     def safe_torque(self) -> np.ndarray:
         """τ = S (g(q) − D v), clipped to the limits, at the last finite state."""
         model = self.model
-        q, v = self._last_finite
+        q, v = (np.array(a, dtype=float) for a in self._last_finite)  # may be kernel views
         model.update(q, v)
         tau = model.g[model.actuated] - self.safe_damping * v[model.actuated]
         return np.clip(tau, model.tau_min, model.tau_max)

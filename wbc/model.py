@@ -108,7 +108,6 @@ class RobotModel:
         self.mass = float(sum(inertia.mass for inertia in pin_model.inertias))
         self._frame_ids = {f.name: i for i, f in enumerate(pin_model.frames)}
         self._frame_parents = {f.name: int(f.parentJoint) for f in pin_model.frames}
-        self._a_zero = np.zeros(self.nv)
         # strictly lower triangle: Pinocchio fills only the upper triangle of M and M⁻¹
         self._lower = np.tri(self.nv, k=-1, dtype=bool)
         # per-update memo of the frame Jacobians / velocities / drifts (read-only arrays)
@@ -269,8 +268,9 @@ class RobotModel:
     def update(self, q: np.ndarray, v: np.ndarray) -> None:
         """Compute every term used in one control step at state (q, v).
 
-        One pass of Pinocchio's `computeAllTerms` (M, h, joint Jacobians, CoM and its Jacobian),
-        then one second-order forward kinematics with v̇ = 0 for the drift terms J̇ v.
+        One pass of Pinocchio's `computeAllTerms` (M, h, joint Jacobians, CoM and its Jacobian,
+        and in ``data.a`` each joint's acceleration at v̇ = 0, from which the frames' drifts
+        J̇ v come), then the CoM drift J̇_com v from those accelerations (no second pass).
         Afterwards the accessors below are cheap lookups; the gravity vector `g` and `M_inv`
         are computed on first use after each update, and each frame's Jacobian, velocity and
         drift once per update (the accessors return the same read-only array until the next
@@ -279,8 +279,8 @@ class RobotModel:
         model, data = self.pin_model, self.pin_data
         self.q = np.asarray(q, dtype=float)
         self.v = np.asarray(v, dtype=float)
-        pin.computeAllTerms(model, data, self.q, self.v)
-        pin.centerOfMass(model, data, self.q, self.v, self._a_zero)  # fills data.a with J̇ v
+        pin.computeAllTerms(model, data, self.q, self.v)  # also data.a: J̇ v of every joint
+        pin.centerOfMass(model, data, pin.ACCELERATION, True)  # from data.v, data.a: J̇_com v
         pin.updateFramePlacements(model, data)
         M = data.M
         self.M = np.where(self._lower, M.T, M)  # the upper triangle mirrored

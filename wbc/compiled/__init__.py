@@ -353,8 +353,9 @@ _register_other_tasks()
 
 # --------------------------------------------------------------------------- the step
 class CompiledStep:
-    """The kernel built from an initialised `Controller`; `step` returns the controller's
-    `ControlOutput`, or None when the Python path must run this step."""
+    """The kernel built from an initialised `Controller`. `step` runs one kernel step; the
+    results are read from the kernel's own arrays (``tau``, ``x``, ``info``, ``last_state``),
+    which the next step overwrites."""
 
     def __init__(self, controller: Controller) -> None:
         from wbc.formulations.weighted import WeightedQP
@@ -403,7 +404,15 @@ class CompiledStep:
                 [tuple(o) for o in offsets.tolist()] != expected:
             raise NotCompilableError("the kernel's model does not match Pinocchio's joint layout")
         self.kernel = kernel
-        self._tau, self._x, self._info = kernel.outputs()  # views, overwritten by each step
+        self._kernel_step = kernel.step
+        self._q, self._v = kernel.inputs()  # the next step's state, written by `step`
+        #: views of the kernel's buffers, overwritten by each step: τ, x = (v̇, f) and info =
+        #: (model, tasks, solve µs, damped directions) of the last step; (q, v) of the last
+        #: solved step
+        self.tau, self.x, self.info = kernel.outputs()
+        self.last_state: tuple[np.ndarray, np.ndarray] = kernel.last_state()
+        #: the per-step work in Python: references sampled there, contacts whose state is checked
+        self.syncs, self.steady_checks = bool(self._syncs), bool(self._steady)
         self.follow_references(0.0)
         self.levels = len({t.level for t in controller.tasks if t.level > 0})
         #: steps the kernel handed to the Python path, by cause
@@ -425,9 +434,12 @@ class CompiledStep:
         culprit = self.kernel.culprit
         return f"{cause} (task {culprit!r})" if culprit else cause
 
-    def step(self, t: float, q: np.ndarray, v: np.ndarray, dt: float
-             ) -> tuple[int, np.ndarray, np.ndarray, np.ndarray]:
-        """(status, τ, x, info) of one kernel step: τ and x are fresh arrays, info the kernel's
-        view (model, tasks, solve µs, damped directions), valid until the next step."""
-        status = self.kernel.step(t, q, v, dt)
-        return status, self._tau.copy(), self._x.copy(), self._info
+    def step(self, t: float, q: np.ndarray, v: np.ndarray, dt: float) -> int:
+        """One kernel step at time t [s] from the state (q, v), period dt [s]: its status
+        (0 solved, else a key of `STATUS`)."""
+        if len(q) != len(self._q) or len(v) != len(self._v):
+            raise ValueError(f"q must have {len(self._q)} and v {len(self._v)} entries, got "
+                             f"{len(q)} and {len(v)}")
+        self._q[:] = q
+        self._v[:] = v
+        return self._kernel_step(t, dt)

@@ -21,6 +21,7 @@
 #include <pinocchio/algorithm/compute-all-terms.hpp>
 #include <pinocchio/algorithm/frames.hpp>
 #include <pinocchio/algorithm/jacobian.hpp>
+#include <pinocchio/algorithm/joint-configuration.hpp>
 #include <pinocchio/algorithm/kinematics.hpp>
 #include <pinocchio/spatial.hpp>
 
@@ -84,7 +85,7 @@ struct Robot {
   std::vector<int> actuated;  // velocity index of each actuator
   Vec tau_min, tau_max;
   Mat M, Minv;
-  Vec h, zero_v;
+  Vec h;
   long updates = 0;
   long minv_stamp = -1;
   std::vector<FrameSlot> frames;
@@ -96,17 +97,15 @@ struct Robot {
     M = Mat::Zero(model.nv, model.nv);
     Minv = Mat::Zero(model.nv, model.nv);
     h = Vec::Zero(model.nv);
-    zero_v = Vec::Zero(model.nv);
   }
 
   int na() const { return static_cast<int>(actuated.size()); }
 
-  // computeAllTerms, then the second-order kinematics with v̇ = 0 (data.a: the drift J̇ v;
-  // the Python path gets the same data.a from centerOfMass(q, v, 0))
+  // RobotModel.update: one computeAllTerms pass, which also leaves the drift accelerations
+  // (v̇ = 0) in data.a; the CoM drift J̇_com v from those (no second kinematics pass)
   void update(const Eigen::Ref<const Vec>& q, const Eigen::Ref<const Vec>& v) {
     pinocchio::computeAllTerms(model, *data, q, v);
-    if (need_com) pinocchio::centerOfMass(model, *data, q, v, zero_v);
-    else pinocchio::forwardKinematics(model, *data, q, v, zero_v);
+    if (need_com) pinocchio::centerOfMass(model, *data, pinocchio::ACCELERATION, true);
     pinocchio::updateFramePlacements(model, *data);
     M = data->M.selfadjointView<Eigen::Upper>();  // Pinocchio fills the upper triangle
     h = data->nle;
@@ -170,7 +169,11 @@ struct StepContext {
   Contacts& contacts;
 };
 
-struct Cost {  // weight · ½‖A x − b‖²_W as (H, g)
+// weight · ½‖A x − b‖²_W as (H, g) on the columns of x where A is not zero (its support):
+// the full cost is H on the rows and columns `support`, g on the rows `support`, zero elsewhere
+// (a posture task's A selects 32 of Talos' 62 columns, a foot wrench's 12)
+struct Cost {
+  std::vector<int> support;
   Mat H;
   Vec g;
   int damped = 0;
@@ -651,8 +654,141 @@ inline void sym_eig(const Mat& S, Vec& w, Mat& V) {  // base._eigh (ascending, c
   V = es.eigenvectors();
 }
 
+using RowMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+// The hard equalities A_e x = b_e (m × n, rank m) eliminated by substitution before the solve,
+// as placo does. The columns split into m dependent ones d, with A_d = A_e[:, d] invertible,
+// and k = n − m free ones f:
+//   x_d = A_d⁻¹ b_e − D x_f,   D = A_d⁻¹ A_f,   so  x = x₀ + Z y,  y = x_f,
+// with x₀ = (A_d⁻¹ b_e on d, 0 on f) and Z = (−D on d, I on f). The QP in y has no equalities:
+//   min ½ yᵀ (Zᵀ H Z) y + (Zᵀ (H x₀ + g))ᵀ y   s.t.   l − C x₀ ≤ C Z y ≤ u − C x₀,
+//   Zᵀ H Z = H_ff − H_dfᵀ D + Dᵀ (H_dd D − H_df),   C Z = C_f − C_d D,
+// and every solution satisfies A_e x = b_e to rounding, whatever the solver's tolerance. On
+// Talos: 62 variables and 18 equalities become 44 variables. The split is the first m pivots of
+// a column-pivoted QR of A_e, kept while A_d stays within 1e3 of its condition at the choice
+// (the warm start then stays meaningful); a rank-deficient A_e is left to the solver.
+struct EqualityElimination {
+  static constexpr double kRankThreshold = 1e-9;  // |R_ii| ≤ 1e-9 |R_00|: rank deficient
+  static constexpr double kKeepSplit = 1e-3;      // re-choose when rcond falls 1e3 below
+  static constexpr double kMinRcond = 1e-12;      // A_d unusable
+
+  bool enabled = true;
+  bool split_changed = false;  // the last `reduce` chose new columns (cold start)
+  std::vector<int> dep, fr;
+  Mat Hr, Cr, A0;  // the reduced QP (A0: its 0 × k equality matrix)
+  Vec gr, lr, ur, b0;
+
+  // false: A_e is rank deficient (or A_d singular); keep the equalities in the QP
+  bool reduce(const Mat& H, const Vec& g, const Mat& A, const Vec& b, const Mat& C,
+              const Vec& l, const Vec& u) {
+    const int m = int(A.rows()), n = int(A.cols());
+    split_changed = false;
+    if (int(dep.size()) != m || int(dep.size() + fr.size()) != n || !factor(A)) {
+      if (!choose(A) || !factor(A)) {
+        dep.clear();
+        return false;
+      }
+      split_changed = true;
+      chosen_rcond_ = lu_.rcond();
+    } else if (lu_.rcond() < kKeepSplit * chosen_rcond_) {
+      if (!choose(A) || !factor(A)) {
+        dep.clear();
+        return false;
+      }
+      split_changed = true;
+      chosen_rcond_ = lu_.rcond();
+    }
+    const int k = n - m;
+    D_ = lu_.solve(A(Eigen::all, fr));
+    xd0_ = lu_.solve(b);
+    // the objective
+    Hdf_ = H(dep, fr);
+    T_ = H(dep, dep) * D_;
+    T_ -= Hdf_;
+    Hr = H(fr, fr);
+    Hr.noalias() -= Hdf_.transpose() * D_;
+    Hr.noalias() += D_.transpose() * T_;
+    Hr = 0.5 * (Hr + Hr.transpose()).eval();
+    hx_ = g;
+    hx_.noalias() += H(Eigen::all, dep) * xd0_;
+    gr = hx_(fr);
+    gr.noalias() -= D_.transpose() * hx_(dep);
+    // scaled again to max |Hr_ii| = 1 (as QPSolver.solve scales H): the eliminated directions
+    // were the stiff ones (Talos: max |Hr_ii| ~ 3e-3), and the solver's absolute tolerance is
+    // meant for a unit-scaled objective (unscaled, its x was 1e-2 from the exact solution)
+    const double scale = Hr.size() ? Hr.diagonal().cwiseAbs().maxCoeff() : 1.0;
+    if (!std::isfinite(scale)) return false;
+    if (scale > 0.0) {
+      Hr /= scale;
+      gr /= scale;
+    }
+    // the inequalities, row by row: most rows (friction cones, bounds) touch few of d
+    const int n_in = int(C.rows());
+    Cr.resize(n_in, k);
+    lr.resize(n_in);
+    ur.resize(n_in);
+    for (int r = 0; r < n_in; ++r) {
+      Cr.row(r) = C(r, fr);
+      double cx = 0.0;
+      for (int j = 0; j < m; ++j) {
+        const double c = C(r, dep[j]);
+        if (c != 0.0) {
+          Cr.row(r).noalias() -= c * D_.row(j);
+          cx += c * xd0_[j];
+        }
+      }
+      lr[r] = l[r] - cx;
+      ur[r] = u[r] - cx;
+    }
+    A0.resize(0, k);
+    b0.resize(0);
+    return true;
+  }
+
+  // x = x₀ + Z y
+  void recover(const Vec& y, Vec& x) const {
+    x.resize(int(dep.size() + fr.size()));
+    x(fr) = y;
+    x(dep) = xd0_ - D_ * y;
+  }
+
+ private:
+  Eigen::ColPivHouseholderQR<Mat> qr_;
+  Eigen::PartialPivLU<Mat> lu_;
+  double chosen_rcond_ = 0.0;
+  RowMat D_;
+  Mat Hdf_, T_;
+  Vec xd0_, hx_;
+
+  bool choose(const Mat& A) {  // d: the first m pivots of A_e's column-pivoted QR
+    const int m = int(A.rows()), n = int(A.cols());
+    qr_.setThreshold(kRankThreshold);
+    qr_.compute(A);
+    if (qr_.rank() < m) return false;
+    const auto& perm = qr_.colsPermutation().indices();
+    dep.assign(perm.data(), perm.data() + m);
+    std::sort(dep.begin(), dep.end());
+    fr.clear();
+    for (int j = 0, i = 0; j < n; ++j) {
+      if (i < m && dep[i] == j) ++i;
+      else fr.push_back(j);
+    }
+    return true;
+  }
+
+  bool factor(const Mat& A) {
+    lu_.compute(A(Eigen::all, dep));
+    return lu_.rcond() > kMinRcond;
+  }
+};
+
 class WeightedQP {
  public:
+  struct Bound {  // a row of C y held at its upper or lower bound
+    int row;
+    bool upper;
+  };
+
   bool dynamic = true;  // residual metric: Λ (dynamic) or identity (kinematic)
   Damping damping;
   double tolerance = 1e-7;
@@ -677,20 +813,14 @@ class WeightedQP {
         damped += task->cost.damped;
       }
       for (Task* task : levels[k])
-        if (task->term.equality) {
-          H_below_ += task->cost.H;
-          g_below_ += task->cost.g;
-        }
+        if (task->term.equality) add_cost(task->cost, H_below_, g_below_);
     }
     // summed again from the first level down, in the stack's order
     H_.setZero(n, n);
     g_.setZero(n);
     for (int k = 0; k < L; ++k)
       for (Task* task : levels[k])
-        if (task->term.equality) {
-          H_ += task->cost.H;
-          g_ += task->cost.g;
-        }
+        if (task->term.equality) add_cost(task->cost, H_, g_);
     // hard equalities, then hard inequalities, then the levels' inequalities
     int n_eq = 0, n_in = 0;
     for (Term* t : hard) (t->equality ? n_eq : n_in) += int(t->A.rows());
@@ -732,16 +862,44 @@ class WeightedQP {
       H_ /= scale;
       g_ /= scale;
     }
-    return qp_solve(n, n_eq, n_in, x);
+    // the equalities eliminated (y: the free columns), or handed to the solver (y = x)
+    const bool reduced = n_eq > 0 && elimination.enabled &&
+                         elimination.reduce(H_, g_, A_, b_, C_, l_, u_);
+    const EqualityElimination& e = elimination;
+    if (reduced && e.split_changed) reset();
+    const Mat &H = reduced ? e.Hr : H_, &A = reduced ? e.A0 : A_, &C = reduced ? e.Cr : C_;
+    const Vec &g = reduced ? e.gr : g_, &b = reduced ? e.b0 : b_, &l = reduced ? e.lr : l_,
+              &u = reduced ? e.ur : u_;
+    Vec& y = reduced ? y_ : x;
+    if (A.rows() > 0 || !active_set_solution(H, g, C, l, u, y)) {
+      ++solver_calls;
+      const int status = qp_solve(H, g, A, b, C, l, u, y);
+      if (status != kSolved) return status;
+      remember_active(int(C.rows()));
+    }
+    if (reduced) e.recover(y_, x);
+    if (!x.allFinite()) {
+      reset();
+      return kNonFiniteSolution;
+    }
+    return kSolved;
   }
 
   void reset() { shape_ = {-1, -1, -1}; }
 
+  EqualityElimination elimination;
+  int active_set_steps = 4;  // before ProxSuite (0: ProxSuite solves every QP)
+  long solver_calls = 0;     // steps the active-set steps did not solve (ProxSuite did)
+  int active_bounds() const { return int(active_.size()); }
+
  private:
   Mat H_below_, H_, A_, C_;
-  Mat K_, W_, WA_;
-  Eigen::LLT<Mat> llt_;
-  Vec g_below_, g_, b_, l_, u_, x_ref_;
+  Mat K_, W_, WA_, As_, Minv_s_;
+  Eigen::LLT<Mat> llt_, llt_qp_;
+  std::vector<Bound> active_, held_, candidates_;  // active_: at a bound in the last solution
+  std::vector<char> in_w_;
+  Mat V_, Ls_;
+  Vec g_below_, g_, b_, l_, u_, x_ref_, y_, Cy_, yu_, lam_, dy_, v_, t_;
   std::unique_ptr<proxsuite::proxqp::dense::QP<double>> qp_;
   std::array<int, 3> shape_{-1, -1, -1};
 
@@ -768,7 +926,13 @@ class WeightedQP {
     return x_ref_.size() ? &x_ref_ : nullptr;
   }
 
-  // base.task_cost + base.least_squares_cost for an equality task on v̇
+  static void add_cost(const Cost& c, Mat& H, Vec& g) {
+    H(c.support, c.support) += c.H;
+    g(c.support) += c.g;
+  }
+
+  // base.task_cost + base.least_squares_cost for an equality task on v̇. The products run over
+  // the support of A (As_: those columns); the zero columns add nothing to any of them.
   void compute_cost(Robot& robot, const Eigen::Ref<const Vec>& q, Task& task, bool& have_ref) {
     const Term& term = task.term;
     const Mat& A = term.A;
@@ -776,16 +940,19 @@ class WeightedQP {
     const int m = int(A.rows()), nv = robot.model.nv;
     Cost& out = task.cost;
     out.damped = 0;
-    const bool any = (A.array() != 0.0).any();  // a task switched off has A = 0
-    const bool forces = A.cols() > nv && (A.rightCols(A.cols() - nv).array() != 0.0).any();
+    out.support.clear();
+    for (Eigen::Index j = 0; j < A.cols(); ++j)
+      if ((A.col(j).array() != 0.0).any()) out.support.push_back(int(j));
+    As_ = A(Eigen::all, out.support);
+    const bool any = !out.support.empty();  // a task switched off has A = 0
+    const bool forces = any && out.support.back() >= nv;
     if (forces) {  // base.residual_weight and task_cost: identity metric, no damping
-      least_squares(A, b, nullptr, task.weight, out);
+      least_squares(b, nullptr, task.weight, out);
       return;
     }
-    if (any && damping.threshold != 0.0) {
+    if (any && damping.threshold != 0.0 && !clear_of_damping(m)) {
       // base.spectrum: A_v A_vᵀ − ε² I positive definite → every g_i > ε, nothing damped
-      const auto Av = A.leftCols(nv);
-      K_.noalias() = Av * Av.transpose();
+      K_.noalias() = As_ * As_.transpose();
       K_.diagonal().array() -= damping.threshold * damping.threshold;
       llt_.compute(K_);
       if (llt_.info() != Eigen::Success) {
@@ -795,7 +962,8 @@ class WeightedQP {
         Mat Wk, U;
         sym_eig(K, kappa, Wk);
         if (dynamic) {
-          sym_eig(Av * robot.M_inv(q) * Av.transpose(), sigma_sq, U);
+          const Mat Minv_s = robot.M_inv(q)(out.support, out.support);
+          sym_eig(As_ * Minv_s * As_.transpose(), sigma_sq, U);
         } else {
           sigma_sq = kappa;
           U = Wk;
@@ -841,7 +1009,7 @@ class WeightedQP {
           } else {
             W = Uo * phi.asDiagonal() * Uo.transpose();
           }
-          least_squares(A, b_hat, &W, task.weight, out);
+          least_squares(b_hat, &W, task.weight, out);
           out.damped = d;
           return;
         }
@@ -849,8 +1017,8 @@ class WeightedQP {
     }
     if (dynamic && any) {
       // base.residual_weight: Λ = (A M⁻¹ Aᵀ + δ I)⁻¹
-      const auto Av = A.leftCols(nv);
-      K_.noalias() = Av * robot.M_inv(q) * Av.transpose();
+      Minv_s_ = robot.M_inv(q)(out.support, out.support);
+      K_.noalias() = As_ * Minv_s_ * As_.transpose();
       const double delta = floor_of(K_.diagonal());
       K_.diagonal().array() += delta;
       llt_.compute(K_);
@@ -859,49 +1027,158 @@ class WeightedQP {
       W_.setIdentity(m, m);
       llt_.solveInPlace(W_);
       W_ = 0.5 * (W_ + W_.transpose()).eval();
-      least_squares(A, b, &W_, task.weight, out);
-    } else if (dynamic) {
-      // A = 0: Λ of a zero A is (δ I)⁻¹ with δ = 1e-12; its cost is zero either way
-      W_ = Mat::Identity(m, m) / 1e-12;
-      least_squares(A, b, &W_, task.weight, out);
+      least_squares(b, &W_, task.weight, out);
     } else {
-      least_squares(A, b, nullptr, task.weight, out);
+      // A = 0 (no support): a zero cost whatever the metric
+      least_squares(b, nullptr, task.weight, out);
     }
   }
 
-  void least_squares(const Mat& A, const Vec& b, const Mat* W, double weight,
-                     Cost& out) {  // base.least_squares_cost
+  // A_v A_vᵀ − ε² I is positive definite without forming it: every row of As_ has one
+  // non-zero entry a_i, in a column of its own (a posture's selection rows), and every a_i² > ε²
+  bool clear_of_damping(int m) const {
+    if (int(As_.cols()) != m) return false;
+    const double eps_sq = damping.threshold * damping.threshold;
+    for (int i = 0; i < m; ++i) {
+      int nonzero = 0;
+      double a = 0.0;
+      for (Eigen::Index j = 0; j < As_.cols(); ++j)
+        if (As_(i, j) != 0.0) {
+          ++nonzero;
+          a = As_(i, j);
+        }
+      if (nonzero != 1 || !(a * a > eps_sq)) return false;
+    }
+    return true;  // m rows, m columns, one entry each: the columns are distinct
+  }
+
+  // base.least_squares_cost on the support: H = w A_sᵀ W A_s, g = −w A_sᵀ W b
+  void least_squares(const Vec& b, const Mat* W, double weight, Cost& out) {
     if (W) {
-      WA_.noalias() = (*W) * A;
-      out.H.noalias() = A.transpose() * WA_;
+      WA_.noalias() = (*W) * As_;
+      out.H.noalias() = As_.transpose() * WA_;
       out.H *= weight;
       out.g.noalias() = WA_.transpose() * b;
       out.g *= -weight;
     } else {
-      out.H.noalias() = A.transpose() * A;
+      out.H.noalias() = As_.transpose() * As_;
       out.H *= weight;
-      out.g.noalias() = A.transpose() * b;
+      out.g.noalias() = As_.transpose() * b;
       out.g *= -weight;
     }
   }
 
+  // The QP without equalities, min ½ yᵀ H y + gᵀ y s.t. l ≤ C y ≤ u, solved exactly when a
+  // few active-set steps find its solution. With W the rows held at a bound (d_W = u or l),
+  //   y = y_u − H⁻¹ C_Wᵀ λ,   (C_W H⁻¹ C_Wᵀ) λ = C_W y_u − d_W,   y_u = −H⁻¹ g,
+  // (Cholesky of H, positive definite after `regularize`) satisfies H y + g + C_Wᵀ λ = 0. It is
+  // the solution when every other row is within the solver's tolerance ε of its bounds and
+  // every λ has its sign (≥ −ε at an upper bound, ≤ ε at a lower one). Otherwise W becomes
+  // the rows of W with the right sign plus the violated rows (a primal-dual active-set step),
+  // up to `active_set_steps` times, then ProxSuite takes the step. A row dependent on those
+  // already in W is left out (a corner's f_z = 0 makes its four friction rows f_t = ±μ f_z
+  // dependent): W keeps full rank. W starts from the last step's active rows, so with no
+  // bound active (the Panda arm, Talos standing) the step is one Cholesky solve.
+  bool active_set_solution(const Mat& H, const Vec& g, const Mat& C, const Vec& l,
+                           const Vec& u, Vec& y) {
+    if (active_set_steps <= 0) return false;
+    llt_qp_.compute(H);
+    if (llt_qp_.info() != Eigen::Success) return false;
+    yu_ = -g;
+    llt_qp_.solveInPlace(yu_);
+    if (!yu_.allFinite()) return false;
+    const int n_in = int(C.rows()), k = int(C.cols());
+    candidates_.clear();
+    for (const Bound& b : active_)
+      if (b.row < n_in) candidates_.push_back(b);
+    in_w_.assign(n_in, 0);
+    for (int step = 0; step < active_set_steps; ++step) {
+      // W: the candidates in order, each kept if independent of those before it. Columns of
+      // V are L⁻¹ c_iᵀ, and Ls is the Cholesky factor of S = Vᵀ V = C_W H⁻¹ C_Wᵀ, grown a row
+      // at a time: t = Ls⁻¹ Vᵀ v, pivot² = vᵀ v − tᵀ t
+      held_.clear();
+      V_.resize(k, int(candidates_.size()));
+      Ls_.setZero(int(candidates_.size()), int(candidates_.size()));
+      for (const Bound& b : candidates_) {
+        const int w = int(held_.size());
+        v_ = C.row(b.row).transpose();
+        llt_qp_.matrixL().solveInPlace(v_);
+        const double vv = v_.squaredNorm();
+        t_.noalias() = V_.leftCols(w).transpose() * v_;
+        Ls_.topLeftCorner(w, w).triangularView<Eigen::Lower>().solveInPlace(t_);
+        const double pivot_sq = vv - t_.squaredNorm();
+        if (!(pivot_sq > 1e-10 * vv)) continue;  // dependent on W (or a zero row)
+        V_.col(w) = v_;
+        Ls_.row(w).head(w) = t_.transpose();
+        Ls_(w, w) = std::sqrt(pivot_sq);
+        held_.push_back(b);
+      }
+      const int w = int(held_.size());
+      if (w == 0) {
+        y = yu_;
+      } else {
+        lam_.resize(w);
+        for (int i = 0; i < w; ++i)
+          lam_[i] = C.row(held_[i].row).dot(yu_) - (held_[i].upper ? u[held_[i].row] : l[held_[i].row]);
+        const auto Lw = Ls_.topLeftCorner(w, w).triangularView<Eigen::Lower>();
+        Lw.solveInPlace(lam_);
+        Lw.transpose().solveInPlace(lam_);
+        dy_.noalias() = V_.leftCols(w) * lam_;  // L⁻¹ C_Wᵀ λ
+        llt_qp_.matrixU().solveInPlace(dy_);    // H⁻¹ C_Wᵀ λ
+        y = yu_ - dy_;
+      }
+      if (!y.allFinite()) return false;
+      Cy_.noalias() = C * y;
+      candidates_.clear();
+      bool optimal = true;
+      for (int i = 0; i < w; ++i) {
+        const bool sign_ok = held_[i].upper ? lam_[i] >= -tolerance : lam_[i] <= tolerance;
+        if (sign_ok) candidates_.push_back(held_[i]);
+        else optimal = false;
+        in_w_[held_[i].row] = 1;
+      }
+      for (int r = 0; r < n_in; ++r) {
+        if (in_w_[r]) continue;
+        if (Cy_[r] > u[r] + tolerance) candidates_.push_back({r, true});
+        else if (Cy_[r] < l[r] - tolerance) candidates_.push_back({r, false});
+        else continue;
+        optimal = false;
+      }
+      for (const Bound& b : held_) in_w_[b.row] = 0;
+      if (optimal) {
+        active_ = held_;
+        return true;
+      }
+    }
+    return false;
+  }
+
+  // the rows ProxSuite left at a bound (its z: > 0 upper, < 0 lower), the next step's W
+  void remember_active(int n_in) {
+    active_.clear();
+    const Vec& z = qp_->results.z;
+    for (int r = 0; r < n_in && r < z.size(); ++r)
+      if (z[r] != 0.0) active_.push_back({r, z[r] > 0.0});
+  }
+
   // wbc.qp.ProxSuiteSolver._solve's first attempt (created once per shape, warm-started)
-  int qp_solve(int n, int n_eq, int n_in, Vec& x) {
+  int qp_solve(const Mat& H, const Vec& g, const Mat& A, const Vec& b, const Mat& C,
+               const Vec& l, const Vec& u, Vec& x) {
     using namespace proxsuite::proxqp;
-    const std::array<int, 3> shape{n, n_eq, n_in};
+    const std::array<int, 3> shape{int(H.rows()), int(A.rows()), int(C.rows())};
     if (shape != shape_) {
-      qp_ = std::make_unique<dense::QP<double>>(n, n_eq, n_in);
+      qp_ = std::make_unique<dense::QP<double>>(shape[0], shape[1], shape[2]);
       qp_->settings.eps_abs = tolerance;
       qp_->settings.eps_rel = 0.0;
       qp_->settings.max_iter = max_iter;
       qp_->settings.max_iter_in = max_iter_in;
       qp_->settings.verbose = false;
       qp_->settings.initial_guess = InitialGuessStatus::EQUALITY_CONSTRAINED_INITIAL_GUESS;
-      qp_->init(H_, g_, A_, b_, C_, l_, u_);
+      qp_->init(H, g, A, b, C, l, u);
       shape_ = shape;
     } else {
       qp_->settings.initial_guess = InitialGuessStatus::WARM_START_WITH_PREVIOUS_RESULT;
-      qp_->update(H_, g_, A_, b_, C_, l_, u_);
+      qp_->update(H, g, A, b, C, l, u);
     }
     qp_->solve();
     if (qp_->results.info.status != QPSolverOutput::PROXQP_SOLVED) {
@@ -909,10 +1186,6 @@ class WeightedQP {
       return kQPFailed;
     }
     x = qp_->results.x;
-    if (!x.allFinite()) {
-      reset();
-      return kNonFiniteSolution;
-    }
     return kSolved;
   }
 };
@@ -1142,6 +1415,15 @@ class Kernel {
     qp_.max_iter_in = max_iter_in;
   }
 
+  // the hard equalities eliminated before the solve (default), or handed to ProxSuite
+  void set_elimination(bool enabled) {
+    qp_.elimination.enabled = enabled;
+    qp_.reset();
+  }
+  void set_active_set_steps(int steps) { qp_.active_set_steps = steps; }
+  long solver_calls() const { return qp_.solver_calls; }
+  int active_bounds() const { return qp_.active_bounds(); }
+
   // ---- after the model and the tasks: sizes, buffers, the level structure
   void finalize() {
     robot_.finalize();
@@ -1200,24 +1482,22 @@ class Kernel {
       levels_.push_back(level);
     }
     x_ = Vec::Zero(n);
+    q_in_ = q_last_ = pinocchio::neutral(robot_.model);
+    v_in_ = v_last_ = Vec::Zero(nv);
     tau_ = Vec::Zero(robot_.na());
     generalized_ = Vec::Zero(nv);
     info_ = Vec::Zero(4);
   }
 
-  // One control step at time t from q (nq) and v (nv), float64 and contiguous. Returns the
-  // Status; the results are in the arrays of `outputs` (τ, x and, in `info`, the model /
-  // tasks / solve times [µs] and the number of damped directions), overwritten by the next
-  // step. The name of a task whose term was not finite is in `culprit`.
-  int step(double t, const py::array_t<double, py::array::c_style>& q_in,
-           const py::array_t<double, py::array::c_style>& v_in, double dt) {
+  // One control step at time t from the state written into the `inputs` arrays (q, v).
+  // Returns the Status; the results are in the arrays of `outputs` (τ, x and, in `info`, the
+  // model / tasks / solve times [µs] and the number of damped directions), overwritten by the
+  // next step. A solved step's state is copied to `last_state`. The name of a task whose term
+  // was not finite is in `culprit`.
+  int step(double t, double dt) {
     const auto t0 = Clock::now();
-    const int nq = robot_.model.nq, nv = robot_.model.nv;
-    if (q_in.ndim() != 1 || q_in.shape(0) != nq || v_in.ndim() != 1 || v_in.shape(0) != nv)
-      throw std::invalid_argument("step: q must have " + std::to_string(nq) + " and v " +
-                                  std::to_string(nv) + " entries");
-    const Eigen::Map<const Vec> q_map(q_in.data(), nq), v_map(v_in.data(), nv);
-    const Eigen::Ref<const Vec> q(q_map), v(v_map);
+    const int nv = robot_.model.nv;
+    const Eigen::Ref<const Vec> q(q_in_), v(v_in_);
     int damped = 0;
     culprit_.clear();
     int status = kSolved;
@@ -1258,19 +1538,33 @@ class Kernel {
       for (int i = 0; i < robot_.na(); ++i) tau_[i] = generalized_[robot_.actuated[i]];
       if (!tau_.allFinite()) status = kNonFiniteSolution;
     }
+    if (status == kSolved) {
+      q_last_ = q_in_;
+      v_last_ = v_in_;
+    }
     const auto t3 = Clock::now();
     info_ << micros(t0, t1), micros(t1, t2), micros(t2, t3), double(damped);
     return status;
   }
 
-  // (τ, x, info) as NumPy views of the kernel's own buffers (read-only; copy what you keep)
-  py::tuple outputs(py::object self) {
-    auto view = [&](Vec& buffer) {
-      py::array_t<double> a({buffer.size()}, {sizeof(double)}, buffer.data(), self);
+  // NumPy views of the kernel's own buffers (kept alive by the kernel object `self`):
+  // `inputs` (q, v) writable, the state of the next step; `outputs` (τ, x, info) and
+  // `last_state` (q, v of the last solved step) read-only: copy what you keep
+  static py::array view(Vec& buffer, py::object self, bool writeable) {
+    py::array_t<double> a({buffer.size()}, {sizeof(double)}, buffer.data(), self);
+    if (!writeable)
       py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
-      return a;
-    };
-    return py::make_tuple(view(tau_), view(x_), view(info_));
+    return a;
+  }
+  py::tuple inputs(py::object self) {
+    return py::make_tuple(view(q_in_, self, true), view(v_in_, self, true));
+  }
+  py::tuple outputs(py::object self) {
+    return py::make_tuple(view(tau_, self, false), view(x_, self, false),
+                          view(info_, self, false));
+  }
+  py::tuple last_state(py::object self) {
+    return py::make_tuple(view(q_last_, self, false), view(v_last_, self, false));
   }
 
   const std::string& culprit() const { return culprit_; }
@@ -1335,6 +1629,7 @@ class Kernel {
   std::vector<std::vector<Task*>> levels_;
   WeightedQP qp_;
   int n_ = 0;
+  Vec q_in_, v_in_, q_last_, v_last_;  // the step's state; the last solved step's
   Vec x_, tau_, generalized_, info_;
   std::string culprit_;
 
@@ -1393,9 +1688,15 @@ PYBIND11_MODULE(_kernel, m) {
       .def("set_com_reference", &Kernel::set_com_reference)
       .def("add_contact_wrench", &Kernel::add_contact_wrench)
       .def("set_formulation", &Kernel::set_formulation)
+      .def("set_elimination", &Kernel::set_elimination)
+      .def("set_active_set_steps", &Kernel::set_active_set_steps)
+      .def_property_readonly("solver_calls", &Kernel::solver_calls)
+      .def_property_readonly("active_bounds", &Kernel::active_bounds)
       .def("finalize", &Kernel::finalize)
       .def("step", &Kernel::step)
+      .def("inputs", [](py::object self) { return self.cast<Kernel&>().inputs(self); })
       .def("outputs", [](py::object self) { return self.cast<Kernel&>().outputs(self); })
+      .def("last_state", [](py::object self) { return self.cast<Kernel&>().last_state(self); })
       .def_property_readonly("culprit", &Kernel::culprit)
       .def("model_terms", &Kernel::model_terms)
       .def("frame_terms", &Kernel::frame_terms)
