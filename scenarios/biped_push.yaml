@@ -49,3 +49,6 @@ variants:
     controller: {formulation: weighted, backend: compiled}
     disturbances:
       - {body: torso, start: 0.5, duration: 0.1, force: [30.0, 0.0, 0.0]}
+  # the hierarchical push (the default) in the kernel: the same thresholds
+  compiled:
+    controller: {backend: compiled}

@@ -35,3 +35,6 @@ variants:
   # the same controller in one C++ call per step (wbc/compiled): the same thresholds
   weighted_compiled:
     controller: {formulation: weighted, backend: compiled}
+  # the hierarchical stack (the default) in the kernel: the same thresholds
+  compiled:
+    controller: {backend: compiled}

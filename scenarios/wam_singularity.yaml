@@ -39,6 +39,8 @@ expect:
   solver.failures: {max: 0}
 variants:
   weighted: {controller: {formulation: weighted}}
+  # the hierarchical stack (the default) in the kernel, damped rows handed down as in Python
+  compiled: {controller: {backend: compiled}}
   osc:
     controller: {formulation: osc}
     expect:

@@ -263,6 +263,41 @@ def test_biped_scenarios_torques_equal_python(name):
     assert compiled.compiled.handed_over == {}
 
 
+@pytest.mark.parametrize("name, steps", [("wam_circle", 1500), ("biped_sway", 1500),
+                                         ("wam_singularity", 2500)])
+def test_hierarchy_as_exact_as_python(name, steps):
+    """The scenarios' hierarchical stacks (their default formulation) in the plant, every step
+    in the kernel: torques as close to the exact (DAQP) ones as the Python path's. On
+    wam_singularity the elbow stretches, and damped rows are handed down the levels."""
+    path = ROOT / "scenarios" / f"{name}.yaml"
+    controllers = []
+    for solver, backend in (("proxsuite", "python"), ("proxsuite", "compiled"),
+                            ("daqp", "python")):
+        sc = load_scenario(path)
+        formulation = make_formulation("hierarchical", solver, sc.controller.formulation.metric)
+        c = Controller(sc.model, sc.controller.tasks, formulation, backend=backend)
+        c.initialize(sc.q0)
+        controllers.append(c)
+    python, compiled, _ = controllers
+    sc.plant.reset(sc.q0)
+    damped = 0
+    worst = np.zeros(2)
+    substeps = max(1, round(python.dt / sc.plant.timestep))
+    for k in range(steps):
+        q, v = sc.plant.joint_state()
+        a, b, e = (c.step(k * python.dt, q, v) for c in controllers)
+        assert a.ok and b.ok and e.ok and b.fallback is None
+        assert b.solution.damped == e.solution.damped
+        damped += b.solution.damped
+        worst = np.maximum(worst, [np.abs(a.tau - e.tau).max(), np.abs(b.tau - e.tau).max()])
+        sc.plant.apply_torques(a.tau)
+        sc.plant.step(substeps)
+    assert_as_accurate(*worst)
+    assert compiled.compiled.handed_over == {}
+    if name == "wam_singularity":
+        assert damped > 0
+
+
 def test_singularity_damping_equals_python(wam):
     """Through the stretched elbow (q4 → 0): damped directions and torques as in Python."""
     q0 = wam.keyframe("ready")
@@ -447,11 +482,17 @@ def test_free_flyer_model_equals_pinocchio(tmp_path):
 def test_uncompilable_stacks_say_why(wam):
     q0 = wam.keyframe("ready")
     tasks = wam_stack(wam, q0)
-    for formulation, expected in ((make_formulation("hierarchical"), "'hierarchical'"),
-                                  (make_formulation("weighted", "daqp"), "solver 'daqp'")):
+    for formulation, expected in ((make_formulation("osc"), "'osc'"),
+                                  (make_formulation("weighted", "daqp"), "solver 'daqp'"),
+                                  (make_formulation("hierarchical", "daqp"), "solver 'daqp'")):
         c = Controller(wam, tasks, formulation, backend="compiled")
         with pytest.raises(NotCompilableError, match=expected):
             c.initialize(q0)
+    lowered = wam_stack(wam, q0)
+    lowered[0] = JointLimitsTask("limits", max_acceleration=20.0, level=1)
+    c = Controller(wam, lowered, make_formulation("hierarchical"), backend="compiled")
+    with pytest.raises(NotCompilableError, match="'limits': an inequality at level 1"):
+        c.initialize(q0)
     tasks[2].ki = np.full(6, 1.0)
     c = Controller(wam, tasks, make_formulation("weighted"), backend="compiled")
     with pytest.raises(NotCompilableError, match="integral action"):

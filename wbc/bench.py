@@ -164,9 +164,9 @@ def scenario_case(name: str):
 
 def backends_for(formulation: str, solver: str, backends: Iterable[str]) -> list[str]:
     """The backends to time for a formulation and solver: the compiled one exists for the
-    weighted QP on ProxSuite only (`wbc.compiled`)."""
-    return [b for b in backends
-            if b == "python" or (formulation == "weighted" and solver == "proxsuite")]
+    weighted and hierarchical QPs on ProxSuite (`wbc.compiled`)."""
+    return [b for b in backends if b == "python" or (
+        formulation in ("weighted", "hierarchical") and solver == "proxsuite")]
 
 
 def _timed(controller: Controller, backend: str, run, echo, label: str):

@@ -358,15 +358,26 @@ class CompiledStep:
     which the next step overwrites."""
 
     def __init__(self, controller: Controller) -> None:
+        from wbc.formulations.hierarchical import HierarchicalQP
         from wbc.formulations.weighted import WeightedQP
         from wbc.qp import ProxSuiteSolver
 
         model, formulation = controller.model, controller.formulation
         problems = []
-        if not isinstance(formulation, WeightedQP):
-            problems.append(f"formulation {formulation.name!r} (only 'weighted' is compiled)")
-        elif not isinstance(formulation.solver, ProxSuiteSolver):
-            problems.append(f"solver {formulation.solver.name!r} (only 'proxsuite' is compiled)")
+        hierarchical = isinstance(formulation, HierarchicalQP)
+        solver = None
+        if isinstance(formulation, WeightedQP):
+            solver = formulation.solver
+        elif hierarchical:
+            solver = formulation._solver(0)  # the level's solver settings (one per level)
+            problems += [f"task {t.name!r}: an inequality at level {t.level} (the compiled "
+                         "hierarchy keeps inequalities at level 0)"
+                         for t in controller.tasks if t.level > 0 and t.is_constraint]
+        else:
+            problems.append(f"formulation {formulation.name!r} (only 'weighted' and "
+                            "'hierarchical' are compiled)")
+        if solver is not None and not isinstance(solver, ProxSuiteSolver):
+            problems.append(f"solver {solver.name!r} (only 'proxsuite' is compiled)")
         kernel = kernel_module().Kernel()
         build_model(kernel, model.pin_model)
         kernel.set_actuators(model.actuated.tolist(), model.tau_min, model.tau_max)
@@ -392,7 +403,8 @@ class CompiledStep:
         if problems:
             raise NotCompilableError("the compiled backend does not implement: "
                                      + "; ".join(problems))
-        solver, damping = formulation.solver, formulation.singularity
+        damping = formulation.singularity
+        kernel.set_hierarchical(hierarchical)
         kernel.set_formulation(formulation.metric == "dynamic", damping.threshold,
                                damping.threshold if damping.max_damping is None
                                else damping.max_damping,

@@ -177,6 +177,11 @@ struct Cost {
   Mat H;
   Vec g;
   int damped = 0;
+  // the hierarchical QP's factor form: A_s (A on the support), b and W (empty: identity);
+  // with `damped` directions, the rows (on the support) the level freezes (`kept`) and the
+  // damped rows handed down with their targets and μ² (base.TaskCost)
+  Mat As, W, kept, damped_rows;
+  Vec b, damped_b, damped_mu_sq;
 };
 
 struct Task {
@@ -789,6 +794,13 @@ class WeightedQP {
     bool upper;
   };
 
+  // one ProxSuite instance (created per shape) and the warm start of its QP
+  struct SolverState {
+    std::unique_ptr<proxsuite::proxqp::dense::QP<double>> qp;
+    std::array<int, 3> shape{-1, -1, -1};
+    std::vector<Bound> active;  // the rows at a bound in the last solution
+  };
+
   bool dynamic = true;  // residual metric: Λ (dynamic) or identity (kinematic)
   Damping damping;
   double tolerance = 1e-7;
@@ -799,6 +811,7 @@ class WeightedQP {
   int solve(Robot& robot, const Eigen::Ref<const Vec>& q,
             const std::vector<Term*>& hard, const std::vector<std::vector<Task*>>& levels,
             int n, Vec& x, int& damped) {
+    if (hierarchical) return solve_hierarchy(robot, q, hard, levels, n, x, damped);
     // the costs from the last level up (each level's damping reference x_ref is the
     // unconstrained minimiser of the levels below)
     const int L = static_cast<int>(levels.size());
@@ -871,12 +884,8 @@ class WeightedQP {
     const Vec &g = reduced ? e.gr : g_, &b = reduced ? e.b0 : b_, &l = reduced ? e.lr : l_,
               &u = reduced ? e.ur : u_;
     Vec& y = reduced ? y_ : x;
-    if (A.rows() > 0 || !active_set_solution(H, g, C, l, u, y)) {
-      ++solver_calls;
-      const int status = qp_solve(H, g, A, b, C, l, u, y);
-      if (status != kSolved) return status;
-      remember_active(int(C.rows()));
-    }
+    const int status = solve_qp(main_, H, g, A, b, C, l, u, y);
+    if (status != kSolved) return status;
     if (reduced) e.recover(y_, x);
     if (!x.allFinite()) {
       reset();
@@ -885,23 +894,204 @@ class WeightedQP {
     return kSolved;
   }
 
-  void reset() { shape_ = {-1, -1, -1}; }
+  // wbc.formulations.hierarchical.HierarchicalQP.solve, for levels of equality tasks (their
+  // inequalities stay at level 0), damped rows handed down as there. Level 0's equalities
+  // give x₀ (least squares) and an orthonormal
+  // basis Z of their null space; then for each level k in priority order
+  //   z = argmin Σ_i w_i ½ ‖A_i (x₀ + Z z) − b_i‖²_{W_i}   s.t.   l ≤ C (x₀ + Z z) ≤ u,
+  // x₀ ← x₀ + Z z, Z ← Z null([A_i Z]_i), and every bound relaxed to include C x₀. The rows
+  // z cannot move (‖C_r Z‖ ≤ 1e-4 ‖C_r‖) are left out of the level's QP, as in Python.
+  int solve_hierarchy(Robot& robot, const Eigen::Ref<const Vec>& q,
+                      const std::vector<Term*>& hard,
+                      const std::vector<std::vector<Task*>>& levels, int n, Vec& x,
+                      int& damped) {
+    damped = 0;
+    int n_eq = 0, n_in = 0;
+    for (Term* t : hard) (t->equality ? n_eq : n_in) += int(t->A.rows());
+    A_.resize(n_eq, n);
+    b_.resize(n_eq);
+    C_.resize(n_in, n);
+    l_.resize(n_in);
+    u_.resize(n_in);
+    int ie = 0, ii = 0;
+    for (Term* t : hard) {
+      const int m = int(t->A.rows());
+      if (t->equality) {
+        A_.middleRows(ie, m) = t->A;
+        b_.segment(ie, m) = t->lower;
+        ie += m;
+      } else {
+        C_.middleRows(ii, m) = t->A;
+        l_.segment(ii, m) = t->lower.cwiseMax(-1e20);
+        u_.segment(ii, m) = t->upper.cwiseMin(1e20);
+        ii += m;
+      }
+    }
+    if (n_eq > 0) {  // x₀ = A⁺ b by the QR of Aᵀ P = Q R; Z = the last n − rank columns of Q
+      qr_null_.compute(A_.transpose());
+      const int rank = qr_rank(qr_null_);
+      Q_ = qr_null_.householderQ();
+      const auto R = qr_null_.matrixQR().topLeftCorner(rank, rank)
+                         .triangularView<Eigen::Upper>();
+      Vec pb = qr_null_.colsPermutation().transpose() * b_;  // Pᵀ b
+      Vec w = pb.head(rank);
+      R.transpose().solveInPlace(w);
+      x = Q_.leftCols(rank) * w;
+      const double violation = (A_ * x - b_).cwiseAbs().maxCoeff();
+      if (!(violation <= kEqualityTolerance * std::max(1.0, b_.cwiseAbs().maxCoeff())))
+        return kQPFailed;  // inconsistent: the Python path's diagnosis names the rows
+      Z_ = Q_.rightCols(n - rank);
+    } else {
+      x.setZero(n);
+      Z_.setIdentity(n, n);
+    }
+    if (int(level_solvers_.size()) < int(levels.size())) level_solvers_.resize(levels.size());
+    // the damped rows of the level above (in x), their targets t and μ²:
+    //   w̄ ½ Σ_i (R_i x − t_i)² / μ_i²  joins the level's cost, w̄ its largest task weight
+    R_.resize(0, n);
+    t_down_.resize(0);
+    mu_down_.resize(0);
+    for (std::size_t k = 0; k < levels.size(); ++k) {
+      const int r = int(Z_.cols());
+      if (r == 0) break;  // fully determined: the lower levels cannot act
+      Hz_.setZero(r, r);
+      gz_.setZero(r);
+      frozen_.resize(0, r);
+      level_x0_ = &x;
+      bool have_ref = false;
+      double top_weight = 0.0;
+      bool any_cost = false;
+      for (Task* task : levels[k]) {
+        if (!task->term.equality) return kQPFailed;  // refused by wbc.compiled; be sure
+        compute_cost(robot, q, *task, have_ref);
+        top_weight = any_cost ? std::max(top_weight, task->weight) : task->weight;
+        any_cost = true;
+        const Cost& c = task->cost;
+        if (c.support.empty()) continue;
+        const auto Zs = Z_(c.support, Eigen::all);
+        AZ_ = c.As * Zs;
+        res_ = c.b;
+        res_.noalias() -= c.As * x(c.support);
+        if (c.W.size()) WAZ_.noalias() = c.W * AZ_;
+        else WAZ_ = AZ_;
+        Hz_.noalias() += task->weight * (AZ_.transpose() * WAZ_);
+        gz_.noalias() -= task->weight * (WAZ_.transpose() * res_);
+        if (c.damped > 0) AZ_ = c.kept * Zs;  // the undamped directions are frozen
+        frozen_.conservativeResize(frozen_.rows() + AZ_.rows(), r);
+        frozen_.bottomRows(AZ_.rows()) = AZ_;
+      }
+      if (R_.rows() > 0) {
+        RZ_.noalias() = R_ * Z_;
+        const Vec w = (any_cost ? top_weight : 1.0) * mu_down_.cwiseInverse();
+        res_ = t_down_;
+        res_.noalias() -= R_ * x;
+        Hz_.noalias() += RZ_.transpose() * w.asDiagonal() * RZ_;
+        gz_.noalias() -= RZ_.transpose() * w.cwiseProduct(res_);
+        frozen_.conservativeResize(frozen_.rows() + RZ_.rows(), r);
+        frozen_.bottomRows(RZ_.rows()) = RZ_;
+      }
+      // this level's damped rows, for the level below
+      int n_down = 0;
+      for (Task* task : levels[k]) n_down += task->cost.damped;
+      damped += n_down;
+      R_.setZero(n_down, n);
+      t_down_.resize(n_down);
+      mu_down_.resize(n_down);
+      n_down = 0;
+      for (Task* task : levels[k]) {
+        const Cost& c = task->cost;
+        if (c.damped == 0) continue;
+        for (int i = 0; i < c.damped; ++i) R_.row(n_down + i)(c.support) = c.damped_rows.row(i);
+        t_down_.segment(n_down, c.damped) = c.damped_b;
+        mu_down_.segment(n_down, c.damped) = c.damped_mu_sq;
+        n_down += c.damped;
+      }
+      regularize(Hz_);
+      // the inequalities in z, without the rows z cannot move
+      Cz_.noalias() = C_ * Z_;
+      offset_.noalias() = C_ * x;
+      movable_.clear();
+      for (int i = 0; i < n_in; ++i)
+        if (Cz_.row(i).norm() > kFrozenRowTolerance * C_.row(i).norm()) movable_.push_back(i);
+      Czm_ = Cz_(movable_, Eigen::all);
+      lz_ = l_(movable_) - offset_(movable_);
+      uz_ = u_(movable_) - offset_(movable_);
+      // the unconstrained minimiser, when feasible (as Python, 1e-9); else the level's QP
+      llt_qp_.compute(Hz_);
+      bool done = false;
+      if (llt_qp_.info() == Eigen::Success) {
+        z_ = -gz_;
+        llt_qp_.solveInPlace(z_);
+        if (z_.allFinite()) {
+          Cy_.noalias() = Czm_ * z_;
+          done = Czm_.rows() == 0 || ((Cy_ - lz_).minCoeff() >= -kFeasibilityTolerance &&
+                                      (uz_ - Cy_).minCoeff() >= -kFeasibilityTolerance);
+        }
+      }
+      if (!done) {
+        const double scale = Hz_.diagonal().cwiseAbs().maxCoeff();
+        if (!(std::isfinite(scale) && scale > 0.0)) return kQPFailed;
+        Hz_ /= scale;
+        gz_ /= scale;
+        A0_.resize(0, r);
+        b0_.resize(0);
+        const int status = solve_qp(level_solvers_[k], Hz_, gz_, A0_, b0_, Czm_, lz_, uz_, z_);
+        if (status != kSolved) return status;
+      }
+      x.noalias() += Z_ * z_;
+      if (frozen_.rows() > 0) {  // Z ← Z null(frozen), by the QR of frozenᵀ
+        qr_null_.compute(frozen_.transpose());
+        const int rank = qr_rank(qr_null_);
+        Q_ = qr_null_.householderQ();
+        Zn_.noalias() = Z_ * Q_.rightCols(r - rank);
+        Z_.swap(Zn_);
+      }
+      reached_.noalias() = C_ * x;
+      l_ = l_.cwiseMin(reached_);
+      u_ = u_.cwiseMax(reached_);
+    }
+    return kSolved;
+  }
 
+  void reset() {
+    main_.shape = {-1, -1, -1};
+    for (SolverState& state : level_solvers_) state.shape = {-1, -1, -1};
+  }
+
+  bool hierarchical = false;
   EqualityElimination elimination;
   int active_set_steps = 4;  // before ProxSuite (0: ProxSuite solves every QP)
   long solver_calls = 0;     // steps the active-set steps did not solve (ProxSuite did)
-  int active_bounds() const { return int(active_.size()); }
+  int active_bounds() const { return int(main_.active.size()); }
 
  private:
   Mat H_below_, H_, A_, C_;
   Mat K_, W_, WA_, As_, Minv_s_;
   Eigen::LLT<Mat> llt_, llt_qp_;
-  std::vector<Bound> active_, held_, candidates_;  // active_: at a bound in the last solution
+  std::vector<Bound> held_, candidates_;
   std::vector<char> in_w_;
   Mat V_, Ls_;
   Vec g_below_, g_, b_, l_, u_, x_ref_, y_, Cy_, yu_, lam_, dy_, v_, t_;
-  std::unique_ptr<proxsuite::proxqp::dense::QP<double>> qp_;
-  std::array<int, 3> shape_{-1, -1, -1};
+  SolverState main_;                       // the weighted QP's
+  std::vector<SolverState> level_solvers_;  // the hierarchy's, one per level
+  Eigen::ColPivHouseholderQR<Mat> qr_null_;
+  Mat Q_, Z_, Zn_, Hz_, AZ_, WAZ_, frozen_, Cz_, Czm_, A0_, R_, RZ_;
+  Vec res_, gz_, offset_, lz_, uz_, z_, reached_, b0_, t_down_, mu_down_;
+  const Vec* level_x0_ = nullptr;  // the hierarchy's level start (its damping reference)
+  std::vector<int> movable_;
+
+  static constexpr double kEqualityTolerance = 1e-6;    // hierarchical.EQUALITY_TOLERANCE
+  static constexpr double kFrozenRowTolerance = 1e-4;   // hierarchical.FROZEN_ROW_TOLERANCE
+  static constexpr double kFeasibilityTolerance = 1e-9; // hierarchical.FEASIBILITY_TOLERANCE
+
+  // rank of a column-pivoted QR: |R_ii| > 1e-9 max(|R_00|, 1) (linalg.null_space)
+  static int qr_rank(const Eigen::ColPivHouseholderQR<Mat>& qr) {
+    const auto R = qr.matrixQR().diagonal().cwiseAbs();
+    const double cut = 1e-9 * std::max(R.size() ? R[0] : 0.0, 1.0);
+    int rank = 0;
+    for (Eigen::Index i = 0; i < R.size(); ++i) rank += R[i] > cut;
+    return rank;
+  }
 
   static void regularize(Mat& H) {  // base.regularize
     const double diag = H.size() ? H.diagonal().cwiseAbs().maxCoeff() : 1.0;
@@ -996,7 +1186,8 @@ class WeightedQP {
         if (d > 0) {
           Vec phi = Vec::Ones(m);
           for (int i = 0; i < d; ++i) phi[i] = g_sq[i] / (g_sq[i] + lam_sq[i]);
-          const Vec* x0 = reference(have_ref);
+          // about the level's starting point in the hierarchy, the levels' below here
+          const Vec* x0 = hierarchical ? level_x0_ : reference(have_ref);
           const Vec residual = x0 ? Vec(b - A * (*x0)) : b;
           const Vec b_hat =
               b - Uo * ((Vec::Ones(m) - phi).cwiseProduct(Uo.transpose() * residual));
@@ -1008,6 +1199,17 @@ class WeightedQP {
             W = 0.5 * (W + W.transpose()).eval();
           } else {
             W = Uo * phi.asDiagonal() * Uo.transpose();
+          }
+          if (hierarchical) {  // base.task_cost's kept and damped rows
+            const Mat rows = Uo.transpose() * As_;
+            out.kept = rows.bottomRows(m - d);
+            out.damped_rows = rows.topRows(d);
+            out.damped_b = Uo.leftCols(d).transpose() * b_hat;
+            out.damped_mu_sq.resize(d);
+            const double floor = 1.0 / robot.M.trace();
+            for (int i = 0; i < d; ++i)
+              out.damped_mu_sq[i] =
+                  dynamic ? lam_sq[i] * std::max(ss[i] * ig[i], floor) : lam_sq[i];
           }
           least_squares(b_hat, &W, task.weight, out);
           out.damped = d;
@@ -1054,6 +1256,13 @@ class WeightedQP {
 
   // base.least_squares_cost on the support: H = w A_sᵀ W A_s, g = −w A_sᵀ W b
   void least_squares(const Vec& b, const Mat* W, double weight, Cost& out) {
+    if (hierarchical) {  // the level's QP forms (A Z)ᵀ W (A Z) itself
+      out.As = As_;
+      out.b = b;
+      if (W) out.W = *W;
+      else out.W.resize(0, 0);
+      return;
+    }
     if (W) {
       WA_.noalias() = (*W) * As_;
       out.H.noalias() = As_.transpose() * WA_;
@@ -1079,8 +1288,8 @@ class WeightedQP {
   // already in W is left out (a corner's f_z = 0 makes its four friction rows f_t = ±μ f_z
   // dependent): W keeps full rank. W starts from the last step's active rows, so with no
   // bound active (the Panda arm, Talos standing) the step is one Cholesky solve.
-  bool active_set_solution(const Mat& H, const Vec& g, const Mat& C, const Vec& l,
-                           const Vec& u, Vec& y) {
+  bool active_set_solution(SolverState& state, const Mat& H, const Vec& g, const Mat& C,
+                           const Vec& l, const Vec& u, Vec& y) {
     if (active_set_steps <= 0) return false;
     llt_qp_.compute(H);
     if (llt_qp_.info() != Eigen::Success) return false;
@@ -1089,7 +1298,7 @@ class WeightedQP {
     if (!yu_.allFinite()) return false;
     const int n_in = int(C.rows()), k = int(C.cols());
     candidates_.clear();
-    for (const Bound& b : active_)
+    for (const Bound& b : state.active)
       if (b.row < n_in) candidates_.push_back(b);
     in_w_.assign(n_in, 0);
     for (int step = 0; step < active_set_steps; ++step) {
@@ -1146,46 +1355,54 @@ class WeightedQP {
       }
       for (const Bound& b : held_) in_w_[b.row] = 0;
       if (optimal) {
-        active_ = held_;
+        state.active = held_;
         return true;
       }
     }
     return false;
   }
 
-  // the rows ProxSuite left at a bound (its z: > 0 upper, < 0 lower), the next step's W
-  void remember_active(int n_in) {
-    active_.clear();
-    const Vec& z = qp_->results.z;
-    for (int r = 0; r < n_in && r < z.size(); ++r)
-      if (z[r] != 0.0) active_.push_back({r, z[r] > 0.0});
+  // the QP: the active-set steps when it has no equalities, else (or when they do not end)
+  // ProxSuite, whose active rows (its z: > 0 upper, < 0 lower) start the next step's W
+  int solve_qp(SolverState& state, const Mat& H, const Vec& g, const Mat& A, const Vec& b,
+               const Mat& C, const Vec& l, const Vec& u, Vec& y) {
+    if (A.rows() == 0 && active_set_solution(state, H, g, C, l, u, y)) return kSolved;
+    ++solver_calls;
+    const int status = qp_solve(state, H, g, A, b, C, l, u, y);
+    if (status != kSolved) return status;
+    state.active.clear();
+    const Vec& z = state.qp->results.z;
+    for (int r = 0; r < int(C.rows()) && r < z.size(); ++r)
+      if (z[r] != 0.0) state.active.push_back({r, z[r] > 0.0});
+    return kSolved;
   }
 
   // wbc.qp.ProxSuiteSolver._solve's first attempt (created once per shape, warm-started)
-  int qp_solve(const Mat& H, const Vec& g, const Mat& A, const Vec& b, const Mat& C,
-               const Vec& l, const Vec& u, Vec& x) {
+  int qp_solve(SolverState& state, const Mat& H, const Vec& g, const Mat& A, const Vec& b,
+               const Mat& C, const Vec& l, const Vec& u, Vec& x) {
     using namespace proxsuite::proxqp;
     const std::array<int, 3> shape{int(H.rows()), int(A.rows()), int(C.rows())};
-    if (shape != shape_) {
-      qp_ = std::make_unique<dense::QP<double>>(shape[0], shape[1], shape[2]);
-      qp_->settings.eps_abs = tolerance;
-      qp_->settings.eps_rel = 0.0;
-      qp_->settings.max_iter = max_iter;
-      qp_->settings.max_iter_in = max_iter_in;
-      qp_->settings.verbose = false;
-      qp_->settings.initial_guess = InitialGuessStatus::EQUALITY_CONSTRAINED_INITIAL_GUESS;
-      qp_->init(H, g, A, b, C, l, u);
-      shape_ = shape;
+    auto& qp = state.qp;
+    if (shape != state.shape) {
+      qp = std::make_unique<dense::QP<double>>(shape[0], shape[1], shape[2]);
+      qp->settings.eps_abs = tolerance;
+      qp->settings.eps_rel = 0.0;
+      qp->settings.max_iter = max_iter;
+      qp->settings.max_iter_in = max_iter_in;
+      qp->settings.verbose = false;
+      qp->settings.initial_guess = InitialGuessStatus::EQUALITY_CONSTRAINED_INITIAL_GUESS;
+      qp->init(H, g, A, b, C, l, u);
+      state.shape = shape;
     } else {
-      qp_->settings.initial_guess = InitialGuessStatus::WARM_START_WITH_PREVIOUS_RESULT;
-      qp_->update(H, g, A, b, C, l, u);
+      qp->settings.initial_guess = InitialGuessStatus::WARM_START_WITH_PREVIOUS_RESULT;
+      qp->update(H, g, A, b, C, l, u);
     }
-    qp_->solve();
-    if (qp_->results.info.status != QPSolverOutput::PROXQP_SOLVED) {
-      reset();  // start cold next time (the Python path handles this step)
+    qp->solve();
+    if (qp->results.info.status != QPSolverOutput::PROXQP_SOLVED) {
+      state.shape = {-1, -1, -1};  // start cold next time (the Python path handles this step)
       return kQPFailed;
     }
-    x = qp_->results.x;
+    x = qp->results.x;
     return kSolved;
   }
 };
@@ -1421,6 +1638,11 @@ class Kernel {
     qp_.reset();
   }
   void set_active_set_steps(int steps) { qp_.active_set_steps = steps; }
+  // the hierarchical formulation (HierarchicalQP) instead of the weighted one
+  void set_hierarchical(bool hierarchical) {
+    qp_.hierarchical = hierarchical;
+    qp_.reset();
+  }
   long solver_calls() const { return qp_.solver_calls; }
   int active_bounds() const { return qp_.active_bounds(); }
 
@@ -1690,6 +1912,7 @@ PYBIND11_MODULE(_kernel, m) {
       .def("set_formulation", &Kernel::set_formulation)
       .def("set_elimination", &Kernel::set_elimination)
       .def("set_active_set_steps", &Kernel::set_active_set_steps)
+      .def("set_hierarchical", &Kernel::set_hierarchical)
       .def_property_readonly("solver_calls", &Kernel::solver_calls)
       .def_property_readonly("active_bounds", &Kernel::active_bounds)
       .def("finalize", &Kernel::finalize)
