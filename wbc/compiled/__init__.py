@@ -4,8 +4,11 @@ Why. On the 7-DOF arms the Python step costs 200–500 µs, of which Pinocchio t
 the QP solver 10–40: the rest is several hundred NumPy and binding calls of 0.2–3 µs each
 (benchmarks/PROFILE.md). No rearrangement of Python calls gets near TSID's or placo's
 10–30 µs; one compiled call per step does. `wbc/compiled/kernel.cpp` is that call: Pinocchio's
-C++ algorithms, the tasks' terms, the weighted QP's costs with their singularity damping, and
-ProxSuite's C++ solver, on buffers allocated once.
+C++ algorithms, the tasks' terms, the weighted or hierarchical QP's costs with their
+singularity damping, and the QP, on buffers allocated once. The hard equalities are eliminated
+(x = x₀ + Z y) and each QP is solved exactly by warm-started active-set steps, ProxSuite's C++
+solver taking the steps where they do not end: the kernel's torques are at least as close to
+the exact solution as the Python path's (which stops at ProxSuite's tolerance).
 
 What it is not: a second controller. The Python classes stay the definition. `CompiledStep`
 reads every parameter from the controller's own objects after `Controller.initialize`
@@ -18,8 +21,9 @@ the compiled backend changes the time a step takes, never what a failing step do
 
 What it covers (anything else is refused with the reason, `NotCompilableError`):
 
-- a fixed, planar or free-flyer base, the weighted QP with the ProxSuite solver, either
-  metric, with the singularity damping;
+- a fixed, planar or free-flyer base, the weighted or the hierarchical QP with the ProxSuite
+  solver, either metric, with the singularity damping (in the hierarchy every inequality at
+  level 0);
 - tasks ``frame_pose``, ``frame_position``, ``frame_orientation`` (world task axes, no
   integral action), ``posture``, ``com``, ``angular_momentum``, ``joint_limits``,
   ``torque_limits``, ``contact_wrench``, ``contact_force_share``, ``regularization``, and

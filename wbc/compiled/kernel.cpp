@@ -1,6 +1,10 @@
 // The compiled control step of wbc: the same step as the Python path, in one call.
 //
-//     (q, v) -> model update -> every task's linear term -> weighted QP -> tau
+//     (q, v) -> model update -> every task's linear term -> weighted or hierarchical QP -> tau
+//
+// The QP: the hard equalities eliminated (EqualityElimination), then warm-started active-set
+// steps that end at the exact solution (QPFormulation::active_set_solution), ProxSuite's C++
+// solver where they do not end.
 //
 // Python builds a `Kernel` from the controller's objects (wbc/compiled/__init__.py): the
 // Pinocchio model joint by joint, then one C++ task per Python task, with the same
@@ -787,7 +791,8 @@ struct EqualityElimination {
   }
 };
 
-class WeightedQP {
+// wbc.formulations.weighted.WeightedQP and wbc.formulations.hierarchical.HierarchicalQP
+class QPFormulation {
  public:
   struct Bound {  // a row of C y held at its upper or lower bound
     int row;
@@ -1849,7 +1854,7 @@ class Kernel {
   Contacts contacts_;
   BaseDynamics base_;
   std::vector<std::vector<Task*>> levels_;
-  WeightedQP qp_;
+  QPFormulation qp_;
   int n_ = 0;
   Vec q_in_, v_in_, q_last_, v_last_;  // the step's state; the last solved step's
   Vec x_, tau_, generalized_, info_;
