@@ -839,39 +839,7 @@ class QPFormulation {
     for (int k = 0; k < L; ++k)
       for (Task* task : levels[k])
         if (task->term.equality) add_cost(task->cost, H_, g_);
-    // hard equalities, then hard inequalities, then the levels' inequalities
-    int n_eq = 0, n_in = 0;
-    for (Term* t : hard) (t->equality ? n_eq : n_in) += int(t->A.rows());
-    for (const auto& level : levels)
-      for (Task* t : level)
-        if (!t->term.equality) n_in += int(t->term.A.rows());
-    A_.resize(n_eq, n);
-    b_.resize(n_eq);
-    C_.resize(n_in, n);
-    l_.resize(n_in);
-    u_.resize(n_in);
-    int ie = 0, ii = 0;
-    auto put_ineq = [&](const Term& term) {
-      const int m = int(term.A.rows());
-      C_.middleRows(ii, m) = term.A;
-      l_.segment(ii, m) = term.lower.cwiseMax(-1e20);  // ProxSuite wants finite bounds
-      u_.segment(ii, m) = term.upper.cwiseMin(1e20);
-      ii += m;
-    };
-    for (Term* t : hard) {
-      const Term& term = *t;
-      const int m = int(term.A.rows());
-      if (term.equality) {
-        A_.middleRows(ie, m) = term.A;
-        b_.segment(ie, m) = term.lower;
-        ie += m;
-      } else {
-        put_ineq(term);
-      }
-    }
-    for (const auto& level : levels)
-      for (Task* t : level)
-        if (!t->term.equality) put_ineq(t->term);
+    const int n_eq = stack_constraints(hard, levels, n);
     regularize(H_);
     // QPSolver.solve: scale the objective so that max |H_ii| = 1
     const double scale = H_.size() ? H_.diagonal().cwiseAbs().maxCoeff() : 1.0;
@@ -911,27 +879,7 @@ class QPFormulation {
                       const std::vector<std::vector<Task*>>& levels, int n, Vec& x,
                       int& damped) {
     damped = 0;
-    int n_eq = 0, n_in = 0;
-    for (Term* t : hard) (t->equality ? n_eq : n_in) += int(t->A.rows());
-    A_.resize(n_eq, n);
-    b_.resize(n_eq);
-    C_.resize(n_in, n);
-    l_.resize(n_in);
-    u_.resize(n_in);
-    int ie = 0, ii = 0;
-    for (Term* t : hard) {
-      const int m = int(t->A.rows());
-      if (t->equality) {
-        A_.middleRows(ie, m) = t->A;
-        b_.segment(ie, m) = t->lower;
-        ie += m;
-      } else {
-        C_.middleRows(ii, m) = t->A;
-        l_.segment(ii, m) = t->lower.cwiseMax(-1e20);
-        u_.segment(ii, m) = t->upper.cwiseMin(1e20);
-        ii += m;
-      }
-    }
+    const int n_eq = stack_constraints(hard, levels, n), n_in = int(C_.rows());
     if (n_eq > 0) {  // x₀ = A⁺ b by the QR of Aᵀ P = Q R; Z = the last n − rank columns of Q
       qr_null_.compute(A_.transpose());
       const int rank = qr_rank(qr_null_);
@@ -1056,6 +1004,44 @@ class QPFormulation {
       u_ = u_.cwiseMax(reached_);
     }
     return kSolved;
+  }
+
+  // A_ x = b_ (the hard equalities) and l_ ≤ C_ x ≤ u_ (the hard inequalities, then the
+  // levels'); returns the number of equality rows
+  int stack_constraints(const std::vector<Term*>& hard,
+                        const std::vector<std::vector<Task*>>& levels, int n) {
+    int n_eq = 0, n_in = 0;
+    for (Term* t : hard) (t->equality ? n_eq : n_in) += int(t->A.rows());
+    for (const auto& level : levels)
+      for (Task* t : level)
+        if (!t->term.equality) n_in += int(t->term.A.rows());
+    A_.resize(n_eq, n);
+    b_.resize(n_eq);
+    C_.resize(n_in, n);
+    l_.resize(n_in);
+    u_.resize(n_in);
+    int ie = 0, ii = 0;
+    auto put_ineq = [&](const Term& term) {
+      const int m = int(term.A.rows());
+      C_.middleRows(ii, m) = term.A;
+      l_.segment(ii, m) = term.lower.cwiseMax(-1e20);  // ProxSuite wants finite bounds
+      u_.segment(ii, m) = term.upper.cwiseMin(1e20);
+      ii += m;
+    };
+    for (Term* t : hard) {
+      const int m = int(t->A.rows());
+      if (t->equality) {
+        A_.middleRows(ie, m) = t->A;
+        b_.segment(ie, m) = t->lower;
+        ie += m;
+      } else {
+        put_ineq(*t);
+      }
+    }
+    for (const auto& level : levels)
+      for (Task* t : level)
+        if (!t->term.equality) put_ineq(t->term);
+    return n_eq;
   }
 
   void reset() {
