@@ -1368,27 +1368,40 @@ class QPFormulation {
     return kSolved;
   }
 
-  // wbc.qp.ProxSuiteSolver._solve's first attempt (created once per shape, warm-started)
+  // wbc.qp.ProxSuiteSolver._solve without its DAQP fallback: created once per shape and
+  // warm-started; a failure other than running out of iterations is retried once, cold, with
+  // the infeasibility thresholds tightened (1e-4 misfires on nearly degenerate rows)
   int qp_solve(SolverState& state, const Mat& H, const Vec& g, const Mat& A, const Vec& b,
                const Mat& C, const Vec& l, const Vec& u, Vec& x) {
     using namespace proxsuite::proxqp;
     const std::array<int, 3> shape{int(H.rows()), int(A.rows()), int(C.rows())};
     auto& qp = state.qp;
-    if (shape != state.shape) {
+    auto init_cold = [&](bool tightened) {
       qp = std::make_unique<dense::QP<double>>(shape[0], shape[1], shape[2]);
       qp->settings.eps_abs = tolerance;
       qp->settings.eps_rel = 0.0;
       qp->settings.max_iter = max_iter;
       qp->settings.max_iter_in = max_iter_in;
       qp->settings.verbose = false;
+      if (tightened) qp->settings.eps_primal_inf = qp->settings.eps_dual_inf = 1e-12;
       qp->settings.initial_guess = InitialGuessStatus::EQUALITY_CONSTRAINED_INITIAL_GUESS;
       qp->init(H, g, A, b, C, l, u);
+    };
+    if (shape != state.shape) {
+      init_cold(false);
       state.shape = shape;
     } else {
       qp->settings.initial_guess = InitialGuessStatus::WARM_START_WITH_PREVIOUS_RESULT;
       qp->update(H, g, A, b, C, l, u);
     }
     qp->solve();
+    const auto first = qp->results.info.status;
+    if (first != QPSolverOutput::PROXQP_SOLVED &&
+        first != QPSolverOutput::PROXQP_MAX_ITER_REACHED) {
+      init_cold(true);
+      qp->solve();
+      state.shape = {-1, -1, -1};  // the retry's settings are not for every step
+    }
     if (qp->results.info.status != QPSolverOutput::PROXQP_SOLVED) {
       state.shape = {-1, -1, -1};  // start cold next time (the Python path handles this step)
       return kQPFailed;
