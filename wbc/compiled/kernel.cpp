@@ -201,6 +201,15 @@ struct Task {
   virtual Term* second_term() { return nullptr; }  // a contact's friction cone
 };
 
+// rank of a column-pivoted QR: |R_ii| > 1e-9 max(|R_00|, 1) (wbc.linalg.null_space)
+inline int pivoted_qr_rank(const Eigen::ColPivHouseholderQR<Mat>& qr) {
+  const auto R = qr.matrixQR().diagonal().cwiseAbs();
+  const double cut = 1e-9 * std::max(R.size() ? R[0] : 0.0, 1.0);
+  int rank = 0;
+  for (Eigen::Index i = 0; i < R.size(); ++i) rank += R[i] > cut;
+  return rank;
+}
+
 // ---- contacts: wbc.tasks.contact (steady contacts: active, nominal bounds, no ramp)
 constexpr double kZeroRowTolerance = 1e-12;
 
@@ -269,10 +278,7 @@ struct Contacts {
       }
       if (g.members.size() > 1) {
         qr.compute(g.Jg);
-        const auto R = qr.matrixQR().diagonal().cwiseAbs();
-        const double cut = 1e-9 * std::max(R.size() ? R[0] : 0.0, 1.0);
-        int rank = 0;
-        for (Eigen::Index k = 0; k < R.size(); ++k) rank += R[k] > cut;
+        const int rank = pivoted_qr_rank(qr);
         g.Qr.setIdentity(rows, rank);
         qr.householderQ().applyThisOnTheLeft(g.Qr);
         const Vec reduced = g.Qr.transpose() * g.bg;
@@ -691,20 +697,14 @@ struct EqualityElimination {
   bool reduce(const Mat& H, const Vec& g, const Mat& A, const Vec& b, const Mat& C,
               const Vec& l, const Vec& u) {
     const int m = int(A.rows()), n = int(A.cols());
-    split_changed = false;
-    if (int(dep.size()) != m || int(dep.size() + fr.size()) != n || !factor(A)) {
+    const bool keep = int(dep.size()) == m && int(dep.size() + fr.size()) == n &&
+                      factor(A) && lu_.rcond() >= kKeepSplit * chosen_rcond_;
+    split_changed = !keep;
+    if (!keep) {
       if (!choose(A) || !factor(A)) {
         dep.clear();
         return false;
       }
-      split_changed = true;
-      chosen_rcond_ = lu_.rcond();
-    } else if (lu_.rcond() < kKeepSplit * chosen_rcond_) {
-      if (!choose(A) || !factor(A)) {
-        dep.clear();
-        return false;
-      }
-      split_changed = true;
       chosen_rcond_ = lu_.rcond();
     }
     const int k = n - m;
@@ -882,7 +882,7 @@ class QPFormulation {
     const int n_eq = stack_constraints(hard, levels, n), n_in = int(C_.rows());
     if (n_eq > 0) {  // x₀ = A⁺ b by the QR of Aᵀ P = Q R; Z = the last n − rank columns of Q
       qr_null_.compute(A_.transpose());
-      const int rank = qr_rank(qr_null_);
+      const int rank = pivoted_qr_rank(qr_null_);
       Q_ = qr_null_.householderQ();
       const auto R = qr_null_.matrixQR().topLeftCorner(rank, rank)
                          .triangularView<Eigen::Upper>();
@@ -994,7 +994,7 @@ class QPFormulation {
       x.noalias() += Z_ * z_;
       if (frozen_.rows() > 0) {  // Z ← Z null(frozen), by the QR of frozenᵀ
         qr_null_.compute(frozen_.transpose());
-        const int rank = qr_rank(qr_null_);
+        const int rank = pivoted_qr_rank(qr_null_);
         Q_ = qr_null_.householderQ();
         Zn_.noalias() = Z_ * Q_.rightCols(r - rank);
         Z_.swap(Zn_);
@@ -1075,14 +1075,6 @@ class QPFormulation {
   static constexpr double kFrozenRowTolerance = 1e-4;   // hierarchical.FROZEN_ROW_TOLERANCE
   static constexpr double kFeasibilityTolerance = 1e-9; // hierarchical.FEASIBILITY_TOLERANCE
 
-  // rank of a column-pivoted QR: |R_ii| > 1e-9 max(|R_00|, 1) (linalg.null_space)
-  static int qr_rank(const Eigen::ColPivHouseholderQR<Mat>& qr) {
-    const auto R = qr.matrixQR().diagonal().cwiseAbs();
-    const double cut = 1e-9 * std::max(R.size() ? R[0] : 0.0, 1.0);
-    int rank = 0;
-    for (Eigen::Index i = 0; i < R.size(); ++i) rank += R[i] > cut;
-    return rank;
-  }
 
   static void regularize(Mat& H) {  // base.regularize
     const double diag = H.size() ? H.diagonal().cwiseAbs().maxCoeff() : 1.0;
