@@ -90,6 +90,7 @@ struct Robot {
   Vec tau_min, tau_max;
   Mat M, Minv;
   Vec h;
+  Vec bias;  // h + Σ Jᵀ F of commanded wrenches (wbc.tasks.base.TaskContext.bias)
   long updates = 0;
   long minv_stamp = -1;
   std::vector<FrameSlot> frames;
@@ -101,6 +102,7 @@ struct Robot {
     M = Mat::Zero(model.nv, model.nv);
     Minv = Mat::Zero(model.nv, model.nv);
     h = Vec::Zero(model.nv);
+    bias = Vec::Zero(model.nv);
   }
 
   int na() const { return static_cast<int>(actuated.size()); }
@@ -113,6 +115,7 @@ struct Robot {
     pinocchio::updateFramePlacements(model, *data);
     M = data->M.selfadjointView<Eigen::Upper>();  // Pinocchio fills the upper triangle
     h = data->nle;
+    bias = h;  // the tasks' commanded wrenches are added by the step (Task::add_generalized_force)
     ++updates;
   }
 
@@ -199,6 +202,8 @@ struct Task {
   virtual void setup(const Layout& layout) = 0;  // size the buffers (once, at finalize)
   virtual void compute(StepContext& ctx) = 0;
   virtual Term* second_term() { return nullptr; }  // a contact's friction cone
+  // Task.generalized_force: add the task's τ_F = Jᵀ F to robot.bias, before any task computes
+  virtual void add_generalized_force(StepContext&) {}
 };
 
 // rank of a column-pivoted QR: |R_ii| > 1e-9 max(|R_00|, 1) (wbc.linalg.null_space)
@@ -367,7 +372,9 @@ struct FrameTask : Task {
     term.equality = true;
   }
 
-  void compute(StepContext& ctx) override {
+  // FrameTask.reference_errors and the stacked J, J̇ v of the components (world axes):
+  // err = e, derr = ė, ff = ẍ_d, drift = J̇ v, J6 = J
+  void reference_errors(StepContext& ctx) {
     FrameSlot& f = ctx.robot.frame(slot);
     const pinocchio::SE3& oMf = ctx.robot.data->oMf[f.id];
     int k = 0;
@@ -397,6 +404,10 @@ struct FrameTask : Task {
       drift.segment<3>(k) = f.drift.tail<3>();
       J6.middleRows<3>(k) = f.J.bottomRows<3>();
     }
+  }
+
+  void compute(StepContext& ctx) override {
+    reference_errors(ctx);
     b6 = ff + kd.cwiseProduct(derr) + kp.cwiseProduct(err) - drift;
     const int nv = ctx.robot.model.nv;
     for (std::size_t i = 0; i < rows.size(); ++i) {
@@ -472,7 +483,7 @@ struct JointLimitsTask : Task {
 };
 
 // wbc.tasks.torque_limits.TorqueLimitsTask.compute:
-//   s τ_min − h ≤ S M v̇ ≤ s τ_max − h (actuated rows).
+//   s τ_min − bias ≤ S (M v̇ − J_cᵀ f) ≤ s τ_max − bias (actuated rows; bias = h + Σ Jᵀ F).
 struct TorqueLimitsTask : Task {
   double scale = 1.0;
 
@@ -573,8 +584,8 @@ void TorqueLimitsTask::compute(StepContext& ctx) {
     term.A.row(i).head(nv) = r.M.row(j);
     for (const ContactSite& c : ctx.contacts.sites)
       term.A.block<1, 3>(i, c.force_col) = -r.frames[c.slot].J.block<3, 1>(0, j).transpose();
-    term.lower[i] = scale * r.tau_min[i] - r.h[j];
-    term.upper[i] = scale * r.tau_max[i] - r.h[j];
+    term.lower[i] = scale * r.tau_min[i] - r.bias[j];
+    term.upper[i] = scale * r.tau_max[i] - r.bias[j];
   }
 }
 
@@ -619,7 +630,7 @@ struct ConstantTask : Task {
   void compute(StepContext&) override {}
 };
 
-// constraints.base_dynamics: [M_u  −J_{c,u}ᵀ] x = −h_u on the unactuated rows u
+// constraints.base_dynamics: [M_u  −J_{c,u}ᵀ] x = −bias_u on the unactuated rows u
 struct BaseDynamics {
   Term term;
 
@@ -636,7 +647,7 @@ struct BaseDynamics {
       term.A.row(i).head(nv) = r.M.row(u);
       for (const ContactSite& c : contacts.sites)
         term.A.block<1, 3>(i, c.force_col) = -r.frames[c.slot].J.block<3, 1>(0, u).transpose();
-      term.lower[i] = -r.h[u];
+      term.lower[i] = -r.bias[u];
     }
     term.upper = term.lower;
   }
@@ -1725,6 +1736,7 @@ class Kernel {
     const auto t1 = Clock::now();
     contacts_.update(robot_, v);
     StepContext ctx{robot_, q, v, t, dt, contacts_};
+    for (auto& task : tasks_) task->add_generalized_force(ctx);
     for (auto& task : tasks_) {
       task->compute(ctx);
       const Term* second = task->second_term();
@@ -1747,9 +1759,9 @@ class Kernel {
       qp_.reset();
     }
     if (status == kSolved) {
-      // base.torques_from_solution: τ = S (M v̇ + h − Σ J_cᵀ f)
+      // base.torques_from_solution: τ = S (M v̇ + bias − Σ J_cᵀ f)
       generalized_.noalias() = robot_.M * x_.head(nv);
-      generalized_ += robot_.h;
+      generalized_ += robot_.bias;
       for (const ContactSite& c : contacts_.sites)
         generalized_.noalias() -=
             robot_.frames[c.slot].J.topRows<3>().transpose() * x_.segment<3>(c.force_col);
@@ -1808,6 +1820,7 @@ class Kernel {
     robot_.update(q, v);
     contacts_.update(robot_, v);
     StepContext ctx{robot_, q, v, t, dt, contacts_};
+    for (auto& other : tasks_) other->add_generalized_force(ctx);  // as `step` (bias)
     Task& task = *tasks_.at(i);
     task.compute(ctx);
     py::list terms;
