@@ -41,3 +41,9 @@ variants:
   hierarchical:
     controller: {formulation: hierarchical}
     overrides: {torso: {level: 1, weight: 1.0}}
+  # the same controllers in one C++ call per step (wbc/compiled), releases and touchdowns
+  # included: the same thresholds
+  compiled: {controller: {backend: compiled}}
+  hierarchical_compiled:
+    controller: {formulation: hierarchical, backend: compiled}
+    overrides: {torso: {level: 1, weight: 1.0}}

@@ -27,3 +27,5 @@ expect:
 variants:
   weighted:
     controller: {formulation: weighted}
+  # the hierarchical stack in one C++ call per step (wbc/compiled): the same thresholds
+  compiled: {controller: {backend: compiled}}

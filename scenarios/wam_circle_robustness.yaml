@@ -42,6 +42,8 @@ expect:
   torques.limit_ratio_max: {max: 1.0}
   solver.failures: {max: 0}
 variants:
+  # the PID controller in one C++ call per step (wbc/compiled): the same thresholds
+  compiled: {controller: {backend: compiled}}
   # ------------------------------------------------------------- link masses ±20 %
   # every link's mass and inertia scaled in the plant only (PD: 1.09 mm rms)
   links_0.8:
@@ -131,6 +133,16 @@ variants:
   # ------------------------------------------------------------- everything at once
   combined:
     # links +20 %, 2 kg, friction, encoder noise, one period of delay
+    plant: {mass_scale: 1.2, payload: {body: wam_link7, mass: 2.0, offset: [0.0, 0.0, 0.11]},
+            joint_damping: [1.27, 1.15, 0.41, 0.23, 0.016, 0.016, 0.0027],
+            joint_friction: [1.6, 2.2, 1.3, 0.6, 0.25, 0.25, 0.04],
+            noise: {q: 1.0e-4, v: 1.0e-2}, delay_steps: 1}
+    expect: {tool.position_rms_mm: {max: 3.2, after_s: 1.0},
+             tool.position_max_mm: {max: 6.5, after_s: 1.0},
+             tool.orientation_rms_deg: {max: 4.0, after_s: 1.0}}
+  combined_compiled:
+    # the same, compiled (the same thresholds)
+    controller: {backend: compiled}
     plant: {mass_scale: 1.2, payload: {body: wam_link7, mass: 2.0, offset: [0.0, 0.0, 0.11]},
             joint_damping: [1.27, 1.15, 0.41, 0.23, 0.016, 0.016, 0.0027],
             joint_friction: [1.6, 2.2, 1.3, 0.6, 0.25, 0.25, 0.04],

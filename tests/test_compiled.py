@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from wbc.compiled import Build, CompiledStep, NotCompilableError
+from wbc.compiled import STATUS, Build, CompiledStep, NotCompilableError
 from wbc.config import ConfigError, load_scenario
 from wbc.controller import Controller
 from wbc.formulations import SingularityDamping, make_formulation
@@ -298,6 +298,50 @@ def test_hierarchy_as_exact_as_python(name, steps):
         assert damped > 0
 
 
+@pytest.mark.parametrize("variant", [None, "payload_1kg"])
+def test_integral_action_as_exact_as_python(variant, monkeypatch):
+    """wam_circle_robustness' PID tool task (hierarchical), every step in the kernel but one:
+    the integral ν equals the Python task's on the same states, through a step handed to the
+    Python path (ν copied out and back) and a `reset_integral`; the torques are as close to
+    the exact (DAQP) ones as the Python path's."""
+    path = ROOT / "scenarios" / "wam_circle_robustness.yaml"
+    controllers = []
+    for solver, backend in (("proxsuite", "python"), ("proxsuite", "compiled"),
+                            ("daqp", "python")):
+        sc = load_scenario(path, variant=variant)
+        formulation = make_formulation("hierarchical", solver)
+        c = Controller(sc.model, sc.controller.tasks, formulation, backend=backend)
+        c.initialize(sc.q0)
+        controllers.append(c)
+    python, compiled, _ = controllers
+    sc.plant.reset(sc.q0)
+    kernel_step = compiled.compiled.step
+    worst = np.zeros(2)
+    for k in range(1500):
+        t = k * python.dt
+        if k == 600:  # one step the kernel does not solve: the Python path runs it
+            monkeypatch.setattr(compiled.compiled, "step", lambda *_: 3)
+        if k == 601:
+            monkeypatch.setattr(compiled.compiled, "step", kernel_step)
+        if k == 900:
+            for c in controllers:
+                c.task("tool").reset_integral()
+        q, v = sc.plant.joint_state()
+        a, b, e = (c.step(t, q, v) for c in controllers)
+        assert a.ok and b.ok and e.ok
+        worst = np.maximum(worst, [np.abs(a.tau - e.tau).max(), np.abs(b.tau - e.tau).max()])
+        if k in (599, 601, 899, 901, 1499):
+            compiled.compiled.sync_tasks()
+            expected = python.task("tool").integral_term
+            assert np.abs(expected).max() > 0
+            np.testing.assert_allclose(compiled.task("tool").integral_term, expected,
+                                       rtol=1e-9, atol=1e-12, err_msg=f"step {k}")
+        sc.plant.apply_torques(a.tau)
+        sc.plant.step(1)
+    assert_as_accurate(*worst)
+    assert compiled.compiled.handed_over == {STATUS[3]: 1}
+
+
 def test_singularity_damping_equals_python(wam):
     """Through the stretched elbow (q4 → 0): damped directions and torques as in Python."""
     q0 = wam.keyframe("ready")
@@ -434,7 +478,10 @@ def test_biped_contacts_equal_python():
     assert compiled.compiled.handed_over == {}
 
 
-def test_switching_contact_steps_run_in_python():
+def test_switching_contact_terms_equal_python():
+    """A contact released with a ramp, inactive, made again with its touchdown ramp: at every
+    phase the kernel's terms (acceleration rows or f = 0, cone bounds, the foot's contact
+    wrench) are the Python task's, and every step is solved in the kernel."""
     from tests.conftest import ROBOTS
 
     model = RobotModel.from_mjcf(ROBOTS["planar_biped"])
@@ -442,12 +489,65 @@ def test_switching_contact_steps_run_in_python():
     c = Controller(model, biped_stack(model, q0), make_formulation("weighted"),
                    backend="compiled")
     c.initialize(q0)
-    c.task("left_toe").release(0.0, 0.2)
-    out = c.step(0.1, q0, np.zeros(model.nv))
-    assert out.ok and c.compiled.handed_over == {"a contact is switching": 1}
-    c.task("left_toe").make_contact()
-    assert c.step(0.2, q0, np.zeros(model.nv)).ok
-    assert c.compiled.handed_over == {"a contact is switching": 1}
+    toe, heel = c.task("left_toe"), c.task("left_heel")
+    toe.release(0.0, 0.2)
+    states = list(random_states(model, q0, 7, seed=7))
+    phases = []
+    for k, t in enumerate([0.05, 0.15, 0.25, 0.3, 0.345, 0.35, 0.6]):
+        if t == 0.3:
+            heel.release(0.3, 0.04)  # the whole foot off: its group has no active member
+        if t == 0.35:
+            toe.make_contact(0.346)  # touchdown ramp of the toe alone
+        q, v = states[k]
+        model.update(q, v)
+        ctx = TaskContext(model=model, layout=c.layout, t=t, dt=1e-3, bias=model.h.copy())
+        assert_terms_equal(c, ctx, t, q, v)
+        out = c.step(t, q0, np.zeros(model.nv))
+        assert out.ok and out.fallback is None
+        phases.append((toe.contact.active, toe.contact.fz_max, heel.contact.active))
+    assert c.compiled.handed_over == {}
+    nominal = toe.fz_max_nominal
+    assert phases[0][0] and 0 < phases[0][1] < nominal       # the toe's release ramp
+    assert not phases[2][0] and phases[3][2]                  # the toe released, the heel not
+    assert not phases[4][0] and not phases[4][2]              # the whole foot released
+    assert phases[5][0] and 0 < phases[5][1] < nominal and not phases[5][2]  # touchdown ramp
+    assert phases[6][1] == nominal
+
+
+@pytest.mark.parametrize("variant", [None, "hierarchical"])
+def test_foot_lift_as_exact_as_python(variant):
+    """biped_foot_lift (release ramps, a swing foot, touchdown ramps, the force share
+    following the contacts) in the plant through the release, the swing and the touchdown,
+    every step in the kernel: torques as close to the exact (DAQP) ones as the Python path's."""
+    path = ROOT / "scenarios" / "biped_foot_lift.yaml"
+    controllers = []
+    for solver, backend in (("proxsuite", "python"), ("proxsuite", "compiled"),
+                            ("daqp", "python")):
+        sc = load_scenario(path, variant=variant)
+        formulation = make_formulation(sc.controller.formulation.name, solver)
+        c = Controller(sc.model, sc.controller.tasks, formulation, backend=backend)
+        c.initialize(sc.q0)
+        controllers.append(c)
+    python, compiled, _ = controllers
+    sc.plant.reset(sc.q0)
+    switches: list[bool] = []
+    worst = np.zeros(2)
+    substeps = max(1, round(python.dt / sc.plant.timestep))
+    for k in range(5200):  # release at 2.0 s, touchdown at 4.7 s, its ramp until 5.0 s
+        t = k * python.dt
+        q, v = sc.plant.joint_state()
+        a, b, e = (c.step(t, q, v) for c in controllers)
+        assert a.ok and b.ok and e.ok and b.fallback is None
+        worst = np.maximum(worst, [np.abs(a.tau - e.tau).max(), np.abs(b.tau - e.tau).max()])
+        states = [c.task("right_toe").contact.active for c in controllers]
+        assert states[0] == states[1] == states[2]
+        if not switches or states[0] != switches[-1]:
+            switches.append(states[0])
+        sc.plant.apply_torques(a.tau)
+        sc.plant.step(substeps)
+    assert switches == [True, False, True]  # released, then made again
+    assert_as_accurate(*worst)
+    assert compiled.compiled.handed_over == {}
 
 
 def test_free_flyer_model_equals_pinocchio(tmp_path):
@@ -493,27 +593,27 @@ def test_uncompilable_stacks_say_why(wam):
     c = Controller(wam, lowered, make_formulation("hierarchical"), backend="compiled")
     with pytest.raises(NotCompilableError, match="'limits': an inequality at level 1"):
         c.initialize(q0)
-    tasks[2].ki = np.full(6, 1.0)
+    tasks[2].task_frame = "local"
     c = Controller(wam, tasks, make_formulation("weighted"), backend="compiled")
-    with pytest.raises(NotCompilableError, match="integral action"):
+    with pytest.raises(NotCompilableError, match="'tool': task_frame 'local'"):
         c.initialize(q0)
     with pytest.raises(ValueError, match="backend must be one of python, compiled"):
         Controller(wam, tasks, make_formulation("weighted"), backend="cuda")
 
 
-def test_yaml_backend_compiled_on_a_foot_lift_names_the_key(tmp_path):
-    text = (ROOT / "scenarios" / "biped_foot_lift.yaml").read_text()
-    path = tmp_path / "biped_foot_lift.yaml"
+def test_yaml_backend_compiled_on_osc_names_the_key(tmp_path):
+    text = WAM_CIRCLE.read_text()
+    path = tmp_path / "wam_circle.yaml"
     text = text.replace("robot: robots/", f"robot: {ROOT}/robots/").replace(
         "scene: robots/", f"scene: {ROOT}/robots/").replace("stack: tasks/",
                                                             f"stack: {ROOT}/tasks/")
     path.write_text(text + "\n")
     with pytest.raises(ConfigError) as err:
         load_scenario(path, settings=["controller.backend=compiled",
-                                      "controller.formulation=weighted"])
+                                      "controller.formulation=osc"])
     message = str(err.value)
     assert str(path) in message and "controller.backend" in message
-    assert "swing_foot" in message and "release_at / contact_at schedule" in message
+    assert "formulation 'osc'" in message
 
 
 def test_a_stale_kernel_is_refused(wam, monkeypatch):

@@ -181,13 +181,11 @@ class Controller:
 
     def _step_compiled(self, t_start: float, t: float, q: np.ndarray,
                        v: np.ndarray) -> ControlOutput | None:
-        """The step in C++; None hands it to the Python path (a contact switching, or a
-        step the kernel did not solve)."""
+        """The step in C++; None hands it to the Python path (a step the kernel did not
+        solve)."""
         compiled = self.compiled
         if compiled.syncs:
             compiled.follow_references(t)
-        if compiled.steady_checks and not compiled.contacts_steady():
-            return self._hand_over("a contact is switching")
         status = compiled.step(t, q, v, self.dt)
         if status:
             return self._hand_over(compiled.describe(status))
@@ -206,7 +204,9 @@ class Controller:
                               "total": (time.perf_counter() - t_start) * 1e6})
 
     def _hand_over(self, cause: str) -> None:
-        """Count a step the kernel gives to the Python path, by cause."""
+        """Count a step the kernel gives to the Python path, by cause, and give the Python
+        tasks the state the kernel advanced."""
+        self.compiled.sync_tasks()
         handed_over = self.compiled.handed_over
         handed_over[cause] = handed_over.get(cause, 0) + 1
 

@@ -24,12 +24,19 @@ What it covers (anything else is refused with the reason, `NotCompilableError`):
 - a fixed, planar or free-flyer base, the weighted or the hierarchical QP with the ProxSuite
   solver, either metric, with the singularity damping (in the hierarchy every inequality at
   level 0);
-- tasks ``frame_pose``, ``frame_position``, ``frame_orientation`` (world task axes, no
-  integral action), ``posture``, ``com``, ``angular_momentum``, ``joint_limits``,
-  ``torque_limits``, ``contact_wrench``, ``contact_force_share``, ``regularization``, and
-  ``point_contact`` at level 0 with the world z normal and no YAML schedule (``release_at``,
-  ``contact_at``). A contact that is switching (a release or touchdown ramp, or released)
-  makes the Python path run those steps: the kernel runs the steady contact phases only.
+- tasks ``frame_pose``, ``frame_position``, ``frame_orientation`` and ``swing_foot`` (world
+  task axes; with their integral action), ``posture``, ``com``, ``angular_momentum``,
+  ``joint_limits``, ``torque_limits``, ``contact_wrench``, ``contact_force_share``,
+  ``regularization``, and ``point_contact`` at level 0 with the world z normal, switching
+  included (``release_at`` / ``contact_at``, `PointContactTask.release` / ``make_contact``).
+
+State that lives in Python objects stays there: a contact's state machine
+(`PointContactTask.update_state`, a few comparisons) runs in Python before each step and
+writes the kernel only when the state changes (the constant terms that depend on it are then
+written again). State that the kernel advances, a frame task's integral ν, is copied into the
+Python task before a step is handed to the Python path, and back after it; `sync_tasks`
+copies it on demand (`FrameTask.integral_term` is otherwise left behind, as `Controller.model`
+is).
 
 References: set points, circles, sinusoids and fixed orientations are evaluated in C++; any
 other trajectory (waypoints, minimum jerk, …) is sampled by its Python object before each step
@@ -133,12 +140,19 @@ class Build:
 
 
 class StepCheck(NamedTuple):
-    """What a compiled task asks to run before every step (either may be None)."""
+    """What a compiled task asks to run around the kernel's steps (any may be None)."""
 
-    #: ``sync(t)`` writes the task's reference at time t into the kernel
+    #: ``sync(t)`` writes the task's reference at time t (and any state Python changed) into
+    #: the kernel, before every step
     sync: Callable[[float], None] | None = None
-    #: ``steady()`` False hands this step to the Python path (a contact that is switching)
-    steady: Callable[[], bool] | None = None
+    #: ``contact(t)`` advances a contact's state to time t and writes it into the kernel when it
+    #: changed (then True), before every step and before the references
+    contact: Callable[[float], bool] | None = None
+    #: ``contacts_changed()`` writes the task's term again after a contact's state changed
+    contacts_changed: Callable[[], None] | None = None
+    #: ``pull()`` copies the state the kernel advances into the Python task (before a step is
+    #: handed to the Python path, and on `CompiledStep.sync_tasks`)
+    pull: Callable[[], None] | None = None
 
 
 #: task class → function(build, index, task) that adds the task to the kernel and returns a
@@ -163,22 +177,29 @@ def _register_frame_tasks() -> None:
     from wbc.tasks.frame_orientation import FrameOrientationTask
     from wbc.tasks.frame_pose import FramePoseTask
     from wbc.tasks.frame_position import FramePositionTask
+    from wbc.tasks.swing import SwingFootTask
 
-    @compiles(FramePoseTask, FramePositionTask, FrameOrientationTask)
+    @compiles(FramePoseTask, FramePositionTask, FrameOrientationTask, SwingFootTask)
     def frame_task(build, index, task):
         kernel = build.kernel
-        problems = []
         if task.task_frame != "world":
-            problems.append(f"task_frame {task.task_frame!r} (only 'world' is compiled)")
-        if np.any(task.ki):
-            problems.append("integral action (ki > 0)")
-        if problems:
-            raise NotCompilableError(f"task {task.name!r}: " + ", ".join(problems))
+            raise NotCompilableError(f"task {task.name!r}: task_frame {task.task_frame!r} "
+                                     "(only 'world' is compiled)")
         slot = build.frame_slot(task.frame)
         linear, angular = "linear" in task.components, "angular" in task.components
         kernel.add_frame_task(task.name, task.level, task.weight, slot, linear, angular,
                               np.flatnonzero(task.mask).tolist(), task.kp, task.kd)
-        state: dict[str, Any] = {"p": None, "R": None}
+        if isinstance(task, SwingFootTask):
+            names = [t.name for t in build.tasks]
+            missing = [c for c in task.contacts if c not in names]
+            if missing:
+                raise NotCompilableError(f"task {task.name!r}: no contact task "
+                                         f"{', '.join(missing)}")
+            kernel.set_frame_gate(index, [names.index(c) for c in task.contacts])
+        integral = _IntegralExchange(kernel, index, task) if np.any(task.ki) else None
+        if integral is not None:
+            kernel.set_frame_integral(index, task.ki, task.ki_limit)
+        state: dict[str, Any] = {"p": None, "R": None, "p_sampled": False, "R_sampled": False}
 
         def sync(t: float) -> None:
             ref = task.reference
@@ -206,9 +227,38 @@ def _register_frame_tasks() -> None:
                     kernel.set_orientation_sample(index, sample.rotation, sample.omega,
                                                   sample.alpha)
                     state["R_sampled"] = True
+            if integral is not None:
+                integral.push_if_changed()
 
-        state["p_sampled"] = state["R_sampled"] = False
-        return StepCheck(sync=sync)
+        return StepCheck(sync=sync, pull=None if integral is None else integral.pull)
+
+
+class _IntegralExchange:
+    """A frame task's integral ν between the kernel, which advances it, and the Python task.
+    `pull` copies the kernel's ν into the task; `push_if_changed` writes the task's ν into
+    the kernel when Python changed it (a step run by the Python path, `reset_integral`)."""
+
+    def __init__(self, kernel: Any, index: int, task) -> None:
+        self.kernel, self.index, self.task = kernel, index, task
+        self.seen: Any = None  # the ν array last exchanged
+        self.resets = -1       # and the task's reset count then
+
+    def _saw(self) -> None:
+        self.seen, self.resets = self.task.integral_term, self.task.integral_resets
+
+    def push_if_changed(self) -> None:
+        task = self.task
+        if task.integral_term is not self.seen or task.integral_resets != self.resets:
+            t_last = task._integral_t
+            self.kernel.set_frame_integral_state(self.index, task.integral_term,
+                                                 np.nan if t_last is None else t_last)
+            self._saw()
+
+    def pull(self) -> None:
+        integral, t_last = self.kernel.frame_integral_state(self.index)
+        self.task.integral_term = integral
+        self.task._integral_t = None if np.isnan(t_last) else float(t_last)
+        self._saw()
 
 
 def _trajectory_sync(task, push_sample, native=None, set_point=None):
@@ -273,8 +323,6 @@ def _register_contact_tasks() -> None:
         problems = []
         if task.level != 0:
             problems.append(f"level {task.level} (only hard contacts, level 0, are compiled)")
-        if task.release_at is not None or task.contact_at is not None:
-            problems.append("a release_at / contact_at schedule")
         if not np.array_equal(task.contact.normal, [0.0, 0.0, 1.0]):
             problems.append("a normal other than world z")
         if problems:
@@ -284,13 +332,18 @@ def _register_contact_tasks() -> None:
         kernel.add_point_contact(task.name, slot, model.frame_parent_joint(task.frame), task.kc,
                                  mu, task.fz_min_nominal, task.fz_max_nominal)
         contact = task.contact
+        written: list[tuple[bool, float, float] | None] = [None]
 
-        def steady() -> bool:  # active, nominal bounds, no ramp: else Python runs the step
-            return (contact.active and task._release is None and task._made_at is None
-                    and contact.fz_max == task.fz_max_nominal
-                    and contact.fz_min == task.fz_min_nominal)
+        def advance(t: float) -> bool:  # PointContactTask.begin_step, then the kernel's copy
+            task.update_state(t)
+            now = (contact.active, contact.fz_min, contact.fz_max)
+            if now == written[0]:
+                return False
+            kernel.set_contact_state(index, *now)
+            written[0] = now
+            return True
 
-        return StepCheck(steady=steady)
+        return StepCheck(contact=advance)
 
     @compiles(CoMTask)
     def com(build, index, task):
@@ -340,13 +393,19 @@ def _register_other_tasks() -> None:
 
     @compiles(ContactForceShareTask, RegularizationTask)
     def constant(build, index, task):
-        # their terms depend on the layout and the contacts' bounds only, which stay nominal
-        # in the kernel's steps (a switching contact hands the step to Python)
+        # their terms depend on the layout and the contacts' state only: computed here, and
+        # again whenever a contact's state changes
         model = build.model
         ctx = TaskContext(model=model, layout=build.layout, t=0.0, dt=1e-3, bias=model.h)
         (term,) = task.compute_terms(ctx)
         build.kernel.add_constant(task.name, task.level, task.weight, term.A, term.lower,
                                   term.upper, term.equality)
+
+        def contacts_changed() -> None:
+            (term,) = task.compute_terms(ctx)
+            build.kernel.set_constant(index, term.A, term.lower, term.upper)
+
+        return StepCheck(contacts_changed=contacts_changed)
 
 
 _register_frame_tasks()
@@ -388,7 +447,10 @@ class CompiledStep:
         if model.base_kind != "fixed":
             kernel.set_base(model.unactuated.tolist())
         build = Build(kernel, model, controller.tasks, controller.layout)
-        self._syncs, self._steady = [], []
+        self._syncs: list[Callable[[float], None]] = []
+        self._contacts: list[Callable[[float], bool]] = []
+        self._on_contacts: list[Callable[[], None]] = []
+        self._pulls: list[Callable[[], None]] = []
         for index, task in enumerate(controller.tasks):  # every problem, not the first one
             compiler = _COMPILERS.get(type(task))
             if compiler is None:
@@ -400,10 +462,11 @@ class CompiledStep:
                 problems.append(str(exc))
                 continue
             if check is not None:
-                if check.sync is not None:
-                    self._syncs.append(check.sync)
-                if check.steady is not None:
-                    self._steady.append(check.steady)
+                for hooks, hook in ((self._syncs, check.sync), (self._contacts, check.contact),
+                                    (self._on_contacts, check.contacts_changed),
+                                    (self._pulls, check.pull)):
+                    if hook is not None:
+                        hooks.append(hook)
         if problems:
             raise NotCompilableError("the compiled backend does not implement: "
                                      + "; ".join(problems))
@@ -427,22 +490,31 @@ class CompiledStep:
         #: solved step
         self.tau, self.x, self.info = kernel.outputs()
         self.last_state: tuple[np.ndarray, np.ndarray] = kernel.last_state()
-        #: the per-step work in Python: references sampled there, contacts whose state is checked
-        self.syncs, self.steady_checks = bool(self._syncs), bool(self._steady)
+        #: whether there is per-step work in Python (references, contacts, pushed state)
+        self.syncs = bool(self._syncs or self._contacts)
         self.follow_references(0.0)
         self.levels = len({t.level for t in controller.tasks if t.level > 0})
         #: steps the kernel handed to the Python path, by cause
         self.handed_over: dict[str, int] = {}
 
     def follow_references(self, t: float) -> None:
-        """Bring the references of time t into the kernel: replaced ones, and the samples of
-        those sampled in Python."""
+        """Bring time t into the kernel: the contacts' state (`PointContactTask.update_state`)
+        and the terms that depend on it, then the references (replaced ones, and the samples of
+        those sampled in Python) and any task state Python changed."""
+        changed = False
+        for advance in self._contacts:
+            changed |= advance(t)
+        if changed:
+            for rewrite in self._on_contacts:
+                rewrite()
         for sync in self._syncs:
             sync(t)
 
-    def contacts_steady(self) -> bool:
-        """Every contact active with its nominal bounds (no ramp): the kernel's case."""
-        return all(steady() for steady in self._steady)
+    def sync_tasks(self) -> None:
+        """Copy the state the kernel advances (frame tasks' integrals) into the Python tasks.
+        Done before a step is handed to the Python path; call it to read that state."""
+        for pull in self._pulls:
+            pull()
 
     def describe(self, status: int) -> str:
         """The cause of a step's status (with the task, for a non-finite term)."""

@@ -215,7 +215,9 @@ inline int pivoted_qr_rank(const Eigen::ColPivHouseholderQR<Mat>& qr) {
   return rank;
 }
 
-// ---- contacts: wbc.tasks.contact (steady contacts: active, nominal bounds, no ramp)
+// ---- contacts: wbc.tasks.contact. Their state (active, the normal-force bounds of a release or
+// touchdown ramp) is PointContactTask.update_state's, run in Python and written before a step
+// that changes it (`Kernel.set_contact_state`).
 constexpr double kZeroRowTolerance = 1e-12;
 
 struct ContactSite {
@@ -225,7 +227,8 @@ struct ContactSite {
   int force_col = 0;     // first of its 3 force columns in x
   double kc = 10.0;
   Eigen::Matrix<double, 3, 1> rhs;  // its rows of the group's consistent right-hand side
-  std::array<bool, 3> zero{false, false, false};
+  bool active = true;  // inactive: no acceleration rows, f = 0 (all three axes pinned)
+  std::array<bool, 3> zero{false, false, false};  // axes pinned: J row ≡ 0, or inactive
   int movable = 3;
 };
 
@@ -255,15 +258,24 @@ struct Contacts {
   void update(Robot& robot, const Eigen::Ref<const Vec>& v) {
     const int nv = robot.model.nv;
     for (ContactGroup& g : groups) {
-      const double kc = sites[g.members.front()].kc;  // the group's first contact computes it
+      double kc = 0.0;  // the group's first active contact computes it (consistent_rhs)
+      for (int i : g.members)
+        if (sites[i].active) {
+          kc = sites[i].kc;
+          break;
+        }
       int rows = 0, pinned = 0;
       for (int i : g.members) {
         ContactSite& c = sites[i];
-        FrameSlot& f = robot.frame(c.slot);
+        FrameSlot& f = robot.frame(c.slot);  // also inactive: the torque and base rows read J
         c.movable = 0;
-        for (int a = 0; a < 3; ++a) {
-          c.zero[a] = f.J.row(a).norm() <= kZeroRowTolerance;
-          c.movable += !c.zero[a];
+        if (c.active) {
+          for (int a = 0; a < 3; ++a) {
+            c.zero[a] = f.J.row(a).norm() <= kZeroRowTolerance;
+            c.movable += !c.zero[a];
+          }
+        } else {
+          c.zero = {true, true, true};
         }
         rows += c.movable;
         pinned += 3 - c.movable;
@@ -273,6 +285,7 @@ struct Contacts {
       int r = 0;
       for (int i : g.members) {
         ContactSite& c = sites[i];
+        if (!c.active) continue;
         FrameSlot& f = robot.frame(c.slot);
         const Eigen::Vector3d rhs = -f.drift.head<3>() - kc * (f.J.topRows<3>() * v);
         for (int a = 0; a < 3; ++a)
@@ -282,10 +295,13 @@ struct Contacts {
           }
       }
       if (g.members.size() > 1) {
-        qr.compute(g.Jg);
-        const int rank = pivoted_qr_rank(qr);
+        int rank = 0;
+        if (rows > 0) {
+          qr.compute(g.Jg);
+          rank = pivoted_qr_rank(qr);
+        }
         g.Qr.setIdentity(rows, rank);
-        qr.householderQ().applyThisOnTheLeft(g.Qr);
+        if (rows > 0) qr.householderQ().applyThisOnTheLeft(g.Qr);
         const Vec reduced = g.Qr.transpose() * g.bg;
         g.bg = g.Qr * reduced;  // the projected b_g
         Term& t = g.term;
@@ -318,7 +334,27 @@ struct Contacts {
 struct PointContactTask : Task {
   int site = 0;
   double mu = 1.0, fz_min = 0.0, fz_max = 1e4;
+  bool active = true;
   Term cone;
+
+  // PointContactTask.update_state's outcome: an inactive contact's cone rows keep their place
+  // in the QP with infinite bounds (never active), as if dropped (the Python path drops them)
+  void set_state(Contacts& contacts, bool is_active, double lower, double upper) {
+    active = contacts.sites[site].active = is_active;
+    fz_min = lower;
+    fz_max = upper;
+    cone_bounds();
+  }
+
+  // friction_rows_bounds: fz_min ≤ f_z ≤ fz_max, the four faces ≤ 0
+  void cone_bounds() {
+    cone.lower.setConstant(5, -kInf);
+    cone.upper.setConstant(5, active ? 0.0 : kInf);
+    if (active) {
+      cone.lower[0] = fz_min;
+      cone.upper[0] = fz_max;
+    }
+  }
 
   void setup(const Layout& layout) override {
     const int n = layout.n, force_col = layout.contacts.sites[site].force_col;
@@ -330,21 +366,20 @@ struct PointContactTask : Task {
     const double D[5][3] = {{0, 0, 1}, {1, 0, -mu}, {-1, 0, -mu}, {0, 1, -mu}, {0, -1, -mu}};
     for (int r = 0; r < 5; ++r)
       for (int c = 0; c < 3; ++c) cone.A(r, force_col + c) = D[r][c];
-    cone.lower = Vec::Constant(5, -kInf);
-    cone.upper = Vec::Zero(5);
-    cone.lower[0] = fz_min;
-    cone.upper[0] = fz_max;
+    cone_bounds();
     cone.equality = false;
   }
 
   void compute(StepContext& ctx) override;
-  Term* second_term() override { return &cone; }
+  Term* second_term() override { return active ? &cone : nullptr; }
 };
 
 
-// wbc.tasks.frame.FrameTask.compute, world task axes, no integral action:
-//   A = J[rows] (v̇ columns), b = (ẍ_d + K_d (ẋ_d − ẋ) + K_p e − J̇ v)[rows],
-//   e = (p_d − p; log3(R_d Rᵀ)).
+// wbc.tasks.frame.FrameTask.compute, world task axes:
+//   A = J[rows] (v̇ columns), b = (ẍ_d + K_d (ẋ_d − ẋ) + K_p e − J̇ v + ν)[rows],
+//   e = (p_d − p; log3(R_d Rᵀ)), ν the integral term (FrameTask.advance_integral, K_i > 0).
+// With `gate_sites` it is wbc.tasks.swing.SwingFootTask: rows of zeros (0 · x = 0) while any
+// of those contacts is active.
 struct FrameTask : Task {
   int slot = 0;
   bool linear = true, angular = true;  // the components, in this order
@@ -362,9 +397,18 @@ struct FrameTask : Task {
   Vec3 w_ref = Vec3::Zero(), a_ref = Vec3::Zero();
   Vec err, derr, ff, drift, b6;
   Mat J6;
+  std::vector<int> gate_sites;  // a swing foot's contacts
+  // the integral action: ν_k = clip(ν_{k−1} + K_i e_k Δt, ±ν_max) on the mask, once per t
+  bool integrating = false;
+  Vec ki, ki_limit, integral;
+  double integral_t = std::numeric_limits<double>::quiet_NaN();  // t of the last advance
+  std::vector<char> in_mask;
 
   void setup(const Layout& layout) override {
     const int size = 3 * (int(linear) + int(angular));
+    in_mask.assign(size, 0);
+    for (int r : rows) in_mask[r] = 1;
+    if (integral.size() != size) integral = Vec::Zero(size);
     err = derr = ff = drift = b6 = Vec::Zero(size);
     J6 = Mat::Zero(size, layout.nv);
     term.A = Mat::Zero(rows.size(), layout.n);
@@ -406,14 +450,34 @@ struct FrameTask : Task {
     }
   }
 
+  // FrameTask.advance_integral (world task axes: e_t = e)
+  void advance_integral(double t, double dt) {
+    if (t == integral_t) return;
+    integral_t = t;
+    for (Eigen::Index i = 0; i < integral.size(); ++i)
+      integral[i] = in_mask[i] ? std::clamp(integral[i] + ki[i] * err[i] * dt, -ki_limit[i],
+                                            ki_limit[i])
+                               : 0.0;
+  }
+
   void compute(StepContext& ctx) override {
     reference_errors(ctx);
     b6 = ff + kd.cwiseProduct(derr) + kp.cwiseProduct(err) - drift;
+    if (integrating) {
+      advance_integral(ctx.t, ctx.dt);
+      b6 += integral;
+    }
     const int nv = ctx.robot.model.nv;
     for (std::size_t i = 0; i < rows.size(); ++i) {
       term.A.row(i).head(nv) = J6.row(rows[i]);
       term.lower[i] = b6[rows[i]];
     }
+    for (int i : gate_sites)
+      if (ctx.contacts.sites[i].active) {  // the foot is held by its contacts
+        term.A.setZero();
+        term.lower.setZero();
+        break;
+      }
     term.upper = term.lower;
   }
 };
@@ -551,6 +615,11 @@ struct ContactWrenchTask : Task {
     const Vec3 p_o = ctx.robot.data->oMf[ctx.robot.frames[slot].id].translation();
     for (int i : sites) {
       const ContactSite& c = ctx.contacts.sites[i];
+      if (!c.active) {  // an inactive contact contributes nothing
+        term.A.block<6, 3>(0, c.force_col).setZero();
+        continue;
+      }
+      term.A.block<3, 3>(0, c.force_col).setIdentity();
       const Vec3 r = ctx.robot.data->oMf[ctx.robot.frames[c.slot].id].translation() - p_o;
       auto S = term.A.block<3, 3>(3, c.force_col);  // [r]×
       S << 0.0, -r[2], r[1], r[2], 0.0, -r[0], -r[1], r[0], 0.0;
@@ -1292,8 +1361,9 @@ class QPFormulation {
     if (!yu_.allFinite()) return false;
     const int n_in = int(C.rows()), k = int(C.cols());
     candidates_.clear();
-    for (const Bound& b : state.active)
-      if (b.row < n_in) candidates_.push_back(b);
+    for (const Bound& b : state.active)  // the last rows at a bound, if still bounded there
+      if (b.row < n_in && std::abs(b.upper ? u[b.row] : l[b.row]) < 1e19)
+        candidates_.push_back(b);
     in_w_.assign(n_in, 0);
     for (int step = 0; step < active_set_steps; ++step) {
       // W: the candidates in order, each kept if independent of those before it. Columns of
@@ -1629,6 +1699,51 @@ class Kernel {
     for (int i : contact_tasks) t->sites.push_back(task_as<PointContactTask>(i).site);
   }
 
+  // a contact's state after PointContactTask.update_state (a release or touchdown ramp)
+  void set_contact_state(int task, bool active, double fz_min, double fz_max) {
+    task_as<PointContactTask>(task).set_state(contacts_, active, fz_min, fz_max);
+  }
+
+  // a constant task's term again (its Python task's, after the contacts' state changed)
+  void set_constant(int task, const Mat& A, const Vec& lower, const Vec& upper) {
+    Term& term = task_as<ConstantTask>(task).term;
+    if (A.rows() != term.A.rows() || A.cols() != term.A.cols() || lower.size() != A.rows() ||
+        upper.size() != A.rows())
+      throw std::invalid_argument("task " + tasks_.at(task)->name + ": the term's shape changed");
+    term.A = A;
+    term.lower = lower;
+    term.upper = upper;
+  }
+
+  // a swing foot (SwingFootTask): the frame task's rows are zero while a contact is active
+  void set_frame_gate(int task, const std::vector<int>& contact_tasks) {
+    auto& t = task_as<FrameTask>(task);
+    t.gate_sites.clear();
+    for (int i : contact_tasks) t.gate_sites.push_back(task_as<PointContactTask>(i).site);
+  }
+
+  // a frame task's integral action: K_i, ν_max (3 per component; all zero: off)
+  void set_frame_integral(int task, const Vec& ki, const Vec& limit) {
+    auto& t = task_as<FrameTask>(task);
+    t.ki = ki;
+    t.ki_limit = limit;
+    t.integrating = (ki.array() != 0.0).any();
+  }
+
+  // (ν, t of its last advance; NaN: none since the reset), as FrameTask.integral_term
+  py::tuple frame_integral_state(int task) {
+    auto& t = task_as<FrameTask>(task);
+    return py::make_tuple(Vec(t.integral), t.integral_t);
+  }
+  void set_frame_integral_state(int task, const Vec& integral, double t_last) {
+    auto& t = task_as<FrameTask>(task);
+    if (integral.size() != t.integral.size())
+      throw std::invalid_argument("task " + t.name + ": expected " +
+                                  std::to_string(t.integral.size()) + " integral components");
+    t.integral = integral;
+    t.integral_t = t_last;
+  }
+
   void set_formulation(bool dynamic, double threshold, double lam_max, double tolerance,
                        int max_iter, int max_iter_in) {
     qp_.dynamic = dynamic;
@@ -1918,6 +2033,12 @@ PYBIND11_MODULE(_kernel, m) {
       .def("add_com", &Kernel::add_com)
       .def("set_com_reference", &Kernel::set_com_reference)
       .def("add_contact_wrench", &Kernel::add_contact_wrench)
+      .def("set_contact_state", &Kernel::set_contact_state)
+      .def("set_constant", &Kernel::set_constant)
+      .def("set_frame_gate", &Kernel::set_frame_gate)
+      .def("set_frame_integral", &Kernel::set_frame_integral)
+      .def("frame_integral_state", &Kernel::frame_integral_state)
+      .def("set_frame_integral_state", &Kernel::set_frame_integral_state)
       .def("set_formulation", &Kernel::set_formulation)
       .def("set_elimination", &Kernel::set_elimination)
       .def("set_active_set_steps", &Kernel::set_active_set_steps)

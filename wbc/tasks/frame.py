@@ -110,6 +110,8 @@ class FrameTask(Task):
         #: ν, the integral term [m/s², rad/s²], task-frame axes (all 3k components)
         self.integral_term = np.zeros(size)
         self._integral_t: float | None = None
+        #: how many times `reset_integral` ran (the compiled backend follows resets by it)
+        self.integral_resets = 0
         self.reference = PoseReference()
         self._rows = int(self.mask.sum())
         self._rows6 = np.concatenate([
@@ -120,6 +122,7 @@ class FrameTask(Task):
         """ν = 0 (and the next evaluation integrates again)."""
         self.integral_term[:] = 0.0
         self._integral_t = None
+        self.integral_resets += 1
 
     def advance_integral(self, err_task: np.ndarray, t: float, dt: float) -> np.ndarray:
         """ν_k = clip(ν_{k−1} + K_i Σ e_k Δt, ±ν_max) from the error in task-frame axes.
