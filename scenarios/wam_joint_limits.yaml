@@ -25,3 +25,5 @@ expect:
   solver.failures: {max: 0}
 variants:
   weighted: {controller: {formulation: weighted}}
+  # the hierarchical stack in one C++ call per step (wbc/compiled): the same thresholds
+  compiled: {controller: {backend: compiled}}

@@ -264,11 +264,14 @@ def test_biped_scenarios_torques_equal_python(name):
 
 
 @pytest.mark.parametrize("name, steps", [("wam_circle", 1500), ("biped_sway", 1500),
-                                         ("wam_singularity", 2500)])
+                                         ("wam_singularity", 2500), ("wam_joint_limits", 3000)])
 def test_hierarchy_as_exact_as_python(name, steps):
     """The scenarios' hierarchical stacks (their default formulation) in the plant, every step
     in the kernel: torques as close to the exact (DAQP) ones as the Python path's. On
-    wam_singularity the elbow stretches, and damped rows are handed down the levels."""
+    wam_singularity the elbow stretches, and damped rows are handed down the levels; on
+    wam_joint_limits several joint and torque bounds are active at once, level QPs that
+    ProxSuite does not solve (the Python path hands them to DAQP) and the kernel's primal
+    active-set method does."""
     path = ROOT / "scenarios" / f"{name}.yaml"
     controllers = []
     for solver, backend in (("proxsuite", "python"), ("proxsuite", "compiled"),

@@ -519,6 +519,8 @@ class CompiledStep:
     def describe(self, status: int) -> str:
         """The cause of a step's status (with the task, for a non-finite term)."""
         cause = STATUS.get(status, f"status {status}")
+        if status == 3 and self.kernel.failed_level:
+            cause += f" at level {self.kernel.failed_level}"
         culprit = self.kernel.culprit
         return f"{cause} (task {culprit!r})" if culprit else cause
 

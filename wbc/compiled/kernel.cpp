@@ -687,8 +687,8 @@ struct AngularMomentumTask : Task {
   }
 };
 
-// a term that does not change while the contacts are steady (the Python task's own term,
-// computed once: contact_force_share, regularization)
+// a term that depends on the contacts' state only (the Python task's own term, written again by
+// Python when a contact's state changes: contact_force_share, regularization)
 struct ConstantTask : Task {
   void setup(const Layout& layout) override {
     if (term.A.cols() != layout.n)
@@ -959,6 +959,7 @@ class QPFormulation {
                       const std::vector<std::vector<Task*>>& levels, int n, Vec& x,
                       int& damped) {
     damped = 0;
+    failed_level = 0;
     const int n_eq = stack_constraints(hard, levels, n), n_in = int(C_.rows());
     if (n_eq > 0) {  // x₀ = A⁺ b by the QR of Aᵀ P = Q R; Z = the last n − rank columns of Q
       qr_null_.compute(A_.transpose());
@@ -1069,7 +1070,10 @@ class QPFormulation {
         A0_.resize(0, r);
         b0_.resize(0);
         const int status = solve_qp(level_solvers_[k], Hz_, gz_, A0_, b0_, Czm_, lz_, uz_, z_);
-        if (status != kSolved) return status;
+        if (status != kSolved) {
+          failed_level = int(k) + 1;
+          return status;
+        }
       }
       x.noalias() += Z_ * z_;
       if (frozen_.rows() > 0) {  // Z ← Z null(frozen), by the QR of frozenᵀ
@@ -1133,16 +1137,17 @@ class QPFormulation {
   EqualityElimination elimination;
   int active_set_steps = 4;  // before ProxSuite (0: ProxSuite solves every QP)
   long solver_calls = 0;     // steps the active-set steps did not solve (ProxSuite did)
+  int failed_level = 0;      // the hierarchy's level (1, 2, …) whose QP was not solved, else 0
   int active_bounds() const { return int(main_.active.size()); }
 
  private:
   Mat H_below_, H_, A_, C_;
   Mat K_, W_, WA_, As_, Minv_s_;
-  Eigen::LLT<Mat> llt_, llt_qp_;
+  Eigen::LLT<Mat> llt_, llt_qp_, llt_s_;
   std::vector<Bound> held_, candidates_;
   std::vector<char> in_w_;
   Mat V_, Ls_;
-  Vec g_below_, g_, b_, l_, u_, x_ref_, y_, Cy_, yu_, lam_, dy_, v_, t_;
+  Vec g_below_, g_, b_, l_, u_, x_ref_, y_, Cy_, Cp_, yu_, lam_, dy_, v_, t_, gamma_;
   SolverState main_;                       // the weighted QP's
   std::vector<SolverState> level_solvers_;  // the hierarchy's, one per level
   Eigen::ColPivHouseholderQR<Mat> qr_null_;
@@ -1431,6 +1436,7 @@ class QPFormulation {
   int solve_qp(SolverState& state, const Mat& H, const Vec& g, const Mat& A, const Vec& b,
                const Mat& C, const Vec& l, const Vec& u, Vec& y) {
     if (A.rows() == 0 && active_set_solution(state, H, g, C, l, u, y)) return kSolved;
+    if (A.rows() == 0 && primal_active_set(state, H, g, C, l, u, y)) return kSolved;
     ++solver_calls;
     const int status = qp_solve(state, H, g, A, b, C, l, u, y);
     if (status != kSolved) return status;
@@ -1439,6 +1445,107 @@ class QPFormulation {
     for (int r = 0; r < int(C.rows()) && r < z.size(); ++r)
       if (z[r] != 0.0) state.active.push_back({r, z[r] > 0.0});
     return kSolved;
+  }
+
+  // The primal active-set method (Nocedal & Wright 2006, Algorithm 16.3) from y = 0 when y = 0
+  // is feasible, as it is at every level of the hierarchy after the first (the bounds were
+  // relaxed to the values reached) and often after the elimination. Each iteration solves the
+  // step p on the working set W (rows held at a bound),
+  //   H p + C_Wᵀ λ = −(H y + g),  C_W p = 0:  S λ = −Vᵀ γ,  p = −L⁻ᵀ (γ + V λ)
+  // (H = L Lᵀ, V = L⁻¹ C_Wᵀ, S = Vᵀ V, γ = L⁻¹ (H y + g)), then moves along p up to the first
+  // row it would cross and adds it to W; at p = 0 it drops the row whose multiplier has the
+  // wrong sign (λ ≥ 0 at an upper bound, ≤ 0 at a lower one) or, with none, ends at the exact
+  // solution. y stays feasible throughout; a row reached by a step is independent of W
+  // (C_W p = 0, c p ≠ 0). Where the warm-started steps of `active_set_solution` cycle on
+  // degenerate rows (many joint bounds at once), this ends; it is capped all the same.
+  bool primal_active_set(SolverState& state, const Mat& H, const Vec& g, const Mat& C,
+                         const Vec& l, const Vec& u, Vec& y) {
+    if (active_set_steps <= 0) return false;
+    const int n_in = int(C.rows()), k = int(C.cols());
+    if (n_in > 0 && ((l.array() > tolerance).any() || (u.array() < -tolerance).any()))
+      return false;  // y = 0 is not feasible
+    llt_qp_.compute(H);
+    if (llt_qp_.info() != Eigen::Success) return false;
+    const auto L = llt_qp_.matrixL();
+    y.setZero(k);
+    held_.clear();
+    in_w_.assign(n_in, 0);
+    const int max_iterations = 4 * (n_in + k) + 10;
+    bool full_step = false;  // the last step reached the minimiser on W: p = 0 now
+    for (int it = 0; it < max_iterations; ++it) {
+      const int w = int(held_.size());
+      gamma_ = g;
+      gamma_.noalias() += H * y;
+      L.solveInPlace(gamma_);
+      V_.resize(k, w);
+      for (int i = 0; i < w; ++i) V_.col(i) = C.row(held_[i].row).transpose();
+      L.solveInPlace(V_);
+      lam_.resize(w);
+      dy_ = gamma_;
+      if (w > 0) {
+        lam_.noalias() = -V_.transpose() * gamma_;
+        llt_s_.compute(V_.transpose() * V_);
+        if (llt_s_.info() != Eigen::Success) return false;
+        llt_s_.solveInPlace(lam_);
+        dy_.noalias() += V_ * lam_;
+      }
+      llt_qp_.matrixU().solveInPlace(dy_);
+      dy_ = -dy_;  // p
+      if (!dy_.allFinite() || !lam_.allFinite()) return false;
+      // p = 0 in exact arithmetic after a full step, or with W spanning the space (what is
+      // computed is rounding, which must not pick a blocking row)
+      const bool stationary =
+          full_step || w >= k ||
+          dy_.cwiseAbs().maxCoeff() <= 1e-12 * std::max(1.0, y.cwiseAbs().maxCoeff());
+      full_step = false;
+      if (stationary) {
+        int worst = -1;
+        double most = -tolerance;
+        for (int i = 0; i < w; ++i) {
+          const double signed_lam = held_[i].upper ? lam_[i] : -lam_[i];
+          if (signed_lam < most) {
+            most = signed_lam;
+            worst = i;
+          }
+        }
+        if (worst < 0) {
+          state.active = held_;
+          return true;
+        }
+        in_w_[held_[worst].row] = 0;
+        held_.erase(held_.begin() + worst);
+        continue;
+      }
+      double alpha = 1.0;
+      Bound blocking{-1, false};
+      Cy_.noalias() = C * y;
+      Cp_.noalias() = C * dy_;
+      for (int r = 0; r < n_in; ++r) {
+        if (in_w_[r]) continue;
+        const double cp = Cp_[r];
+        if (cp > 1e-14 && u[r] < 1e19) {
+          const double a = std::max(0.0, (u[r] - Cy_[r]) / cp);
+          if (a < alpha) {
+            alpha = a;
+            blocking = {r, true};
+          }
+        } else if (cp < -1e-14 && l[r] > -1e19) {
+          const double a = std::max(0.0, (l[r] - Cy_[r]) / cp);
+          if (a < alpha) {
+            alpha = a;
+            blocking = {r, false};
+          }
+        }
+      }
+      y.noalias() += alpha * dy_;
+      if (blocking.row >= 0) {
+        held_.push_back(blocking);
+        in_w_[blocking.row] = 1;
+      } else {
+        full_step = true;
+      }
+    }
+    return false;
   }
 
   // wbc.qp.ProxSuiteSolver._solve without its DAQP fallback: created once per shape and
@@ -1657,7 +1764,8 @@ class Kernel {
   // a floating or planar base: the unactuated velocity indices (constraints.base_dynamics)
   void set_base(const std::vector<int>& unactuated) { robot_.unactuated = unactuated; }
 
-  // a steady point contact at level 0; its force columns follow in the order of addition
+  // a point contact at level 0 (active, nominal bounds until `set_contact_state`); its force
+  // columns follow in the order of addition
   void add_point_contact(const std::string& name, int slot, int parent_joint, double kc,
                          double mu, double fz_min, double fz_max) {
     ContactSite site;
@@ -1766,6 +1874,7 @@ class Kernel {
     qp_.reset();
   }
   long solver_calls() const { return qp_.solver_calls; }
+  int failed_level() const { return qp_.failed_level; }
   int active_bounds() const { return qp_.active_bounds(); }
 
   // ---- after the model and the tasks: sizes, buffers, the level structure
@@ -2044,6 +2153,7 @@ PYBIND11_MODULE(_kernel, m) {
       .def("set_active_set_steps", &Kernel::set_active_set_steps)
       .def("set_hierarchical", &Kernel::set_hierarchical)
       .def_property_readonly("solver_calls", &Kernel::solver_calls)
+      .def_property_readonly("failed_level", &Kernel::failed_level)
       .def_property_readonly("active_bounds", &Kernel::active_bounds)
       .def("finalize", &Kernel::finalize)
       .def("step", &Kernel::step)
