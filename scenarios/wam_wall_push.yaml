@@ -42,6 +42,10 @@ expect:
   solver.failures: {max: 0}
 variants:
   weighted: {controller: {formulation: weighted}}
+  # the same controller in one C++ call per step (wbc/compiled): the same thresholds
+  weighted_compiled: {controller: {formulation: weighted, backend: compiled}}
+  # the hierarchical stack (the default) in the kernel: the same thresholds
+  compiled: {controller: {backend: compiled}}
   osc:
     controller: {formulation: osc}
     expect:

@@ -31,6 +31,15 @@ expect:
   torques.limit_ratio_max: {max: 1.0}
   solver.failures: {max: 0}
 variants:
+  # the same controller (hierarchical, F/T feedback) in one C++ call per step (wbc/compiled):
+  # the same thresholds
+  compiled: {controller: {backend: compiled}}
+  # the open-loop baseline in the kernel: the same thresholds
+  baseline_compiled:
+    controller: {backend: compiled}
+    overrides:
+      wrench: {force_kp: 0.0, force_ki: 0.0, force_damping: 0.0, force_sensor: null,
+               torque_sensor: null}
   baseline:
     overrides:
       wrench: {force_kp: 0.0, force_ki: 0.0, force_damping: 0.0, force_sensor: null,

@@ -7,6 +7,7 @@ including the singularity damping and the hand-over of the steps the kernel does
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -19,6 +20,7 @@ from wbc.formulations import SingularityDamping, make_formulation
 from wbc.model import RobotModel
 from wbc.references import Circle, FixedOrientation, MinJerk, SetPoint
 from wbc.tasks.base import TaskContext
+from wbc.tasks.force import ForceTask
 from wbc.tasks.frame import PoseReference
 from wbc.tasks.frame_orientation import FrameOrientationTask
 from wbc.tasks.frame_pose import FramePoseTask
@@ -32,9 +34,10 @@ WAM_CIRCLE = ROOT / "scenarios" / "wam_circle.yaml"
 
 
 def exact_agreement(python: Controller, compiled: Controller, exact: Controller, plant,
-                    t0: float, steps: int) -> tuple[float, float]:
-    """Run the three on the plant driven by ``python``; the largest |Δτ| of python and of
-    compiled to the exact (DAQP) solution of the same QPs.
+                    t0: float, steps: int,
+                    each_step: Callable[[], None] | None = None) -> tuple[float, float]:
+    """Run the three on the plant driven by ``python`` (``each_step()`` after every step); the
+    largest |Δτ| of python and of compiled to the exact (DAQP) solution of the same QPs.
 
     With contacts the kernel gives ProxSuite each foot's acceleration rows reduced to their
     rank (the same feasible set, full-rank equalities: kernel.cpp, ContactGroup), so the two
@@ -43,13 +46,17 @@ def exact_agreement(python: Controller, compiled: Controller, exact: Controller,
     """
     worst = np.zeros(2)
     substeps = max(1, round(python.dt / plant.timestep))
+    names = python.sensor_names
     for k in range(steps):
         t = t0 + k * python.dt
         q, v = plant.joint_state()
-        a, b, e = python.step(t, q, v), compiled.step(t, q, v), exact.step(t, q, v)
+        sensors = {n: plant.sensor(n) for n in names}
+        a, b, e = (c.step(t, q, v, sensors) for c in (python, compiled, exact))
         assert a.ok and b.ok and e.ok and b.fallback is None
         worst = np.maximum(worst, [np.max(np.abs(a.tau - e.tau)),
                                    np.max(np.abs(b.tau - e.tau))])
+        if each_step is not None:
+            each_step()
         plant.apply_torques(a.tau)
         plant.step(substeps)
     return tuple(float(w) for w in worst)
@@ -478,6 +485,173 @@ def test_free_flyer_model_equals_pinocchio(tmp_path):
         np.testing.assert_allclose(h, model.h, atol=1e-12)
 
 
+# ---------------------------------------------------------------------------- force tasks
+#: (solver, backend): Python ProxSuite, compiled, Python DAQP (the exact solution)
+TRIO = (("proxsuite", "python"), ("proxsuite", "compiled"), ("daqp", "python"))
+
+
+def scenario_controllers(name: str, *backends: tuple[str, str], formulation: str | None = None,
+                         variant: str | None = None):
+    """A scenario's stack once per (solver, backend), each with its own task objects, in the
+    scenario's formulation (or ``formulation``); and the scenario, its plant reset to q0."""
+    path = ROOT / "scenarios" / f"{name}.yaml"
+    controllers = []
+    for solver, backend in backends:
+        sc = load_scenario(path, variant=variant)
+        own = sc.controller.formulation
+        c = Controller(sc.model, sc.controller.tasks,
+                       make_formulation(formulation or own.name, solver, own.metric),
+                       dt=sc.controller.dt, backend=backend)
+        c.initialize(sc.q0)
+        controllers.append(c)
+    sc.plant.reset(sc.q0)
+    return controllers, sc
+
+
+def force_task(controller: Controller) -> ForceTask:
+    (task,) = [t for t in controller.tasks if isinstance(t, ForceTask)]
+    return task
+
+
+def assert_force_state_equal(python: ForceTask, compiled: ForceTask, atol: float) -> None:
+    """The state the Python task shows (the compiled one's: views of the kernel's) is Python's."""
+    np.testing.assert_array_equal(compiled.in_force, python.in_force)
+    np.testing.assert_array_equal(compiled.mask, python.mask)
+    for name in ("integral", "switch_time", "switch_force", "desired", "commanded", "measured"):
+        np.testing.assert_allclose(getattr(compiled, name), getattr(python, name), rtol=0,
+                                   atol=atol, err_msg=name)
+    assert compiled.switch_log == python.switch_log
+
+
+def stack_terms_after_wrenches(controller: Controller, ctx: TaskContext) -> list:
+    """Every task's terms, after the tasks' commanded wrenches joined the bias (the order of
+    `Controller._evaluate`)."""
+    for task in controller.tasks:
+        task.begin_step(ctx)
+    for task in controller.tasks:
+        wrench_torque = task.generalized_force(ctx)
+        if wrench_torque is not None:
+            ctx.bias += wrench_torque
+    return [task.compute_terms(ctx) for task in controller.tasks]
+
+
+@pytest.mark.parametrize("name", ["wam_wall_push", "wam_wrench", "two_link_wall"])
+def test_force_task_terms_equal_python(name):
+    """The force task's rows (motion and zero-acceleration, their number set by the mode) and
+    the torque rows, which see its Jᵀ F in the bias, as in Python at random states and F/T
+    readings, t running over the wall push's approach, contact, ramp and release. Each task's
+    terms are compared after one evaluation of both stacks, in turn, so that the law (and its
+    state: integral, modes, switch log) advances as often in each."""
+    (python, compiled), sc = scenario_controllers(name, *TRIO[:2])
+    py_task, c_task = force_task(python), force_task(compiled)
+    model, kernel, dt = python.model, compiled.compiled.kernel, python.dt
+    rng = np.random.default_rng(11)
+    modes = set()
+    for k, (q, v) in enumerate(random_states(model, sc.q0, 40, seed=2)):
+        t = 0.13 * k
+        sensors = {s: 4.0 * rng.standard_normal(3) for s in py_task.sensors}
+        compiled.compiled.follow_references(t)  # as a step does first
+        compiled.compiled.read_sensors(sensors)
+        for i, task in enumerate(python.tasks):
+            model.update(q, v)
+            ctx = TaskContext(model=model, layout=python.layout, t=t, dt=dt,
+                              bias=model.h.copy(), sensors=sensors)
+            terms = stack_terms_after_wrenches(python, ctx)[i]
+            compiled_terms = kernel.task_terms(i, t, q, v, dt)
+            compiled.compiled.mode_switched()
+            assert len(compiled_terms) == len(terms), task.name
+            for term, (A, lower, upper, equality) in zip(terms, compiled_terms, strict=True):
+                assert equality == term.equality, task.name
+                np.testing.assert_allclose(A, term.A, rtol=0, atol=1e-12, err_msg=task.name)
+                np.testing.assert_allclose(lower, term.lower, rtol=1e-12, atol=1e-9,
+                                           err_msg=task.name)
+                np.testing.assert_allclose(upper, term.upper, rtol=1e-12, atol=1e-9,
+                                           err_msg=task.name)
+            assert_force_state_equal(py_task, c_task, atol=1e-12)
+            modes.add(tuple(py_task.in_force))
+    if py_task.contact_threshold is not None:  # both modes, and both switches, were reached
+        assert len(modes) == 2
+        assert {m for _, _, m in py_task.switch_log} == {"force", "motion"}
+
+
+@pytest.mark.parametrize("name, formulation, variant", [
+    ("wam_wall_push", "hierarchical", None), ("wam_wall_push", "weighted", None),
+    ("wam_wrench", "hierarchical", None), ("wam_wrench", "hierarchical", "baseline")])
+def test_force_scenarios_as_exact_as_python(name, formulation, variant):
+    """The force scenarios in the plant, every step in the kernel (F/T feedback or open loop,
+    the wall push's contact switch, ramp, sliding and release): torques as close to the exact
+    (DAQP) ones as the Python path's, and the same mode switches at the same steps."""
+    (python, compiled, exact), sc = scenario_controllers(name, *TRIO, formulation=formulation,
+                                                         variant=variant)
+    py_task, c_task = force_task(python), force_task(compiled)
+    steps = round(sc.duration / python.dt)
+    assert_as_accurate(*exact_agreement(python, compiled, exact, sc.plant, 0.0, steps,
+                                        lambda: assert_force_state_equal(py_task, c_task, 1e-9)))
+    assert compiled.compiled.handed_over == {}
+    assert c_task.switch_log == py_task.switch_log == force_task(exact).switch_log
+    if py_task.contact_threshold is not None:
+        assert [m for _, _, m in py_task.switch_log] == ["force", "motion"]
+
+
+def test_force_state_continues_across_handed_over_steps(monkeypatch):
+    """Kernel steps that fail after the force law ran (a NaN in the kernel's posture target: a
+    non-finite term) are run by the Python path from the state before the step, and the
+    kernel continues from Python's: over [0.55, 0.7) s, which holds the contact switch, and at
+    2 s, mid-push. Integral, modes and switch log stay those of a Python controller on the
+    same plant; `ForceTask.reset` resets the kernel's state too."""
+    (python, compiled), sc = scenario_controllers("wam_wall_push", *TRIO[:2])
+    kernel, kernel_step = compiled.compiled.kernel, compiled.compiled.step
+    (posture,) = [i for i, t in enumerate(compiled.tasks) if isinstance(t, PostureTask)]
+    target = compiled.tasks[posture].reference.value
+    zero = np.zeros_like(target)
+    failing = set(range(550, 700)) | {2000}
+
+    def step(t, q, v, dt, sensors=None):
+        if round(t / dt) not in failing:
+            return kernel_step(t, q, v, dt, sensors)
+        kernel.set_posture_sample(posture, np.full_like(target, np.nan), zero, zero)
+        try:
+            return kernel_step(t, q, v, dt, sensors)
+        finally:
+            kernel.set_posture_sample(posture, target, zero, zero)
+
+    monkeypatch.setattr(compiled.compiled, "step", step)
+    py_task, c_task = force_task(python), force_task(compiled)
+    plant, names = sc.plant, python.sensor_names
+
+    def step_both(t: float) -> None:
+        q, v = plant.joint_state()
+        sensors = {n: plant.sensor(n) for n in names}
+        a, b = python.step(t, q, v, sensors), compiled.step(t, q, v, sensors)
+        assert a.ok and b.ok
+        assert_force_state_equal(py_task, c_task, atol=1e-9)
+        plant.apply_torques(a.tau)
+        plant.step()
+
+    for k in range(2500):
+        step_both(k * python.dt)
+    assert compiled.compiled.handed_over == {"non-finite task term (task 'posture')": 151}
+    switch_on, axis, mode = py_task.switch_log[0]
+    assert 0.55 <= switch_on < 0.7 and (axis, mode) == (0, "force")
+    assert py_task.in_force[0] and py_task.integral[0] != 0.0
+    for task in (py_task, c_task):  # back to the approach: the next step switches again
+        task.reset()
+    step_both(2.5)
+    assert c_task.switch_log == [(2.5, 0, "force")]
+
+
+def test_force_task_missing_reading_raises_as_python():
+    (python, compiled), sc = scenario_controllers("wam_wall_push", *TRIO[:2])
+    q, v = sc.plant.joint_state()
+    for sensors in ({}, None, {"ft_force": np.zeros(3)}):
+        with pytest.raises(KeyError) as expected:
+            python.step(0.0, q, v, sensors)
+        with pytest.raises(KeyError) as err:
+            compiled.step(0.0, q, v, sensors)
+        assert str(err.value) == str(expected.value)
+        assert "ft_torque" in str(err.value)
+
+
 # ---------------------------------------------------------------------------- refusals
 def test_uncompilable_stacks_say_why(wam):
     q0 = wam.keyframe("ready")
@@ -497,6 +671,16 @@ def test_uncompilable_stacks_say_why(wam):
     c = Controller(wam, tasks, make_formulation("weighted"), backend="compiled")
     with pytest.raises(NotCompilableError, match="integral action"):
         c.initialize(q0)
+    pushes = [ForceTask("observed", "tool_tip", force_axes=[True] + [False] * 5,
+                        feedback="observer", force_kp=0.5),
+              ForceTask("local", "tool_tip", force_axes=[True] + [False] * 5,
+                        task_frame="local", level=2)]
+    c = Controller(wam, wam_stack(wam, q0) + pushes, make_formulation("weighted"),
+                   backend="compiled")
+    with pytest.raises(NotCompilableError) as err:
+        c.initialize(q0)
+    assert "task 'observed': feedback: observer" in str(err.value)
+    assert "task 'local': task_frame 'local' (only 'world' is compiled)" in str(err.value)
     with pytest.raises(ValueError, match="backend must be one of python, compiled"):
         Controller(wam, tasks, make_formulation("weighted"), backend="cuda")
 

@@ -138,7 +138,7 @@ class Controller:
             return self._safe(t_start, f"safe mode (latched after {self.safe_mode_after} "
                                        "consecutive failures; call reset_safe_mode())")
         if self.compiled is not None:
-            out = self._step_compiled(t_start, t, q, v)
+            out = self._step_compiled(t_start, t, q, v, sensors)
             if out is not None:
                 return out
         if not (all_finite(q) and all_finite(v)):
@@ -179,8 +179,8 @@ class Controller:
             timing_us=_timing(t_start, t_model, t_tasks, t_solve, t_end),
         )
 
-    def _step_compiled(self, t_start: float, t: float, q: np.ndarray,
-                       v: np.ndarray) -> ControlOutput | None:
+    def _step_compiled(self, t_start: float, t: float, q: np.ndarray, v: np.ndarray,
+                       sensors: dict[str, np.ndarray] | None) -> ControlOutput | None:
         """The step in C++; None hands it to the Python path (a contact switching, or a
         step the kernel did not solve)."""
         compiled = self.compiled
@@ -188,13 +188,15 @@ class Controller:
             compiled.follow_references(t)
         if compiled.steady_checks and not compiled.contacts_steady():
             return self._hand_over("a contact is switching")
-        status = compiled.step(t, q, v, self.dt)
+        status = compiled.step(t, q, v, self.dt, sensors)
         if status:
             return self._hand_over(compiled.describe(status))
         # the kernel's copy of the solved state (read-only views, copied when used)
         self._last_finite = self._model_behind = compiled.last_state
         self.consecutive_failures = 0
-        t_model, t_tasks, t_solve, damped = compiled.info.tolist()
+        t_model, t_tasks, t_solve, damped, switched = compiled.info.tolist()
+        if switched:  # a force task switched an axis between motion and force control
+            compiled.mode_switched()
         tau = compiled.tau.copy()
         # positional (twice as fast as by keyword): Solution(tau, x, ok, status,
         # levels_solved, clipped, notes, conflicts, damped); ControlOutput(tau, ok, status,

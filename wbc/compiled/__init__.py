@@ -29,11 +29,24 @@ What it covers (anything else is refused with the reason, `NotCompilableError`):
   ``torque_limits``, ``contact_wrench``, ``contact_force_share``, ``regularization``, and
   ``point_contact`` at level 0 with the world z normal and no YAML schedule (``release_at``,
   ``contact_at``). A contact that is switching (a release or touchdown ramp, or released)
-  makes the Python path run those steps: the kernel runs the steady contact phases only.
+  makes the Python path run those steps: the kernel runs the steady contact phases only;
+- task ``force`` with world task axes and the wrist F/T sensor's feedback or none (open loop;
+  ``feedback: observer`` stays in Python): its whole step in C++ (measured wrench, contact and
+  release switching with the minimum-jerk ramp, PI with conditional integration, damping,
+  force limit, motion compensation, τ_F into the bias that the torque rows and the torques
+  see, and the motion / zero-acceleration rows, whose number changes with the mode). The
+  readings of its sensors are copied into the kernel before each step (`Controller.step`'s
+  ``sensors``). Its state lives in the kernel: the task's ``in_force``, ``integral``,
+  ``switch_time``, ``switch_force``, ``desired``, ``commanded`` and ``measured`` are NumPy
+  views of it (current after every step, at no cost); after a step in which an axis switched
+  mode its ``switch_log`` and ``mask`` are brought up to date. A step the kernel does not solve
+  leaves that state as it was before the step, for the Python path to run the step from; when
+  the Python path has rebound an attribute (a step it ran, `ForceTask.reset`) the next kernel
+  step starts from the Python value.
 
 References: set points, circles, sinusoids and fixed orientations are evaluated in C++; any
-other trajectory (waypoints, minimum jerk, …) is sampled by its Python object before each step
-and the sample written into the kernel (a few µs).
+other trajectory (waypoints, minimum jerk, …, and a force task's wrench reference) is sampled
+by its Python object before each step and the sample written into the kernel (a few µs).
 
 A task's reference may be replaced during a run (`Task.set_reference`): the kernel picks the
 new one up at the next step. Every other parameter (gains, masks, weights, levels, limits, a torque
@@ -44,7 +57,7 @@ after changing one.
 from __future__ import annotations
 
 import hashlib
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, NamedTuple
@@ -133,12 +146,16 @@ class Build:
 
 
 class StepCheck(NamedTuple):
-    """What a compiled task asks to run before every step (either may be None)."""
+    """What a compiled task asks to run around every step (any may be None)."""
 
     #: ``sync(t)`` writes the task's reference at time t into the kernel
     sync: Callable[[float], None] | None = None
     #: ``steady()`` False hands this step to the Python path (a contact that is switching)
     steady: Callable[[], bool] | None = None
+    #: ``sense(sensors)`` writes the task's sensor readings (by name) into the kernel
+    sense: Callable[[Mapping[str, np.ndarray]], None] | None = None
+    #: ``switched()`` runs after a solved step in which a force task switched an axis' mode
+    switched: Callable[[], None] | None = None
 
 
 #: task class → function(build, index, task) that adds the task to the kernel and returns a
@@ -178,47 +195,53 @@ def _register_frame_tasks() -> None:
         linear, angular = "linear" in task.components, "angular" in task.components
         kernel.add_frame_task(task.name, task.level, task.weight, slot, linear, angular,
                               np.flatnonzero(task.mask).tolist(), task.kp, task.kd)
-        state: dict[str, Any] = {"p": None, "R": None}
-
-        def sync(t: float) -> None:
-            ref = task.reference
-            position, orientation = ref.position, ref.orientation
-            if position is not state["p"] or state["p_sampled"]:
-                state["p"], state["p_sampled"] = position, False
-                if type(position) is SetPoint:
-                    kernel.set_position_setpoint(index, position.value)
-                elif type(position) is Circle:
-                    e1, e2 = (int(np.flatnonzero(position.e1)[0]),
-                              int(np.flatnonzero(position.e2)[0]))
-                    kernel.set_position_circle(index, position.center, position.radius, e1,
-                                               e2, position.frequency, position.phase)
-                elif position is not None:  # any other trajectory: sampled here, each step
-                    sample = position.sample(t)
-                    kernel.set_position_sample(index, sample.value, sample.velocity,
-                                               sample.acceleration)
-                    state["p_sampled"] = True
-            if orientation is not state["R"] or state["R_sampled"]:
-                state["R"], state["R_sampled"] = orientation, False
-                if type(orientation) is FixedOrientation:
-                    kernel.set_orientation_fixed(index, orientation.rotation)
-                elif orientation is not None:
-                    sample = orientation.sample(t)
-                    kernel.set_orientation_sample(index, sample.rotation, sample.omega,
-                                                  sample.alpha)
-                    state["R_sampled"] = True
-
-        state["p_sampled"] = state["R_sampled"] = False
-        return StepCheck(sync=sync)
+        return StepCheck(sync=_pose_sync(kernel, index, task))
 
 
-def _trajectory_sync(task, push_sample, native=None, set_point=None):
-    """The per-step check of a task with a vector ``reference``: a `SetPoint` is written once
-    (``set_point``, default a sample), a reference ``native`` compiles is set once, any other
-    `Trajectory` is sampled here every step and its sample pushed."""
-    state: dict[str, Any] = {"ref": None, "sampled": False}
+def _pose_sync(kernel: Any, index: int, task) -> Callable[[float], None]:
+    """The per-step check of a frame task's `PoseReference`: set points, circles and fixed
+    orientations are written when they are set, any other trajectory sampled every step."""
+    state: dict[str, Any] = {"p": None, "R": None, "p_sampled": False, "R_sampled": False}
 
     def sync(t: float) -> None:
         ref = task.reference
+        position, orientation = ref.position, ref.orientation
+        if position is not state["p"] or state["p_sampled"]:
+            state["p"], state["p_sampled"] = position, False
+            if type(position) is SetPoint:
+                kernel.set_position_setpoint(index, position.value)
+            elif type(position) is Circle:
+                e1, e2 = (int(np.flatnonzero(position.e1)[0]),
+                          int(np.flatnonzero(position.e2)[0]))
+                kernel.set_position_circle(index, position.center, position.radius, e1,
+                                           e2, position.frequency, position.phase)
+            elif position is not None:  # any other trajectory: sampled here, each step
+                sample = position.sample(t)
+                kernel.set_position_sample(index, sample.value, sample.velocity,
+                                           sample.acceleration)
+                state["p_sampled"] = True
+        if orientation is not state["R"] or state["R_sampled"]:
+            state["R"], state["R_sampled"] = orientation, False
+            if type(orientation) is FixedOrientation:
+                kernel.set_orientation_fixed(index, orientation.rotation)
+            elif orientation is not None:
+                sample = orientation.sample(t)
+                kernel.set_orientation_sample(index, sample.rotation, sample.omega,
+                                              sample.alpha)
+                state["R_sampled"] = True
+
+    return sync
+
+
+def _trajectory_sync(task, push_sample, native=None, set_point=None,
+                     attribute: str = "reference"):
+    """The per-step check of a task with a vector reference (its ``attribute``): a `SetPoint`
+    is written once (``set_point``, default a sample), a reference ``native`` compiles is set
+    once, any other `Trajectory` is sampled here every step and its sample pushed."""
+    state: dict[str, Any] = {"ref": None, "sampled": False}
+
+    def sync(t: float) -> None:
+        ref = getattr(task, attribute)
         if ref is state["ref"] and not state["sampled"]:
             return
         state["ref"], state["sampled"] = ref, False
@@ -349,10 +372,82 @@ def _register_other_tasks() -> None:
                                   term.upper, term.equality)
 
 
+#: the attributes of `wbc.tasks.force.ForceTask` (set by its ``reset``) that are views of the
+#: kernel's state of the task
+FORCE_STATE = ("in_force", "integral", "switch_time", "switch_force", "desired", "commanded",
+               "measured")
+
+
+def _register_force_task() -> None:
+    from wbc.tasks.force import ForceTask
+
+    @compiles(ForceTask)
+    def force(build, index, task):
+        kernel = build.kernel
+        problems = []
+        if task.task_frame != "world":
+            problems.append(f"task_frame {task.task_frame!r} (only 'world' is compiled)")
+        if task.feedback == "observer":
+            problems.append("feedback: observer (the momentum observer runs in Python)")
+        if problems:
+            raise NotCompilableError(f"task {task.name!r}: " + ", ".join(problems))
+        kernel.add_force_task(task.name, task.level, task.weight, build.frame_slot(task.frame),
+                              task.kp, task.kd, task.force_axes.tolist(),
+                              task.motion_axes.tolist())
+        kernel.set_force_law(index, task.force_kp, task.force_ki, task.force_damping,
+                             task.integral_limit, task.force_limit, task.motion_compensation)
+        if task.force_sensor is not None:
+            kernel.set_force_sensor(index, build.frame_slot(task._sensor_site),
+                                    task.torque_sensor is not None, task.tool_mass,
+                                    task.tool_com)
+        if task.contact_threshold is not None:
+            kernel.set_force_switching(index, task.contact_threshold, task.release_threshold,
+                                       task.ramp_time)
+        views = kernel.force_views(index)
+        state = [(name, views[name]) for name in FORCE_STATE]
+        reference, reading = views["reference"], views["reading"]
+        pose = _pose_sync(kernel, index, task)
+
+        def push_wrench(value: np.ndarray, velocity: np.ndarray, acceleration: np.ndarray) -> None:
+            reference[:] = value
+
+        wrench = _trajectory_sync(task, push_wrench, attribute="wrench_reference").sync
+
+        def sync(t: float) -> None:
+            # an attribute that is not the kernel's view was set by the Python path (a step
+            # handed over) or by `reset`: the kernel continues from its value
+            for name, view in state:
+                value = getattr(task, name)
+                if value is not view:
+                    view[:] = value
+                    setattr(task, name, view)
+            pose(t)
+            wrench(t)
+
+        force_sensor, torque_sensor = task.force_sensor, task.torque_sensor
+
+        def sense(sensors: Mapping[str, np.ndarray]) -> None:
+            try:
+                reading[:3] = sensors[force_sensor]
+                if torque_sensor is not None:
+                    reading[3:] = sensors[torque_sensor]
+            except KeyError:
+                task.require_readings(sensors)  # the Python path's message
+                raise
+
+        def switched() -> None:
+            task.switch_log.extend(kernel.force_switches(index))
+            task._update_mask()
+
+        return StepCheck(sync=sync, sense=sense if force_sensor is not None else None,
+                         switched=switched)
+
+
 _register_frame_tasks()
 _register_joint_tasks()
 _register_contact_tasks()
 _register_other_tasks()
+_register_force_task()
 
 
 # --------------------------------------------------------------------------- the step
@@ -388,7 +483,7 @@ class CompiledStep:
         if model.base_kind != "fixed":
             kernel.set_base(model.unactuated.tolist())
         build = Build(kernel, model, controller.tasks, controller.layout)
-        self._syncs, self._steady = [], []
+        self._syncs, self._steady, self._senses, self._switched = [], [], [], []
         for index, task in enumerate(controller.tasks):  # every problem, not the first one
             compiler = _COMPILERS.get(type(task))
             if compiler is None:
@@ -404,6 +499,10 @@ class CompiledStep:
                     self._syncs.append(check.sync)
                 if check.steady is not None:
                     self._steady.append(check.steady)
+                if check.sense is not None:
+                    self._senses.append(check.sense)
+                if check.switched is not None:
+                    self._switched.append(check.switched)
         if problems:
             raise NotCompilableError("the compiled backend does not implement: "
                                      + "; ".join(problems))
@@ -444,18 +543,34 @@ class CompiledStep:
         """Every contact active with its nominal bounds (no ramp): the kernel's case."""
         return all(steady() for steady in self._steady)
 
+    def read_sensors(self, sensors: Mapping[str, np.ndarray]) -> None:
+        """Write the readings the tasks need into the kernel (KeyError for a missing one, with
+        the Python path's message)."""
+        for sense in self._senses:
+            sense(sensors)
+
+    def mode_switched(self) -> None:
+        """After a solved step in which a force task switched an axis between motion and force
+        control: the Python task's ``switch_log`` and ``mask`` follow."""
+        for switched in self._switched:
+            switched()
+
     def describe(self, status: int) -> str:
         """The cause of a step's status (with the task, for a non-finite term)."""
         cause = STATUS.get(status, f"status {status}")
         culprit = self.kernel.culprit
         return f"{cause} (task {culprit!r})" if culprit else cause
 
-    def step(self, t: float, q: np.ndarray, v: np.ndarray, dt: float) -> int:
-        """One kernel step at time t [s] from the state (q, v), period dt [s]: its status
-        (0 solved, else a key of `STATUS`)."""
+    def step(self, t: float, q: np.ndarray, v: np.ndarray, dt: float,
+             sensors: Mapping[str, np.ndarray] | None = None) -> int:
+        """One kernel step at time t [s] from the state (q, v), period dt [s] and the sensor
+        readings (by name; KeyError for one a task needs): its status (0 solved, else a key
+        of `STATUS`)."""
         if len(q) != len(self._q) or len(v) != len(self._v):
             raise ValueError(f"q must have {len(self._q)} and v {len(self._v)} entries, got "
                              f"{len(q)} and {len(v)}")
+        if self._senses:
+            self.read_sensors(sensors if sensors is not None else {})
         self._q[:] = q
         self._v[:] = v
         return self._kernel_step(t, dt)

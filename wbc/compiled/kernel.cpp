@@ -418,6 +418,199 @@ struct FrameTask : Task {
   }
 };
 
+// wbc.references.min_jerk: s of the minimum-jerk profile from 0 to 1 over [t0, t0 + duration]
+inline double min_jerk(double t, double t0, double duration) {
+  if (duration <= 0.0) return t >= t0 ? 1.0 : 0.0;
+  const double tau = (t - t0) / duration;
+  if (tau <= 0.0) return 0.0;
+  if (tau >= 1.0) return 1.0;
+  return std::pow(tau, 3) * (10.0 - 15.0 * tau + 6.0 * (tau * tau));
+}
+
+// np.sign (0 for 0; NaN, which no caller compares, as 0)
+inline double sign_of(double x) { return x > 0.0 ? 1.0 : (x < 0.0 ? -1.0 : 0.0); }
+
+// wbc.tasks.force.ForceTask, world task axes (R_t = I), with the wrist F/T sensor's feedback or
+// none (open loop). Per step, `add_generalized_force` (ForceTask.generalized_force):
+//   F_m = measured_wrench (NaN without a sensor), _switch (contact / release thresholds),
+//   F_d = desired_wrench (minimum-jerk ramp from the force at the switch),
+//   F_cmd = clip(F_d − D ẋ + K_P e + I, ±F_max) on the force axes, e = F_d − F_m,
+//   İ = K_I e unless saturated, |I| ≤ I_max, and c F_m added on the motion axes;
+//   bias += Jᵀ F_cmd.
+// Then `compute` (ForceTask.compute): the frame_pose rows on Ω_m = motion_axes ∧ ¬in_force and
+// zero-acceleration rows J v̇ = −J̇ v on the axes in force control, in axis order (the row count
+// changes with the mode; term.A is re-sized only then).
+//
+// The state of ForceTask.reset lives in `state`: the Python task's attributes of the same names
+// are NumPy views of it (wbc/compiled/__init__.py). A step the kernel does not solve restores it
+// as it was before the step (Kernel::step), so that the Python path runs that step from there.
+struct ForceTask : FrameTask {
+  using Vec6 = Eigen::Matrix<double, 6, 1>;
+  using Mask6 = Eigen::Array<bool, 6, 1>;
+  static constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+  struct State {
+    Mask6 in_force = Mask6::Zero();
+    Vec6 integral = Vec6::Zero(), switch_time = Vec6::Zero(), switch_force = Vec6::Zero();
+    Vec6 desired = Vec6::Zero(), commanded = Vec6::Zero(), measured = Vec6::Zero();
+  };
+  struct Switch {  // an entry of ForceTask.switch_log
+    double t;
+    int axis;
+    bool to_force;
+  };
+
+  Mask6 force_axes = Mask6::Zero(), motion_axes = Mask6::Ones();
+  Vec6 force_kp = Vec6::Zero(), force_ki = Vec6::Zero(), damping = Vec6::Zero();
+  Vec6 integral_limit = Vec6::Zero(), force_limit = Vec6::Zero();
+  double motion_compensation = 0.0;
+  int sensor_slot = -1;  // frame slot of the F/T sensor's site; -1: no feedback
+  bool torque_sensor = false;
+  double tool_mass = 0.0;
+  Vec3 tool_com = Vec3::Zero();
+  bool switching = false;  // a contact_threshold is given
+  double contact_threshold = 0.0, release_threshold = 0.0, ramp_time = 0.5;
+  // written by Python before each step: the wrench reference's sample (task-frame axes) and
+  // the sensor readings (f_s; m_s) in site axes
+  Vec6 reference = Vec6::Zero(), reading = Vec6::Zero();
+  State state, saved;
+  Mask6 mask = Mask6::Ones();  // ForceTask._update_mask: motion_axes ∧ ¬in_force
+  std::array<Switch, 6> switches{};  // the mode switches of the last evaluation
+  int n_switches = 0;
+  int n_cols = 0;  // columns of x (the term's)
+
+  void setup(const Layout& layout) override {
+    linear = angular = true;
+    rows = {0, 1, 2, 3, 4, 5};  // re-selected by compute
+    FrameTask::setup(layout);
+    n_cols = layout.n;
+  }
+
+  // ForceTask.measured_wrench: the robot's wrench on its environment about the frame's origin,
+  //   f = R_s f_s + m_tool g,   m = R_s m_s + (R_s r) × (m_tool g) + (p_s − p) × f
+  void measure(const Robot& robot, const Vec3& p) {
+    if (sensor_slot < 0) {
+      state.measured.setConstant(kNaN);
+      return;
+    }
+    const pinocchio::SE3& oMs = robot.data->oMf[robot.frames[sensor_slot].id];
+    const Vec3 weight = tool_mass * Vec3(0.0, 0.0, -9.81);  // force.GRAVITY
+    const Vec3 f = oMs.rotation() * reading.head<3>() + weight;
+    Vec3 m = Vec3::Zero();
+    if (torque_sensor)
+      m = oMs.rotation() * reading.tail<3>() + (oMs.rotation() * tool_com).cross(weight);
+    m += (oMs.translation() - p).cross(f);
+    state.measured << f, m;
+  }
+
+  // ForceTask._switch: an approaching axis switches to force control when the measured force,
+  // signed like the reference, reaches F_c; a force axis back to motion once the ramp is over
+  // and |reference| < release_threshold. The integral restarts from 0 either way.
+  void switch_modes(double t) {
+    State& s = state;
+    n_switches = 0;
+    if (!switching) return;
+    for (int i = 0; i < 6; ++i) {
+      if (!force_axes[i]) continue;
+      if (!s.in_force[i]) {
+        const double r = reference[i];
+        const double sign = r != 0.0 ? (std::isnan(r) ? r : sign_of(r)) : 0.0;
+        const double value = sign != 0.0 ? s.measured[i] * sign : std::abs(s.measured[i]);
+        if (std::isfinite(value) && value >= contact_threshold) {
+          s.in_force[i] = true;
+          s.switch_time[i] = t;
+          s.switch_force[i] = s.measured[i];
+          s.integral[i] = 0.0;
+          switches[n_switches++] = {t, i, true};
+        }
+      } else if (t - s.switch_time[i] >= ramp_time && std::abs(reference[i]) < release_threshold) {
+        s.in_force[i] = false;
+        s.integral[i] = 0.0;
+        switches[n_switches++] = {t, i, false};
+      }
+    }
+  }
+
+  void add_generalized_force(StepContext& ctx) override {
+    Robot& robot = ctx.robot;
+    const FrameSlot& f = robot.frame(slot);
+    State& s = state;
+    measure(robot, robot.data->oMf[f.id].translation());
+    switch_modes(ctx.t);
+    mask = motion_axes && !s.in_force;
+    // desired_wrench
+    Vec6 F_d = reference;
+    for (int i = 0; i < 6; ++i)
+      if (s.in_force[i] && std::isfinite(s.switch_time[i]) && ramp_time > 0.0)
+        F_d[i] = s.switch_force[i] +
+                 min_jerk(ctx.t, s.switch_time[i], ramp_time) * (reference[i] - s.switch_force[i]);
+    // generalized_force (the twist in task axes is the world twist: R_t = I)
+    Vec6 command = F_d - damping.cwiseProduct(f.velocity);
+    if (sensor_slot >= 0) {
+      Vec6 error;
+      for (int i = 0; i < 6; ++i)
+        error[i] = std::isfinite(s.measured[i]) ? F_d[i] - s.measured[i] : 0.0;
+      command = command + force_kp.cwiseProduct(error) + s.integral;
+      // conditional integration: not while saturated in the direction the error pushes
+      for (int i = 0; i < 6; ++i) {
+        const bool saturated = std::abs(command[i]) >= force_limit[i] &&
+                               sign_of(command[i]) == sign_of(error[i]);
+        if (s.in_force[i] && !saturated) s.integral[i] += force_ki[i] * error[i] * ctx.dt;
+        s.integral[i] = s.in_force[i] ? std::min(std::max(s.integral[i], -integral_limit[i]),
+                                                 integral_limit[i])
+                                      : 0.0;
+      }
+    }
+    for (int i = 0; i < 6; ++i) {
+      command[i] = s.in_force[i]
+                       ? std::min(std::max(command[i], -force_limit[i]), force_limit[i])
+                       : 0.0;
+      s.desired[i] = s.in_force[i] ? F_d[i] : kNaN;
+    }
+    s.commanded = command;
+    if (motion_compensation > 0.0)
+      for (int i = 0; i < 6; ++i)
+        if (mask[i] && std::isfinite(s.measured[i]))
+          command[i] += motion_compensation * s.measured[i];
+    // τ_F = Jᵀ F_cmd (world axes, about the frame's origin); nothing when F_cmd = 0
+    if ((command.array() != 0.0).any()) robot.bias.noalias() += f.J.transpose() * command;
+  }
+
+  void compute(StepContext& ctx) override {
+    reference_errors(ctx);
+    b6 = ff + kd.cwiseProduct(derr) + kp.cwiseProduct(err);  // ẍ* (frame_pose law)
+    rows.clear();
+    for (int i = 0; i < 6; ++i)
+      if (mask[i] || state.in_force[i]) rows.push_back(i);
+    const int m = int(rows.size()), nv = ctx.robot.model.nv;
+    if (term.A.rows() != m) {
+      term.A = Mat::Zero(m, n_cols);
+      term.lower.resize(m);
+    }
+    for (int k = 0; k < m; ++k) {
+      const int i = rows[k];
+      term.A.row(k).head(nv) = J6.row(i);
+      term.lower[k] = (state.in_force[i] ? 0.0 : b6[i]) - drift[i];
+    }
+    term.upper = term.lower;
+  }
+};
+
+// Kernel::step's hold on the force tasks' state: as it was before the step, unless the step
+// solves (`keep`)
+struct ForceStateGuard {
+  const std::vector<ForceTask*>& tasks;
+  bool keep = false;
+
+  explicit ForceStateGuard(const std::vector<ForceTask*>& force_tasks) : tasks(force_tasks) {
+    for (ForceTask* f : tasks) f->saved = f->state;
+  }
+  ~ForceStateGuard() {
+    if (!keep)
+      for (ForceTask* f : tasks) f->state = f->saved;
+  }
+};
+
 // A = the rows of the identity that select v̇_j, j ∈ v_idx (posture, joint limits)
 inline void select_velocities(Term& term, const std::vector<int>& v_idx, int n, bool equality) {
   const int rows = static_cast<int>(v_idx.size());
@@ -1629,6 +1822,84 @@ class Kernel {
     for (int i : contact_tasks) t->sites.push_back(task_as<PointContactTask>(i).site);
   }
 
+  // a force task (ForceTask): the frame_pose gains kp, kd and the force / motion axes; then
+  // set_force_law, and set_force_sensor (feedback) and set_force_switching when used
+  void add_force_task(const std::string& name, int level, double weight, int slot,
+                      const Vec& kp, const Vec& kd, const std::vector<bool>& force_axes,
+                      const std::vector<bool>& motion_axes) {
+    auto* t = &add<ForceTask>(name, level, weight);
+    t->slot = slot;
+    t->kp = kp;
+    t->kd = kd;
+    for (int i = 0; i < 6; ++i) {
+      t->force_axes[i] = force_axes.at(i);
+      t->motion_axes[i] = motion_axes.at(i);
+    }
+    force_tasks_.push_back(t);
+  }
+
+  void set_force_law(int task, const Vec& force_kp, const Vec& force_ki, const Vec& damping,
+                     const Vec& integral_limit, const Vec& force_limit,
+                     double motion_compensation) {
+    auto& t = task_as<ForceTask>(task);
+    t.force_kp = force_kp;
+    t.force_ki = force_ki;
+    t.damping = damping;
+    t.integral_limit = integral_limit;
+    t.force_limit = force_limit;
+    t.motion_compensation = motion_compensation;
+  }
+
+  void set_force_sensor(int task, int site_slot, bool torque_sensor, double tool_mass,
+                        const Vec3& tool_com) {
+    auto& t = task_as<ForceTask>(task);
+    t.sensor_slot = site_slot;
+    t.torque_sensor = torque_sensor;
+    t.tool_mass = tool_mass;
+    t.tool_com = tool_com;
+  }
+
+  void set_force_switching(int task, double contact_threshold, double release_threshold,
+                           double ramp_time) {
+    auto& t = task_as<ForceTask>(task);
+    t.switching = true;
+    t.contact_threshold = contact_threshold;
+    t.release_threshold = release_threshold;
+    t.ramp_time = ramp_time;
+  }
+
+  // writable NumPy views of a force task's state (ForceTask.reset's attributes) and inputs
+  // (`reference`: the wrench reference's sample; `reading`: the F/T readings (f_s; m_s))
+  py::dict force_views(int task, py::object self) {
+    auto& t = task_as<ForceTask>(task);
+    auto vec = [&](ForceTask::Vec6& x) {
+      return py::array_t<double>({6}, {sizeof(double)}, x.data(), self);
+    };
+    ForceTask::State& s = t.state;
+    py::dict out;
+    out["in_force"] = py::array_t<bool>({6}, {sizeof(bool)}, s.in_force.data(), self);
+    out["integral"] = vec(s.integral);
+    out["switch_time"] = vec(s.switch_time);
+    out["switch_force"] = vec(s.switch_force);
+    out["desired"] = vec(s.desired);
+    out["commanded"] = vec(s.commanded);
+    out["measured"] = vec(s.measured);
+    out["reference"] = vec(t.reference);
+    out["reading"] = vec(t.reading);
+    return out;
+  }
+
+  // the mode switches of a force task's last evaluation, as ForceTask.switch_log's entries
+  py::list force_switches(int task) {
+    const auto& t = task_as<ForceTask>(task);
+    py::list out;
+    for (int k = 0; k < t.n_switches; ++k) {
+      const auto& s = t.switches[k];
+      out.append(py::make_tuple(s.t, s.axis, s.to_force ? "force" : "motion"));
+    }
+    return out;
+  }
+
   void set_formulation(bool dynamic, double threshold, double lam_max, double tolerance,
                        int max_iter, int max_iter_in) {
     qp_.dynamic = dynamic;
@@ -1715,16 +1986,18 @@ class Kernel {
     v_in_ = v_last_ = Vec::Zero(nv);
     tau_ = Vec::Zero(robot_.na());
     generalized_ = Vec::Zero(nv);
-    info_ = Vec::Zero(4);
+    info_ = Vec::Zero(5);
   }
 
   // One control step at time t from the state written into the `inputs` arrays (q, v).
   // Returns the Status; the results are in the arrays of `outputs` (τ, x and, in `info`, the
-  // model / tasks / solve times [µs] and the number of damped directions), overwritten by the
-  // next step. A solved step's state is copied to `last_state`. The name of a task whose term
-  // was not finite is in `culprit`.
+  // model / tasks / solve times [µs], the number of damped directions and that of the force
+  // tasks' mode switches), overwritten by the next step. A solved step's state is copied to
+  // `last_state`; a step that does not solve leaves the force tasks' state as it was. The name
+  // of a task whose term was not finite is in `culprit`.
   int step(double t, double dt) {
     const auto t0 = Clock::now();
+    ForceStateGuard force_state(force_tasks_);
     const int nv = robot_.model.nv;
     const Eigen::Ref<const Vec> q(q_in_), v(v_in_);
     int damped = 0;
@@ -1771,9 +2044,12 @@ class Kernel {
     if (status == kSolved) {
       q_last_ = q_in_;
       v_last_ = v_in_;
+      force_state.keep = true;
     }
+    int switches = 0;
+    for (const ForceTask* f : force_tasks_) switches += f->n_switches;
     const auto t3 = Clock::now();
-    info_ << micros(t0, t1), micros(t1, t2), micros(t2, t3), double(damped);
+    info_ << micros(t0, t1), micros(t1, t2), micros(t2, t3), double(damped), double(switches);
     return status;
   }
 
@@ -1814,7 +2090,8 @@ class Kernel {
                           Vec(f.velocity), Vec(f.drift));
   }
 
-  // the terms of task i at (t, q, v), as computed inside `step`
+  // the terms of task i at (t, q, v), as computed inside `step` (which advances the force
+  // tasks' state, as a solved step does)
   py::list task_terms(int i, double t, const Eigen::Ref<const Vec>& q,
                       const Eigen::Ref<const Vec>& v, double dt) {
     robot_.update(q, v);
@@ -1855,6 +2132,7 @@ class Kernel {
   Robot robot_;
   std::vector<std::unique_ptr<Task>> tasks_;
   std::vector<Term*> hard_;
+  std::vector<ForceTask*> force_tasks_;
   Contacts contacts_;
   BaseDynamics base_;
   std::vector<std::vector<Task*>> levels_;
@@ -1918,6 +2196,13 @@ PYBIND11_MODULE(_kernel, m) {
       .def("add_com", &Kernel::add_com)
       .def("set_com_reference", &Kernel::set_com_reference)
       .def("add_contact_wrench", &Kernel::add_contact_wrench)
+      .def("add_force_task", &Kernel::add_force_task)
+      .def("set_force_law", &Kernel::set_force_law)
+      .def("set_force_sensor", &Kernel::set_force_sensor)
+      .def("set_force_switching", &Kernel::set_force_switching)
+      .def("force_views",
+           [](py::object self, int task) { return self.cast<Kernel&>().force_views(task, self); })
+      .def("force_switches", &Kernel::force_switches)
       .def("set_formulation", &Kernel::set_formulation)
       .def("set_elimination", &Kernel::set_elimination)
       .def("set_active_set_steps", &Kernel::set_active_set_steps)

@@ -254,10 +254,7 @@ class ForceTask(FrameTask):
         call it once per step."""
         if self.force_sensor is None and self._observer is None:
             return np.full(6, np.nan)
-        missing = [s for s in self.sensors if s not in sensors]
-        if missing:
-            raise KeyError(f"task {self.name!r} needs sensor reading(s) {missing}; pass them "
-                           "to Controller.step(t, q, v, sensors)")
+        self.require_readings(sensors)
         if self._observer is not None:
             return self._observer_wrench(model, sensors, dt)
         R_s = model.frame_rotation(self._sensor_site)
@@ -272,6 +269,13 @@ class ForceTask(FrameTask):
         m = m + np.cross(p_s - model.frame_position(self.frame), f)
         R_t = self.task_rotation(model)
         return np.concatenate([R_t.T @ f, R_t.T @ m])
+
+    def require_readings(self, sensors: dict[str, np.ndarray]) -> None:
+        """KeyError naming the readings of the task's ``sensors`` missing from ``sensors``."""
+        missing = [s for s in self.sensors if s not in sensors]
+        if missing:
+            raise KeyError(f"task {self.name!r} needs sensor reading(s) {missing}; pass them "
+                           "to Controller.step(t, q, v, sensors)")
 
     def _observer_wrench(self, model: RobotModel, sensors: dict[str, np.ndarray],
                          dt: float | None) -> np.ndarray:
