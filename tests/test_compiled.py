@@ -593,6 +593,44 @@ def test_force_scenarios_as_exact_as_python(name, formulation, variant):
         assert [m for _, _, m in py_task.switch_log] == ["force", "motion"]
 
 
+@pytest.mark.parametrize("formulation", ["weighted", "hierarchical"])
+def test_force_rows_change_with_the_mode(wam, formulation):
+    """Force axes x and z switching on contact and release, y the only motion axis: the task
+    has 1 to 3 rows as the modes change, and the kernel's costs and cascade follow them:
+    torques as close to the exact ones as the Python path's, the same switches."""
+    q0 = wam.keyframe("ready")
+    controllers = []
+    for solver, backend in TRIO:
+        push = ForceTask("push", "tool_tip", force_axes=[True, False, True, False, False, False],
+                         motion_axes=[False, True, False, False, False, False],
+                         force_sensor="ft_force", torque_sensor="ft_torque", force_kp=0.5,
+                         force_ki=10.0, contact_threshold=2.0, ramp_time=0.05)
+        push.set_reference(SetPoint([5.0, 0.0, 3.0, 0.0, 0.0, 0.0]))
+        tasks = [TorqueLimitsTask("torques"), push,
+                 PostureTask("posture", kp=25.0, kd=10.0, level=2)]
+        c = Controller(wam.copy(), tasks, make_formulation(formulation, solver), backend=backend)
+        c.initialize(q0)
+        controllers.append(c)
+    python, compiled, exact = controllers
+    rows, worst = set(), np.zeros(2)
+    for k in range(300):
+        phase = 0.01 * k + np.arange(wam.nv)
+        q, v = q0 + 0.01 * np.sin(phase), 0.1 * np.cos(phase)
+        fx = 3.0 * np.sin(0.02 * k)  # into and out of contact
+        sensors = {"ft_force": np.array([fx, 0.5, -fx]), "ft_torque": np.zeros(3)}
+        a, b, e = (c.step(1e-3 * k, q, v, sensors) for c in controllers)
+        assert a.ok and b.ok and e.ok and b.fallback is None
+        worst = np.maximum(worst, [np.abs(a.tau - e.tau).max(), np.abs(b.tau - e.tau).max()])
+        task = force_task(compiled)
+        rows.add(int(np.sum(task.mask | task.in_force)))
+    assert_as_accurate(*worst)
+    assert rows == {1, 2, 3}
+    assert compiled.compiled.handed_over == {}
+    log = force_task(python).switch_log
+    assert force_task(compiled).switch_log == log == force_task(exact).switch_log
+    assert len(log) >= 2
+
+
 def test_force_state_continues_across_handed_over_steps(monkeypatch):
     """Kernel steps that fail after the force law ran (a NaN in the kernel's posture target: a
     non-finite term) are run by the Python path from the state before the step, and the
