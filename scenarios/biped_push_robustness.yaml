@@ -47,6 +47,8 @@ expect:
   contacts.falls: {max: 0}
   solver.failures: {max: 0}
 variants:
+  # the same stack in one C++ call per step (wbc/compiled): the same thresholds
+  compiled: {controller: {backend: compiled}}
   backward:
     # measured: CoM rms 2.6 mm, slip 0.56 mm
     disturbances: [{body: torso, start: 0.5, duration: 0.1, force: [-16.0, 0.0, 0.0]}]

@@ -17,3 +17,6 @@ expect:
   push.force_max_error_N: {max: 0.2, after_s: 0.3}
   push.contact_lost_steps: {max: 0, after_s: 0.3}
   solver.failures: {max: 0}
+variants:
+  # the same stack in one C++ call per step (wbc/compiled): the same thresholds
+  compiled: {controller: {backend: compiled}}

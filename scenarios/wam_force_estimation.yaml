@@ -31,5 +31,7 @@ expect:
   joints.range_violation_max_rad: {max: 0.0}
   solver.failures: {max: 0}
 variants:
+  # the same stack in one C++ call per step (wbc/compiled): the same thresholds
+  compiled: {controller: {backend: compiled}}
   weighted: {controller: {formulation: weighted}}
   osc: {controller: {formulation: osc}}

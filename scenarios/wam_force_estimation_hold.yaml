@@ -32,5 +32,7 @@ expect:
   est.rest_samples: {min: 1000}
   solver.failures: {max: 0}
 variants:
+  # the same stack in one C++ call per step (wbc/compiled): the same thresholds
+  compiled: {controller: {backend: compiled}}
   weighted: {controller: {formulation: weighted}}
   osc: {controller: {formulation: osc}}

@@ -21,4 +21,6 @@ expect:
   posture.joint_max_rad: {min: 0.02}
   solver.failures: {max: 0}
 variants:
+  # the same stack in one C++ call per step (wbc/compiled): the same thresholds
+  compiled: {controller: {backend: compiled}}
   osc: {controller: {formulation: osc}}

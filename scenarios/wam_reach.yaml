@@ -24,6 +24,8 @@ expect:
   torques.limit_ratio_max: {max: 1.0}
   solver.failures: {max: 0}
 variants:
+  # the same stack in one C++ call per step (wbc/compiled): the same thresholds
+  compiled: {controller: {backend: compiled}}
   weighted:
     controller: {formulation: weighted}
     # Λ-weighted costs: the wrist's small rotational inertia makes orientation cheap next to

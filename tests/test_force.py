@@ -169,6 +169,34 @@ def test_contact_switch_ramp_and_release():
     assert [m for _, _, m in task.switch_log] == ["force", "motion"]
 
 
+@pytest.mark.parametrize("formulation", ["weighted", "hierarchical"])
+def test_force_task_without_motion_axes_has_no_rows_in_approach(formulation):
+    """``motion_axes`` all false and a contact threshold: in approach the force task has no
+    row at all (no axis motion- or force-controlled). Both paths solve those steps (the
+    Python path's Λ of a 0-row term used to fail in LAPACK), and their torques agree."""
+    from wbc.config import load_scenario
+
+    controllers = []
+    for backend in ("python", "compiled"):
+        sc = load_scenario(ROOT / "scenarios" / "wam_wall_push.yaml", settings=[
+            f"controller.formulation={formulation}", f"controller.backend={backend}",
+            "overrides.push.motion_axes=[false, false, false, false, false, false]"])
+        sc.controller.initialize(sc.q0)
+        controllers.append(sc.controller)
+    plant = sc.plant
+    plant.reset(sc.q0)
+    for k in range(300):
+        q, v = plant.joint_state()
+        sensors = {n: plant.sensor(n) for n in controllers[0].sensor_names}
+        a, b = (c.step(k * 1e-3, q, v, sensors) for c in controllers)
+        assert a.ok and b.ok and a.fallback is None and b.fallback is None
+        assert not controllers[0].task("push").in_force.any()
+        np.testing.assert_allclose(b.tau, a.tau, atol=1e-3)
+        plant.apply_torques(a.tau)
+        plant.step(1)
+    assert controllers[1].compiled.handed_over == {}
+
+
 def test_force_task_yaml_errors_are_config_errors(tmp_path):
     from wbc.config import ConfigError, load_scenario
 

@@ -13,7 +13,10 @@ from scipy.linalg import lapack
 
 
 def spd_solve(A: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """x with A x = b for symmetric positive-definite A (Cholesky: dpotrf, dpotrs)."""
+    """x with A x = b for symmetric positive-definite A (Cholesky: dpotrf, dpotrs); an empty
+    system (0 × 0, a task term with no rows this step) has the empty solution."""
+    if A.shape[0] == 0:
+        return np.zeros(b.shape)
     c, info = lapack.dpotrf(A, lower=0, clean=0)
     if info != 0:
         raise np.linalg.LinAlgError(f"matrix is not positive definite (dpotrf info {info})")

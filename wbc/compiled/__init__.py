@@ -6,9 +6,11 @@ the QP solver 10–40: the rest is several hundred NumPy and binding calls of 0.
 10–30 µs; one compiled call per step does. `wbc/compiled/kernel.cpp` is that call: Pinocchio's
 C++ algorithms, the tasks' terms, the weighted or hierarchical QP's costs with their
 singularity damping, and the QP, on buffers allocated once. The hard equalities are eliminated
-(x = x₀ + Z y) and each QP is solved exactly by warm-started active-set steps, ProxSuite's C++
-solver taking the steps where they do not end: the kernel's torques are at least as close to
-the exact solution as the Python path's (which stops at ProxSuite's tolerance).
+(x = x₀ + Z y) and each QP is solved exactly by warm-started active-set steps, then, where
+they do not end and y = 0 is feasible (every level of the hierarchy after the first), by a
+primal active-set method, ProxSuite's C++ solver taking the rest: the kernel's torques are at
+least as close to the exact solution as the Python path's (which stops at ProxSuite's
+tolerance).
 
 What it is not: a second controller. The Python classes stay the definition. `CompiledStep`
 reads every parameter from the controller's own objects after `Controller.initialize`

@@ -3,8 +3,9 @@
 //     (q, v) -> model update -> every task's linear term -> weighted or hierarchical QP -> tau
 //
 // The QP: the hard equalities eliminated (EqualityElimination), then warm-started active-set
-// steps that end at the exact solution (QPFormulation::active_set_solution), ProxSuite's C++
-// solver where they do not end.
+// steps that end at the exact solution (QPFormulation::active_set_solution), where they do not
+// and y = 0 is feasible the primal active-set method (QPFormulation::primal_active_set), and
+// ProxSuite's C++ solver for what is left.
 //
 // Python builds a `Kernel` from the controller's objects (wbc/compiled/__init__.py): the
 // Pinocchio model joint by joint, then one C++ task per Python task, with the same
