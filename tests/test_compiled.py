@@ -162,6 +162,51 @@ def test_kernel_task_terms_equal_python(wam, frame_task):
         assert_terms_equal(compiled, ctx, t, q, v)
 
 
+def test_waypoint_references_evaluated_in_the_kernel(wam):
+    """Pose waypoints (position and orientation) and CoM waypoints are evaluated in C++ (no
+    per-step sample from Python): the terms equal the Python task's before the first time,
+    inside and across segments (including a time on a waypoint), and after the last."""
+    from tests.conftest import ROBOTS
+    from wbc.references import OrientationWaypoints, Waypoints, rotation_from_rpy
+
+    times = [0.2, 0.7, 1.1, 1.5]
+    q0 = wam.keyframe("ready")
+    wam.update(q0, np.zeros(wam.nv))
+    p0, R0 = wam.frame_position("ee").copy(), wam.frame_rotation("ee").copy()
+    positions = [p0, p0 + [0.1, 0.0, 0.05], p0 + [0.05, -0.1, 0.0], p0]
+    rotations = [R0, R0 @ rotation_from_rpy([0.3, 0.0, 0.2]),
+                 R0 @ rotation_from_rpy([0.0, -0.4, 0.1]), R0]
+    tasks = wam_stack(wam, q0)
+    tasks[2].set_reference(PoseReference(Waypoints(times, positions),
+                                         OrientationWaypoints(times, rotations)))
+    c = Controller(wam, tasks, make_formulation("weighted"), backend="compiled")
+    c.initialize(q0)
+    biped = RobotModel.from_mjcf(ROBOTS["planar_biped"])
+    q0b = biped.keyframe("stand")
+    biped_tasks = biped_stack(biped, q0b)
+    com = next(t for t in biped_tasks if t.name == "com")
+    com.set_reference(Waypoints(times, [biped.com + [0.02 * k, 0.0, -0.01 * k]
+                                        for k in range(4)]))
+    b = Controller(biped, biped_tasks, make_formulation("weighted"), backend="compiled")
+    b.initialize(q0b)
+    def not_in_python(self, t):
+        raise AssertionError("sampled in Python")
+
+    for controller, q_ref in ((c, q0), (b, q0b)):
+        with pytest.MonkeyPatch.context() as patch:  # the kernel's steps sample nothing
+            patch.setattr(Waypoints, "sample", not_in_python)
+            patch.setattr(OrientationWaypoints, "sample", not_in_python)
+            for t in (0.3, 0.9, 1.7):
+                controller.compiled.follow_references(t)
+        model = controller.model
+        for k, t in enumerate([0.0, 0.2, 0.45, 0.7, 0.93, 1.1, 1.38, 1.5, 2.4]):
+            q, v = next(iter(random_states(model, q_ref, 1, seed=k)))
+            model.update(q, v)
+            ctx = TaskContext(model=model, layout=controller.layout, t=t, dt=1e-3,
+                              bias=model.h.copy())
+            assert_terms_equal(controller, ctx, t, q, v)
+
+
 def assert_terms_equal(controller: Controller, ctx: TaskContext, t: float, q: np.ndarray,
                        v: np.ndarray) -> None:
     """Every task's terms from the kernel equal the Python task's at (t, q, v)."""

@@ -191,15 +191,17 @@ class OrientationWaypoints(OrientationTrajectory):
 
     def __init__(self, times: list[float], rotations: list[np.ndarray]) -> None:
         self._timing = Waypoints(times, [np.zeros(1)] * len(times))
+        self.times = self._timing.times
         self.rotations = [np.asarray(R, dtype=float) for R in rotations]
-        self._logs = [pin.log3(self.rotations[k].T @ self.rotations[k + 1])
-                      for k in range(len(rotations) - 1)]
+        #: θu_k = log(R_kᵀ R_{k+1}), the relative rotation of each segment (R_k's axes)
+        self.logs = [pin.log3(self.rotations[k].T @ self.rotations[k + 1])
+                     for k in range(len(rotations) - 1)]
 
     def sample(self, t: float) -> OrientationSample:
         if len(self.rotations) == 1:
             return FixedOrientation(self.rotations[0]).sample(t)
         k, s, ds, dds = self._timing.segment(t)
-        R_k, w = self.rotations[k], self._logs[k]
+        R_k, w = self.rotations[k], self.logs[k]
         return OrientationSample(R_k @ pin.exp3(s * w), R_k @ (w * ds), R_k @ (w * dds))
 
 

@@ -53,9 +53,10 @@ Python task before a step is handed to the Python path, and back after it; `sync
 copies it on demand (`FrameTask.integral_term` is otherwise left behind, as `Controller.model`
 is).
 
-References: set points, circles, sinusoids and fixed orientations are evaluated in C++; any
-other trajectory (waypoints, minimum jerk, …, and a force task's wrench reference) is sampled
-by its Python object before each step and the sample written into the kernel (a few µs).
+References: set points, circles, sinusoids, waypoints (positions, CoM) and fixed or
+waypoint orientations are evaluated in C++; any other trajectory (minimum jerk, …, a posture's
+or momentum's trajectory, a force task's wrench reference) is sampled by its Python object
+before each step and the sample written into the kernel (a few µs).
 
 A task's reference may be replaced during a run (`Task.set_reference`): the kernel picks the
 new one up at the next step. Every other parameter (gains, masks, weights, levels, limits, a torque
@@ -74,7 +75,7 @@ from typing import TYPE_CHECKING, Any, NamedTuple
 import numpy as np
 
 from wbc.model import RobotModel
-from wbc.references import Circle, FixedOrientation, SetPoint
+from wbc.references import Circle, FixedOrientation, OrientationWaypoints, SetPoint, Waypoints
 from wbc.tasks.base import Task, VariableLayout
 
 if TYPE_CHECKING:
@@ -258,8 +259,9 @@ class _IntegralExchange:
 
 
 def _pose_sync(kernel: Any, index: int, task) -> Callable[[float], None]:
-    """The per-step check of a frame task's `PoseReference`: set points, circles and fixed
-    orientations are written when they are set, any other trajectory sampled every step."""
+    """The per-step check of a frame task's `PoseReference`: set points, circles, waypoints
+    and fixed orientations are written when they are set (the kernel evaluates them), any
+    other trajectory is sampled every step."""
     state: dict[str, Any] = {"p": None, "R": None, "p_sampled": False, "R_sampled": False}
 
     def sync(t: float) -> None:
@@ -274,6 +276,9 @@ def _pose_sync(kernel: Any, index: int, task) -> Callable[[float], None]:
                           int(np.flatnonzero(position.e2)[0]))
                 kernel.set_position_circle(index, position.center, position.radius, e1,
                                            e2, position.frequency, position.phase)
+            elif type(position) is Waypoints and position.dim == 3:
+                kernel.set_position_waypoints(index, position.times.tolist(),
+                                              np.column_stack(position.points))
             elif position is not None:  # any other trajectory: sampled here, each step
                 sample = position.sample(t)
                 kernel.set_position_sample(index, sample.value, sample.velocity,
@@ -283,6 +288,9 @@ def _pose_sync(kernel: Any, index: int, task) -> Callable[[float], None]:
             state["R"], state["R_sampled"] = orientation, False
             if type(orientation) is FixedOrientation:
                 kernel.set_orientation_fixed(index, orientation.rotation)
+            elif type(orientation) is OrientationWaypoints:
+                kernel.set_orientation_waypoints(index, orientation.times.tolist(),
+                                                 orientation.rotations, orientation.logs)
             elif orientation is not None:
                 sample = orientation.sample(t)
                 kernel.set_orientation_sample(index, sample.rotation, sample.omega,
@@ -388,6 +396,9 @@ def _register_contact_tasks() -> None:
             if type(ref) is Sinusoid:
                 kernel.set_com_reference(index, 1, ref.offset, ref.amplitude,
                                          ref.w / (2.0 * np.pi), ref.phase)
+                return True
+            if type(ref) is Waypoints and ref.dim == 3:
+                kernel.set_com_waypoints(index, ref.times.tolist(), np.column_stack(ref.points))
                 return True
             return False
 

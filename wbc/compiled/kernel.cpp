@@ -376,6 +376,82 @@ struct PointContactTask : Task {
 };
 
 
+// --- references evaluated in C++ (the others are sampled by their Python objects)
+// wbc.references.min_jerk: s, ṡ, s̈ of the minimum-jerk profile from 0 to 1 over
+// [t0, t0 + duration]: s(τ) = 10τ³ − 15τ⁴ + 6τ⁵, τ = (t − t0)/duration clipped to [0, 1]
+struct MinJerk {
+  double s = 0.0, ds = 0.0, dds = 0.0;
+};
+inline MinJerk min_jerk(double t, double t0, double duration) {
+  if (duration <= 0.0) return {t >= t0 ? 1.0 : 0.0, 0.0, 0.0};
+  const double tau = (t - t0) / duration;
+  if (tau <= 0.0) return {};
+  if (tau >= 1.0) return {1.0, 0.0, 0.0};
+  return {std::pow(tau, 3) * (10.0 - 15.0 * tau + 6.0 * (tau * tau)),
+          30.0 * (tau * tau) * ((1.0 - tau) * (1.0 - tau)) / duration,
+          60.0 * tau * (1.0 - tau) * (1.0 - 2.0 * tau) / (duration * duration)};
+}
+
+// wbc.references.Waypoints: timed points (t_k, x_k) joined by minimum-jerk segments, x_0
+// before t_0, the last point after the last time; `points` holds x_k as columns
+struct Waypoints {
+  std::vector<double> times;
+  Mat points;
+
+  // Waypoints.segment: the segment k → k+1 holding t, and its s, ṡ, s̈
+  int segment(double t, MinJerk& mj) const {
+    const int k = int(std::upper_bound(times.begin(), times.end(), t) - times.begin()) - 1;
+    if (k < 0) {
+      mj = {};
+      return 0;
+    }
+    if (k >= int(times.size()) - 1) {
+      mj = {1.0, 0.0, 0.0};
+      return int(times.size()) - 2;
+    }
+    mj = min_jerk(t, times[k], times[k + 1] - times[k]);
+    return k;
+  }
+
+  // Waypoints.sample: x = x_k + s Δ, ẋ = ṡ Δ, ẍ = s̈ Δ with Δ = x_{k+1} − x_k
+  void sample(double t, Vec3& x, Vec3& dx, Vec3& ddx) const {
+    if (times.size() == 1) {
+      x = points.col(0);
+      dx.setZero();
+      ddx.setZero();
+      return;
+    }
+    MinJerk mj;
+    const int k = segment(t, mj);
+    const Vec3 delta = points.col(k + 1) - points.col(k);
+    x = points.col(k) + mj.s * delta;
+    dx = mj.ds * delta;
+    ddx = mj.dds * delta;
+  }
+};
+
+// wbc.references.OrientationWaypoints: R(t) = R_k exp(s [θu_k]×), ω = R_k θu_k ṡ,
+// α = R_k θu_k s̈ with θu_k = log(R_kᵀ R_{k+1}) (computed in Python, `logs`)
+struct OrientationWaypoints {
+  Waypoints timing;  // its times (no points)
+  std::vector<Mat3> rotations;
+  std::vector<Vec3> logs;
+
+  void sample(double t, Mat3& R, Vec3& w, Vec3& a) const {
+    if (rotations.size() == 1) {
+      R = rotations[0];
+      w.setZero();
+      a.setZero();
+      return;
+    }
+    MinJerk mj;
+    const int k = timing.segment(t, mj);
+    R = rotations[k] * pinocchio::exp3(Vec3(mj.s * logs[k]));
+    w = rotations[k] * (logs[k] * mj.ds);
+    a = rotations[k] * (logs[k] * mj.dds);
+  }
+};
+
 // wbc.tasks.frame.FrameTask.compute, world task axes:
 //   A = J[rows] (v̇ columns), b = (ẍ_d + K_d (ẋ_d − ẋ) + K_p e − J̇ v + ν)[rows],
 //   e = (p_d − p; log3(R_d Rᵀ)), ν the integral term (FrameTask.advance_integral, K_i > 0).
@@ -387,15 +463,19 @@ struct FrameTask : Task {
   std::vector<int> rows;               // selected rows of the stacked components (mask)
   Vec kp, kd;                          // 3 per component
   // position reference: 0 set point (p_set), 1 circle (wbc.references.Circle), 2 a sample
-  // (p_set, dp_set, ddp_set) that Python writes before each step
+  // (p_set, dp_set, ddp_set) that Python writes before each step, 3 waypoints (position_wp)
   int position_kind = 0;
+  Waypoints position_wp;
   Vec3 p_set = Vec3::Zero(), dp_set = Vec3::Zero(), ddp_set = Vec3::Zero();
   Vec3 center = Vec3::Zero();
   double radius = 0.0, omega = 0.0, phase = 0.0;
   int e1 = 0, e2 = 2;
-  // orientation reference (R_d, ω_d, α_d): fixed, or a sample written before each step
+  // orientation reference (R_d, ω_d, α_d): fixed, or a sample written before each step, or
+  // (orientation_waypoints) evaluated at each step
   Mat3 R_ref = Mat3::Identity();
   Vec3 w_ref = Vec3::Zero(), a_ref = Vec3::Zero();
+  bool orientation_waypoints = false;
+  OrientationWaypoints orientation_wp;
   Vec err, derr, ff, drift, b6;
   Mat J6;
   std::vector<int> gate_sites;  // a swing foot's contacts
@@ -434,6 +514,8 @@ struct FrameTask : Task {
         dp[e2] = radius * omega * c;
         ddp[e1] = -radius * omega * omega * c;
         ddp[e2] = -radius * omega * omega * s;
+      } else if (position_kind == 3) {
+        position_wp.sample(ctx.t, p, dp, ddp);
       }
       err.segment<3>(0) = p - oMf.translation();
       derr.segment<3>(0) = dp - f.velocity.head<3>();
@@ -443,6 +525,7 @@ struct FrameTask : Task {
       k = 3;
     }
     if (angular) {
+      if (orientation_waypoints) orientation_wp.sample(ctx.t, R_ref, w_ref, a_ref);
       err.segment<3>(k) = pinocchio::log3(Mat3(R_ref * oMf.rotation().transpose()));
       derr.segment<3>(k) = w_ref - f.velocity.tail<3>();
       ff.segment<3>(k) = a_ref;
@@ -482,15 +565,6 @@ struct FrameTask : Task {
     term.upper = term.lower;
   }
 };
-
-// wbc.references.min_jerk: s of the minimum-jerk profile from 0 to 1 over [t0, t0 + duration]
-inline double min_jerk(double t, double t0, double duration) {
-  if (duration <= 0.0) return t >= t0 ? 1.0 : 0.0;
-  const double tau = (t - t0) / duration;
-  if (tau <= 0.0) return 0.0;
-  if (tau >= 1.0) return 1.0;
-  return std::pow(tau, 3) * (10.0 - 15.0 * tau + 6.0 * (tau * tau));
-}
 
 // np.sign (0 for 0; NaN, which no caller compares, as 0)
 inline double sign_of(double x) { return x > 0.0 ? 1.0 : (x < 0.0 ? -1.0 : 0.0); }
@@ -608,7 +682,7 @@ struct ForceTask : FrameTask {
     for (int i = 0; i < 6; ++i)
       if (s.in_force[i] && std::isfinite(s.switch_time[i]) && ramp_time > 0.0)
         F_d[i] = s.switch_force[i] +
-                 min_jerk(ctx.t, s.switch_time[i], ramp_time) * (reference[i] - s.switch_force[i]);
+                 min_jerk(ctx.t, s.switch_time[i], ramp_time).s * (reference[i] - s.switch_force[i]);
     // generalized_force (the twist in task axes is the world twist: R_t = I)
     Vec6 command = F_d - damping.cwiseProduct(f.velocity);
     if (sensor_slot >= 0) {
@@ -759,8 +833,9 @@ struct CoMTask : Task {
   std::vector<int> rows;
   Vec3 kp, kd;
   // reference: 0 set point (offset), 1 Sinusoid (offset + amplitude sin(ω t + phase)), 2 a
-  // sample (offset, d_offset, dd_offset) written before each step
+  // sample (offset, d_offset, dd_offset) written before each step, 3 waypoints (waypoints)
   int kind = 0;
+  Waypoints waypoints;
   Vec3 offset = Vec3::Zero(), amplitude = Vec3::Zero(), omega = Vec3::Zero(),
        phase = Vec3::Zero(), d_offset = Vec3::Zero(), dd_offset = Vec3::Zero();
 
@@ -780,6 +855,8 @@ struct CoMTask : Task {
         dc[i] = amplitude[i] * omega[i] * std::cos(arg);
         ddc[i] = -amplitude[i] * (omega[i] * omega[i]) * std::sin(arg);
       }
+    } else if (kind == 3) {
+      waypoints.sample(ctx.t, c, dc, ddc);
     }
     const Vec3 acc =
         ddc + kd.cwiseProduct(dc - data.vcom[0]) + kp.cwiseProduct(c - data.com[0]);
@@ -1863,6 +1940,7 @@ class Kernel {
 
   void set_orientation_fixed(int task, const Mat3& R) {
     auto& t = task_as<FrameTask>(task);
+    t.orientation_waypoints = false;
     t.R_ref = R;
     t.w_ref.setZero();
     t.a_ref.setZero();
@@ -1879,9 +1957,41 @@ class Kernel {
 
   void set_orientation_sample(int task, const Mat3& R, const Vec3& w, const Vec3& a) {
     auto& t = task_as<FrameTask>(task);
+    t.orientation_waypoints = false;
     t.R_ref = R;
     t.w_ref = w;
     t.a_ref = a;
+  }
+
+  // waypoints (wbc.references.Waypoints / OrientationWaypoints), evaluated at each step
+  static Waypoints waypoints(const std::vector<double>& times, const Mat& points) {
+    if (times.empty() || points.rows() != 3 || points.cols() != Eigen::Index(times.size()))
+      throw std::invalid_argument("waypoints: expected 3 × " + std::to_string(times.size()) +
+                                  " points");
+    return {times, points};
+  }
+  void set_position_waypoints(int task, const std::vector<double>& times, const Mat& points) {
+    auto& t = task_as<FrameTask>(task);
+    t.position_wp = waypoints(times, points);
+    t.position_kind = 3;
+  }
+  void set_orientation_waypoints(int task, const std::vector<double>& times,
+                                 const std::vector<Mat3>& rotations,
+                                 const std::vector<Vec3>& logs) {
+    if (times.empty() || rotations.size() != times.size() ||
+        logs.size() + 1 != rotations.size())
+      throw std::invalid_argument("orientation waypoints: expected as many rotations as times "
+                                  "and one log fewer");
+    auto& t = task_as<FrameTask>(task);
+    t.orientation_wp.timing.times = times;
+    t.orientation_wp.rotations = rotations;
+    t.orientation_wp.logs = logs;
+    t.orientation_waypoints = true;
+  }
+  void set_com_waypoints(int task, const std::vector<double>& times, const Mat& points) {
+    auto& t = task_as<CoMTask>(task);
+    t.waypoints = waypoints(times, points);
+    t.kind = 3;
   }
 
   void set_com_sample(int task, const Vec3& c, const Vec3& dc, const Vec3& ddc) {
@@ -2411,6 +2521,9 @@ PYBIND11_MODULE(_kernel, m) {
       .def("set_position_sample", &Kernel::set_position_sample)
       .def("set_orientation_sample", &Kernel::set_orientation_sample)
       .def("set_com_sample", &Kernel::set_com_sample)
+      .def("set_position_waypoints", &Kernel::set_position_waypoints)
+      .def("set_orientation_waypoints", &Kernel::set_orientation_waypoints)
+      .def("set_com_waypoints", &Kernel::set_com_waypoints)
       .def("add_angular_momentum", &Kernel::add_angular_momentum)
       .def("set_momentum_sample", &Kernel::set_momentum_sample)
       .def("add_constant", &Kernel::add_constant)
