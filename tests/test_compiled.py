@@ -215,16 +215,17 @@ def assert_terms_equal(controller: Controller, ctx: TaskContext, t: float, q: np
     for task in controller.tasks:
         task.begin_step(ctx)
     for i, task in enumerate(controller.tasks):
-        terms = task.compute_terms(ctx)
-        compiled = kernel.task_terms(i, t, q, v, ctx.dt)
-        assert len(compiled) == len(terms), task.name
-        for term, (A, lower, upper, equality) in zip(terms, compiled, strict=True):
-            assert equality == term.equality, task.name
-            np.testing.assert_allclose(A, term.A, rtol=0, atol=1e-12, err_msg=task.name)
-            np.testing.assert_allclose(lower, term.lower, rtol=1e-12, atol=1e-9,
-                                       err_msg=task.name)
-            np.testing.assert_allclose(upper, term.upper, rtol=1e-12, atol=1e-9,
-                                       err_msg=task.name)
+        assert_same_terms(task.name, task.compute_terms(ctx), kernel.task_terms(i, t, q, v, ctx.dt))
+
+
+def assert_same_terms(name: str, terms: list, compiled: list) -> None:
+    """A task's Python terms and the kernel's (A, lower, upper, equality) tuples agree."""
+    assert len(compiled) == len(terms), name
+    for term, (A, lower, upper, equality) in zip(terms, compiled, strict=True):
+        assert equality == term.equality, name
+        np.testing.assert_allclose(A, term.A, rtol=0, atol=1e-12, err_msg=name)
+        np.testing.assert_allclose(lower, term.lower, rtol=1e-12, atol=1e-9, err_msg=name)
+        np.testing.assert_allclose(upper, term.upper, rtol=1e-12, atol=1e-9, err_msg=name)
 
 
 # ---------------------------------------------------------------------------- whole steps
@@ -707,14 +708,7 @@ def test_force_task_terms_equal_python(name):
             terms = stack_terms_after_wrenches(python, ctx)[i]
             compiled_terms = kernel.task_terms(i, t, q, v, dt)
             compiled.compiled.mode_switched()
-            assert len(compiled_terms) == len(terms), task.name
-            for term, (A, lower, upper, equality) in zip(terms, compiled_terms, strict=True):
-                assert equality == term.equality, task.name
-                np.testing.assert_allclose(A, term.A, rtol=0, atol=1e-12, err_msg=task.name)
-                np.testing.assert_allclose(lower, term.lower, rtol=1e-12, atol=1e-9,
-                                           err_msg=task.name)
-                np.testing.assert_allclose(upper, term.upper, rtol=1e-12, atol=1e-9,
-                                           err_msg=task.name)
+            assert_same_terms(task.name, terms, compiled_terms)
             assert_force_state_equal(py_task, c_task, atol=1e-12)
             modes.add(tuple(py_task.in_force))
     if py_task.contact_threshold is not None:  # both modes, and both switches, were reached
