@@ -372,6 +372,9 @@ def test_integral_action_as_exact_as_python(variant, monkeypatch):
     python, compiled, _ = controllers
     sc.plant.reset(sc.q0)
     kernel_step = compiled.compiled.step
+    kernel = compiled.compiled.kernel
+    posture = [t.name for t in compiled.tasks].index("posture")
+    target = compiled.task("posture").reference.sample(0.0).value
     worst = np.zeros(2)
     for k in range(1500):
         t = k * python.dt
@@ -379,6 +382,10 @@ def test_integral_action_as_exact_as_python(variant, monkeypatch):
             monkeypatch.setattr(compiled.compiled, "step", lambda *_: 3)
         if k == 601:
             monkeypatch.setattr(compiled.compiled, "step", kernel_step)
+        if k == 700:  # the kernel advances ν, then fails (a non-finite posture term)
+            kernel.set_posture_sample(posture, np.full(7, np.nan), np.zeros(7), np.zeros(7))
+        if k == 701:
+            kernel.set_posture_sample(posture, target, np.zeros(7), np.zeros(7))
         if k == 900:
             for c in controllers:
                 c.task("tool").reset_integral()
@@ -386,7 +393,7 @@ def test_integral_action_as_exact_as_python(variant, monkeypatch):
         a, b, e = (c.step(t, q, v) for c in controllers)
         assert a.ok and b.ok and e.ok
         worst = np.maximum(worst, [np.abs(a.tau - e.tau).max(), np.abs(b.tau - e.tau).max()])
-        if k in (599, 601, 899, 901, 1499):
+        if k in (599, 601, 699, 701, 899, 901, 1499):
             compiled.compiled.sync_tasks()
             expected = python.task("tool").integral_term
             assert np.abs(expected).max() > 0
@@ -395,7 +402,8 @@ def test_integral_action_as_exact_as_python(variant, monkeypatch):
         sc.plant.apply_torques(a.tau)
         sc.plant.step(1)
     assert_as_accurate(*worst)
-    assert compiled.compiled.handed_over == {STATUS[3]: 1}
+    assert compiled.compiled.handed_over == {STATUS[3]: 1,
+                                             f"{STATUS[2]} (task 'posture')": 1}
 
 
 def test_singularity_damping_equals_python(wam):
@@ -474,6 +482,10 @@ def test_replaced_references_are_followed(wam):
         a, b = python.step(t, q0, v), compiled.step(t, q0, v)
         assert b.fallback is None
         np.testing.assert_allclose(b.tau, a.tau, atol=1e-8)
+    for c in (python, compiled):  # a set point again: none of the sample's rates remain
+        c.task("tool").set_reference(SetPoint(p_new))
+    a, b = python.step(0.8, q0, v), compiled.step(0.8, q0, v)
+    np.testing.assert_allclose(b.tau, a.tau, atol=1e-8)
     assert compiled.compiled.handed_over == {}
 
 
@@ -498,6 +510,39 @@ def biped_stack(model: RobotModel, q0: np.ndarray):
               ContactWrenchTask("left_wrench", "left_heel", sites[:2], level=2, weight=1e-5),
               ContactWrenchTask("right_wrench", "right_heel", sites[2:], level=2, weight=1e-5)]
     return tasks
+
+
+def test_links_to_later_tasks_and_refused_tasks():
+    """A contact wrench and a swing foot listed before the contacts they name compile (their
+    links are made once every task is in), with the Python task's terms; a refused task
+    earlier in the stack is reported as such, not as a lookup error of the tasks after it."""
+    from tests.conftest import ROBOTS
+    from wbc.tasks.swing import SwingFootTask
+
+    model = RobotModel.from_mjcf(ROBOTS["planar_biped"])
+    q0 = model.keyframe("stand")
+    tasks = biped_stack(model, q0)
+    swing = SwingFootTask("swing", "right_foot", contacts=["right_heel", "right_toe"],
+                          mask=[True, False, True, False, True, False], level=2, weight=1.0)
+    wrenches = [t for t in tasks if t.type_name == "contact_wrench"]
+    reordered = [swing, *wrenches, *(t for t in tasks if t not in wrenches)]
+    c = Controller(model, reordered, make_formulation("weighted"), backend="compiled")
+    c.initialize(q0)
+    c.task("right_toe").release(0.0, 0.01)
+    c.task("right_heel").release(0.0, 0.01)
+    for k, (q, v) in enumerate(random_states(model, q0, 4, seed=11)):
+        t = 0.02 * k  # the right foot's contacts are released from t = 0.01: the swing acts
+        model.update(q, v)
+        ctx = TaskContext(model=model, layout=c.layout, t=t, dt=1e-3, bias=model.h.copy())
+        assert_terms_equal(c, ctx, t, q, v)
+    assert c.step(0.05, q0, np.zeros(model.nv)).ok and c.compiled.handed_over == {}
+
+    refused = biped_stack(model, q0)
+    refused[6] = FrameOrientationTask("torso", "torso", mask=[False, True, False],
+                                      task_frame="local", level=1)
+    c = Controller(model, [swing, *refused], make_formulation("weighted"), backend="compiled")
+    with pytest.raises(NotCompilableError, match="'torso': task_frame 'local'"):
+        c.initialize(q0)
 
 
 def test_biped_contacts_equal_python():

@@ -138,13 +138,21 @@ def build_model(kernel: Any, pin_model) -> None:
 # --------------------------------------------------------------------------- tasks
 @dataclass
 class Build:
-    """What a task's compiler sees: the kernel being built, the controller's model and tasks."""
+    """What a task's compiler sees: the kernel being built, the controller's model and tasks.
+
+    A compiler adds exactly one kernel task (after its checks: a refused task adds none), so a
+    task's kernel index is the number of tasks added before it; `indices` maps the names of
+    those added to their kernel index. Links to other tasks (a swing foot's or a contact
+    wrench's contacts, which may come later in the stack) go into `deferred`, run once every
+    task is in."""
 
     kernel: Any
     model: RobotModel
     tasks: list[Task]
     layout: VariableLayout
     frames: dict[str, int] = field(default_factory=dict)
+    indices: dict[str, int] = field(default_factory=dict)
+    deferred: list[Callable[[], None]] = field(default_factory=list)
 
     def frame_slot(self, name: str) -> int:
         """The kernel's slot of a frame (added on first use)."""
@@ -205,17 +213,14 @@ def _register_frame_tasks() -> None:
         if task.task_frame != "world":
             raise NotCompilableError(f"task {task.name!r}: task_frame {task.task_frame!r} "
                                      "(only 'world' is compiled)")
+        if isinstance(task, SwingFootTask):
+            contacts = _contact_tasks(build, task, task.contacts)
+            build.deferred.append(lambda: kernel.set_frame_gate(
+                index, [build.indices[c] for c in contacts]))
         slot = build.frame_slot(task.frame)
         linear, angular = "linear" in task.components, "angular" in task.components
         kernel.add_frame_task(task.name, task.level, task.weight, slot, linear, angular,
                               np.flatnonzero(task.mask).tolist(), task.kp, task.kd)
-        if isinstance(task, SwingFootTask):
-            names = [t.name for t in build.tasks]
-            missing = [c for c in task.contacts if c not in names]
-            if missing:
-                raise NotCompilableError(f"task {task.name!r}: no contact task "
-                                         f"{', '.join(missing)}")
-            kernel.set_frame_gate(index, [names.index(c) for c in task.contacts])
         integral = _IntegralExchange(kernel, index, task) if np.any(task.ki) else None
         if integral is not None:
             kernel.set_frame_integral(index, task.ki, task.ki_limit)
@@ -298,6 +303,17 @@ def _pose_sync(kernel: Any, index: int, task) -> Callable[[float], None]:
                 state["R_sampled"] = True
 
     return sync
+
+
+def _contact_tasks(build: Build, task, names: list[str]) -> list[str]:
+    """``names``, checked to be point contact tasks of the stack (NotCompilableError)."""
+    from wbc.tasks.contact import PointContactTask
+
+    contacts = {t.name for t in build.tasks if isinstance(t, PointContactTask)}
+    missing = [c for c in names if c not in contacts]
+    if missing:
+        raise NotCompilableError(f"task {task.name!r}: no contact task {', '.join(missing)}")
+    return list(names)
 
 
 def _trajectory_sync(task, push_sample, native=None, set_point=None,
@@ -410,14 +426,11 @@ def _register_contact_tasks() -> None:
     @compiles(ContactWrenchTask)
     def contact_wrench(build, index, task):
         kernel = build.kernel
-        names = [t.name for t in build.tasks]
-        missing = [c for c in task.contacts if c not in names]
-        if missing:
-            raise NotCompilableError(f"task {task.name!r}: no contact task "
-                                     f"{', '.join(missing)}")
-        slot = build.frame_slot(task.frame)
-        kernel.add_contact_wrench(task.name, task.level, task.weight, slot,
-                                  [names.index(c) for c in task.contacts])
+        contacts = _contact_tasks(build, task, task.contacts)
+        kernel.add_contact_wrench(task.name, task.level, task.weight,
+                                  build.frame_slot(task.frame))
+        build.deferred.append(lambda: kernel.set_contact_wrench_contacts(
+            index, [build.indices[c] for c in contacts]))
 
 
 def _register_other_tasks() -> None:
@@ -568,16 +581,17 @@ class CompiledStep:
         self._pulls: list[Callable[[], None]] = []
         self._senses: list[Callable[[Mapping[str, np.ndarray]], None]] = []
         self._switched: list[Callable[[], None]] = []
-        for index, task in enumerate(controller.tasks):  # every problem, not the first one
+        for task in controller.tasks:  # every problem, not the first one
             compiler = _COMPILERS.get(type(task))
             if compiler is None:
                 problems.append(f"task {task.name!r} of type {task.type_name!r}")
                 continue
             try:
-                check = compiler(build, index, task)
+                check = compiler(build, len(build.indices), task)
             except NotCompilableError as exc:
                 problems.append(str(exc))
                 continue
+            build.indices[task.name] = len(build.indices)
             if check is not None:
                 for hooks, hook in ((self._syncs, check.sync), (self._contacts, check.contact),
                                     (self._on_contacts, check.contacts_changed),
@@ -588,6 +602,8 @@ class CompiledStep:
         if problems:
             raise NotCompilableError("the compiled backend does not implement: "
                                      + "; ".join(problems))
+        for link in build.deferred:
+            link()
         damping = formulation.singularity
         kernel.set_hierarchical(hierarchical)
         kernel.set_formulation(formulation.metric == "dynamic", damping.threshold,

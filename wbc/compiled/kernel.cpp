@@ -508,6 +508,8 @@ struct FrameTask : Task {
       if (position_kind == 1) {  // Circle.sample
         const double phi = omega * ctx.t + phase, c = std::cos(phi), s = std::sin(phi);
         p = center;
+        dp.setZero();
+        ddp.setZero();
         p[e1] += radius * c;
         p[e2] += radius * s;
         dp[e1] = radius * omega * -s;
@@ -1418,7 +1420,7 @@ class QPFormulation {
   std::vector<Bound> held_, candidates_;
   std::vector<char> in_w_;
   Mat V_, Ls_;
-  Vec g_below_, g_, b_, l_, u_, x_ref_, y_, Cy_, Cp_, yu_, lam_, dy_, v_, t_, gamma_;
+  Vec g_below_, g_, b_, l_, u_, x_ref_, y_, Cy_, Cp_, yu_, lam_, dy_, v_, t_, gamma_, row_norm_;
   SolverState main_;                       // the weighted QP's
   std::vector<SolverState> level_solvers_;  // the hierarchy's, one per level
   Eigen::ColPivHouseholderQR<Mat> qr_null_;
@@ -1738,6 +1740,7 @@ class QPFormulation {
     llt_qp_.compute(H);
     if (llt_qp_.info() != Eigen::Success) return false;
     const auto L = llt_qp_.matrixL();
+    row_norm_ = C.rowwise().norm();
     y.setZero(k);
     held_.clear();
     in_w_.assign(n_in, 0);
@@ -1779,7 +1782,12 @@ class QPFormulation {
             worst = i;
           }
         }
-        if (worst < 0) {
+        if (worst < 0) {  // optimal on W; y must still be feasible (rounding checked)
+          Cy_.noalias() = C * y;
+          for (int r = 0; r < n_in; ++r) {
+            const double slack = tolerance * std::max(1.0, row_norm_[r]);
+            if (Cy_[r] > u[r] + slack || Cy_[r] < l[r] - slack) return false;
+          }
           state.active = held_;
           return true;
         }
@@ -1791,16 +1799,20 @@ class QPFormulation {
       Bound blocking{-1, false};
       Cy_.noalias() = C * y;
       Cp_.noalias() = C * dy_;
+      const double p_norm = dy_.norm();
       for (int r = 0; r < n_in; ++r) {
         if (in_w_[r]) continue;
         const double cp = Cp_[r];
-        if (cp > 1e-14 && u[r] < 1e19) {
+        // a row along which p moves by more than rounding (a row dependent on W has c p = 0
+        // in exact arithmetic: it must not join W)
+        if (std::abs(cp) <= 1e-12 * row_norm_[r] * p_norm) continue;
+        if (cp > 0.0 && u[r] < 1e19) {
           const double a = std::max(0.0, (u[r] - Cy_[r]) / cp);
           if (a < alpha) {
             alpha = a;
             blocking = {r, true};
           }
-        } else if (cp < -1e-14 && l[r] > -1e19) {
+        } else if (cp < 0.0 && l[r] > -1e19) {
           const double a = std::max(0.0, (l[r] - Cy_[r]) / cp);
           if (a < alpha) {
             alpha = a;
@@ -1924,6 +1936,8 @@ class Kernel {
     auto& t = task_as<FrameTask>(task);
     t.position_kind = 0;
     t.p_set = p;
+    t.dp_set.setZero();  // a set point: no velocity or acceleration (SetPoint.sample)
+    t.ddp_set.setZero();
   }
 
   void set_position_circle(int task, const Vec3& center, double radius, int e1, int e2,
@@ -2102,13 +2116,20 @@ class Kernel {
     t->amplitude = amplitude;
     t->omega = 2.0 * M_PI * frequency_hz;
     t->phase = phase;
+    t->d_offset.setZero();  // only a sample (kind 2) has its own rates
+    t->dd_offset.setZero();
   }
 
-  void add_contact_wrench(const std::string& name, int level, double weight, int slot,
-                          const std::vector<int>& contact_tasks) {
+  // a contact wrench task; its contacts are named with set_contact_wrench_contacts (they may
+  // come later in the stack), before finalize
+  void add_contact_wrench(const std::string& name, int level, double weight, int slot) {
     auto* t = &add<ContactWrenchTask>(name, level, weight);
     t->slot = slot;
-    for (int i : contact_tasks) t->sites.push_back(task_as<PointContactTask>(i).site);
+  }
+  void set_contact_wrench_contacts(int task, const std::vector<int>& contact_tasks) {
+    auto& t = task_as<ContactWrenchTask>(task);
+    t.sites.clear();
+    for (int i : contact_tasks) t.sites.push_back(task_as<PointContactTask>(i).site);
   }
 
   // a contact's state after PointContactTask.update_state (a release or touchdown ramp)
@@ -2534,6 +2555,7 @@ PYBIND11_MODULE(_kernel, m) {
       .def("add_com", &Kernel::add_com)
       .def("set_com_reference", &Kernel::set_com_reference)
       .def("add_contact_wrench", &Kernel::add_contact_wrench)
+      .def("set_contact_wrench_contacts", &Kernel::set_contact_wrench_contacts)
       .def("set_contact_state", &Kernel::set_contact_state)
       .def("set_constant", &Kernel::set_constant)
       .def("set_frame_gate", &Kernel::set_frame_gate)
