@@ -55,3 +55,8 @@ variants:
     # the wrench from the joint torque sensors through the momentum observer (K_O = 200 /s)
     overrides:
       push: {feedback: observer, force_sensor: null, torque_sensor: null}
+  # the same, the observer included, in one C++ call per step: the same thresholds
+  observer_feedback_compiled:
+    controller: {backend: compiled}
+    overrides:
+      push: {feedback: observer, force_sensor: null, torque_sensor: null}

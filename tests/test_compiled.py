@@ -763,11 +763,13 @@ def test_force_task_terms_equal_python(name):
 
 @pytest.mark.parametrize("name, formulation, variant", [
     ("wam_wall_push", "hierarchical", None), ("wam_wall_push", "weighted", None),
+    ("wam_wall_push", "hierarchical", "observer_feedback"),
     ("wam_wrench", "hierarchical", None), ("wam_wrench", "hierarchical", "baseline")])
 def test_force_scenarios_as_exact_as_python(name, formulation, variant):
-    """The force scenarios in the plant, every step in the kernel (F/T feedback or open loop,
-    the wall push's contact switch, ramp, sliding and release): torques as close to the exact
-    (DAQP) ones as the Python path's, and the same mode switches at the same steps."""
+    """The force scenarios in the plant, every step in the kernel (F/T feedback, the momentum
+    observer's, or open loop; the wall push's contact switch, ramp, sliding and release):
+    torques as close to the exact (DAQP) ones as the Python path's, the same force state
+    (measured wrench included) and the same mode switches at the same steps."""
     (python, compiled, exact), sc = scenario_controllers(name, *TRIO, formulation=formulation,
                                                          variant=variant)
     py_task, c_task = force_task(python), force_task(compiled)
@@ -818,13 +820,15 @@ def test_force_rows_change_with_the_mode(wam, formulation):
     assert len(log) >= 2
 
 
-def test_force_state_continues_across_handed_over_steps(monkeypatch):
+@pytest.mark.parametrize("variant", [None, "observer_feedback"])
+def test_force_state_continues_across_handed_over_steps(variant, monkeypatch):
     """Kernel steps that fail after the force law ran (a NaN in the kernel's posture target: a
     non-finite term) are run by the Python path from the state before the step, and the
     kernel continues from Python's: over [0.55, 0.7) s, which holds the contact switch, and at
     2 s, mid-push. Integral, modes and switch log stay those of a Python controller on the
-    same plant; `ForceTask.reset` resets the kernel's state too."""
-    (python, compiled), sc = scenario_controllers("wam_wall_push", *TRIO[:2])
+    same plant (and so does the momentum observer's residual, with ``feedback: observer``);
+    `ForceTask.reset` resets the kernel's state too."""
+    (python, compiled), sc = scenario_controllers("wam_wall_push", *TRIO[:2], variant=variant)
     kernel, kernel_step = compiled.compiled.kernel, compiled.compiled.step
     (posture,) = [i for i, t in enumerate(compiled.tasks) if isinstance(t, PostureTask)]
     target = compiled.tasks[posture].reference.value
@@ -850,6 +854,8 @@ def test_force_state_continues_across_handed_over_steps(monkeypatch):
         a, b = python.step(t, q, v, sensors), compiled.step(t, q, v, sensors)
         assert a.ok and b.ok
         assert_force_state_equal(py_task, c_task, atol=1e-9)
+        if py_task._observer is not None:
+            np.testing.assert_allclose(c_task._observer.r, py_task._observer.r, atol=1e-9)
         plant.apply_torques(a.tau)
         plant.step()
 
@@ -862,7 +868,9 @@ def test_force_state_continues_across_handed_over_steps(monkeypatch):
     for task in (py_task, c_task):  # back to the approach: the next step switches again
         task.reset()
     step_both(2.5)
-    assert c_task.switch_log == [(2.5, 0, "force")]
+    assert c_task.switch_log == py_task.switch_log
+    if variant is None:  # the F/T reading switches at once; the observer restarts from r = 0
+        assert c_task.switch_log == [(2.5, 0, "force")]
 
 
 def test_force_task_missing_reading_raises_as_python():
@@ -896,15 +904,12 @@ def test_uncompilable_stacks_say_why(wam):
     c = Controller(wam, tasks, make_formulation("weighted"), backend="compiled")
     with pytest.raises(NotCompilableError, match="'tool': task_frame 'local'"):
         c.initialize(q0)
-    pushes = [ForceTask("observed", "tool_tip", force_axes=[True] + [False] * 5,
-                        feedback="observer", force_kp=0.5),
-              ForceTask("local", "tool_tip", force_axes=[True] + [False] * 5,
+    pushes = [ForceTask("local", "tool_tip", force_axes=[True] + [False] * 5,
                         task_frame="local", level=2)]
     c = Controller(wam, wam_stack(wam, q0) + pushes, make_formulation("weighted"),
                    backend="compiled")
     with pytest.raises(NotCompilableError) as err:
         c.initialize(q0)
-    assert "task 'observed': feedback: observer" in str(err.value)
     assert "task 'local': task_frame 'local' (only 'world' is compiled)" in str(err.value)
     with pytest.raises(ValueError, match="backend must be one of python, compiled"):
         Controller(wam, tasks, make_formulation("weighted"), backend="cuda")

@@ -31,10 +31,12 @@ What it covers (anything else is refused with the reason, `NotCompilableError`):
   ``joint_limits``, ``torque_limits``, ``contact_wrench``, ``contact_force_share``,
   ``regularization``, and ``point_contact`` at level 0 with the world z normal, switching
   included (``release_at`` / ``contact_at``, `PointContactTask.release` / ``make_contact``);
-- task ``force`` with world task axes and the wrist F/T sensor's feedback or none (open loop;
-  ``feedback: observer`` stays in Python): its whole step in C++ (measured wrench, contact and
-  release switching with the minimum-jerk ramp, PI with conditional integration, damping,
-  force limit, motion compensation, τ_F into the bias that the torque rows and the torques
+- task ``force`` with world task axes and the wrist F/T sensor's feedback, the momentum
+  observer's (``feedback: observer``, `wbc.estimation.MomentumObserver` on the joint torque
+  readings; its arrays are views of the kernel's as well) or none (open loop): its whole step
+  in C++ (measured wrench, contact and release switching with the minimum-jerk ramp, PI with
+  conditional integration, damping, force limit, motion compensation, τ_F into the bias that
+  the torque rows and the torques
   see, and the motion / zero-acceleration rows, whose number changes with the mode). The
   readings of its sensors are copied into the kernel before each step (`Controller.step`'s
   ``sensors``). Its state lives in the kernel: the task's ``in_force``, ``integral``,
@@ -479,8 +481,6 @@ def _register_force_task() -> None:
         problems = []
         if task.task_frame != "world":
             problems.append(f"task_frame {task.task_frame!r} (only 'world' is compiled)")
-        if task.feedback == "observer":
-            problems.append("feedback: observer (the momentum observer runs in Python)")
         if problems:
             raise NotCompilableError(f"task {task.name!r}: " + ", ".join(problems))
         kernel.add_force_task(task.name, task.level, task.weight, build.frame_slot(task.frame),
@@ -495,6 +495,9 @@ def _register_force_task() -> None:
         if task.contact_threshold is not None:
             kernel.set_force_switching(index, task.contact_threshold, task.release_threshold,
                                        task.ramp_time)
+        observer = task._observer
+        if observer is not None:
+            kernel.set_force_observer(index, observer.gain)
         views = kernel.force_views(index)
         state = [(name, views[name]) for name in FORCE_STATE]
         reference, reading = views["reference"], views["reading"]
@@ -504,6 +507,13 @@ def _register_force_task() -> None:
             reference[:] = value
 
         wrench = _trajectory_sync(task, push_wrench, attribute="wrench_reference").sync
+        # the momentum observer's arrays are views of the kernel's too; its `started` flag is
+        # copied in before a step handed to the Python path (`pull`)
+        observed = [] if observer is None else [
+            (name, views[key]) for name, key in (("integral", "obs_integral"), ("r", "obs_r"),
+                                                 ("p0", "obs_p0"),
+                                                 ("_state_term", "obs_state_term"))]
+        started = views.get("obs_started")
 
         def sync(t: float) -> None:
             # an attribute that is not the kernel's view was set by the Python path (a step
@@ -513,13 +523,27 @@ def _register_force_task() -> None:
                 if value is not view:
                     view[:] = value
                     setattr(task, name, view)
+            if observed and any(getattr(observer, name) is not view for name, view in observed):
+                for name, view in observed:
+                    view[:] = getattr(observer, name)
+                    setattr(observer, name, view)
+                started[0] = float(observer.started)
             pose(t)
             wrench(t)
 
+        def pull() -> None:
+            observer.started = bool(started[0])
+
         force_sensor, torque_sensor = task.force_sensor, task.torque_sensor
+        joint_torques = views.get("joint_torques")
+        actuated, torque_sensors = build.model.actuated, task.joint_torque_sensors
 
         def sense(sensors: Mapping[str, np.ndarray]) -> None:
             try:
+                if observer is not None:  # ForceTask._observer_wrench's τ
+                    joint_torques[actuated] = [float(np.asarray(sensors[n]).ravel()[0])
+                                               for n in torque_sensors]
+                    return
                 reading[:3] = sensors[force_sensor]
                 if torque_sensor is not None:
                     reading[3:] = sensors[torque_sensor]
@@ -531,8 +555,9 @@ def _register_force_task() -> None:
             task.switch_log.extend(kernel.force_switches(index))
             task._update_mask()
 
-        return StepCheck(sync=sync, sense=sense if force_sensor is not None else None,
-                         switched=switched)
+        feedback = force_sensor is not None or observer is not None
+        return StepCheck(sync=sync, sense=sense if feedback else None, switched=switched,
+                         pull=None if observer is None else pull)
 
 
 _register_frame_tasks()

@@ -24,6 +24,7 @@
 #include <pinocchio/algorithm/center-of-mass.hpp>
 #include <pinocchio/algorithm/centroidal.hpp>
 #include <pinocchio/algorithm/compute-all-terms.hpp>
+#include <pinocchio/algorithm/rnea.hpp>
 #include <pinocchio/algorithm/frames.hpp>
 #include <pinocchio/algorithm/jacobian.hpp>
 #include <pinocchio/algorithm/joint-configuration.hpp>
@@ -594,6 +595,9 @@ struct ForceTask : FrameTask {
     Mask6 in_force = Mask6::Zero();
     Vec6 integral = Vec6::Zero(), switch_time = Vec6::Zero(), switch_force = Vec6::Zero();
     Vec6 desired = Vec6::Zero(), commanded = Vec6::Zero(), measured = Vec6::Zero();
+    // the momentum observer's (feedback: observer; MomentumObserver.reset's attributes, nv
+    // each; started as 0 / 1)
+    Vec obs_started, obs_integral, obs_r, obs_p0, obs_state_term;
   };
   struct Switch {  // an entry of ForceTask.switch_log
     double t;
@@ -605,7 +609,14 @@ struct ForceTask : FrameTask {
   Vec6 force_kp = Vec6::Zero(), force_ki = Vec6::Zero(), damping = Vec6::Zero();
   Vec6 integral_limit = Vec6::Zero(), force_limit = Vec6::Zero();
   double motion_compensation = 0.0;
-  int sensor_slot = -1;  // frame slot of the F/T sensor's site; -1: no feedback
+  int sensor_slot = -1;  // frame slot of the F/T sensor's site; -1: no F/T feedback
+  // feedback: observer (wbc.estimation.MomentumObserver on the joint torque readings)
+  bool observer = false;
+  Vec observer_gain;  // K_O [1/s] per joint
+  Vec joint_torques;  // τ measured over the last period (nv, 0 on unactuated rows), from Python
+  std::unique_ptr<pinocchio::Data> observer_data;  // the observer's own Data, as in Python
+  Vec p_, JR_;
+  Mat coriolis_;
   bool torque_sensor = false;
   double tool_mass = 0.0;
   Vec3 tool_com = Vec3::Zero();
@@ -625,6 +636,34 @@ struct ForceTask : FrameTask {
     rows = {0, 1, 2, 3, 4, 5};  // re-selected by compute
     FrameTask::setup(layout);
     n_cols = layout.n;
+    if (observer) observer_data = std::make_unique<pinocchio::Data>(layout.model);
+  }
+
+  bool feedback() const { return sensor_slot >= 0 || observer; }
+
+  // MomentumObserver.update at (q, v) with the torques τ of the period that just ended:
+  //   integral += (τ + Cᵀ v − g + r)|previous · dt,   r = K_O (M v − p0 − integral),
+  // then ForceTask._observer_wrench: F_m = −(J Jᵀ + λ² I)⁻¹ J r (λ = 1e-3, world axes = task
+  // axes here), the robot's wrench on its environment
+  void observe(StepContext& ctx, const FrameSlot& f) {
+    State& s = state;
+    const pinocchio::Model& model = ctx.robot.model;
+    p_.noalias() = ctx.robot.M * ctx.v;
+    if (s.obs_started[0] == 0.0) {
+      s.obs_p0 = p_;
+      s.obs_started[0] = 1.0;
+    } else {
+      s.obs_integral += (joint_torques + s.obs_state_term + s.obs_r) * ctx.dt;
+    }
+    coriolis_ = pinocchio::computeCoriolisMatrix(model, *observer_data, ctx.q, ctx.v);
+    const Vec& g = pinocchio::computeGeneralizedGravity(model, *observer_data, ctx.q);
+    s.obs_r = observer_gain.cwiseProduct(p_ - s.obs_p0 - s.obs_integral);
+    s.obs_state_term.noalias() = coriolis_.transpose() * ctx.v;
+    s.obs_state_term -= g;
+    Eigen::Matrix<double, 6, 6> JJt = f.J * f.J.transpose();
+    JJt.diagonal().array() += 1e-6;  // λ² (wrench_from_joint_torque's damping 1e-3)
+    JR_.noalias() = f.J * s.obs_r;
+    s.measured = -JJt.partialPivLu().solve(Vec6(JR_));
   }
 
   // ForceTask.measured_wrench: the robot's wrench on its environment about the frame's origin,
@@ -676,7 +715,8 @@ struct ForceTask : FrameTask {
     Robot& robot = ctx.robot;
     const FrameSlot& f = robot.frame(slot);
     State& s = state;
-    measure(robot, robot.data->oMf[f.id].translation());
+    if (observer) observe(ctx, f);
+    else measure(robot, robot.data->oMf[f.id].translation());
     switch_modes(ctx.t);
     mask = motion_axes && !s.in_force;
     // desired_wrench
@@ -687,7 +727,7 @@ struct ForceTask : FrameTask {
                  min_jerk(ctx.t, s.switch_time[i], ramp_time).s * (reference[i] - s.switch_force[i]);
     // generalized_force (the twist in task axes is the world twist: R_t = I)
     Vec6 command = F_d - damping.cwiseProduct(f.velocity);
-    if (sensor_slot >= 0) {
+    if (feedback()) {
       Vec6 error;
       for (int i = 0; i < 6; ++i)
         error[i] = std::isfinite(s.measured[i]) ? F_d[i] - s.measured[i] : 0.0;
@@ -2214,6 +2254,21 @@ class Kernel {
     t.tool_com = tool_com;
   }
 
+  // feedback: observer, gain K_O per joint (the state views come with force_views)
+  void set_force_observer(int task, const Vec& gain) {
+    auto& t = task_as<ForceTask>(task);
+    const int nv = robot_.model.nv;
+    if (gain.size() != nv)
+      throw std::invalid_argument("observer gain: expected " + std::to_string(nv) + " values");
+    t.observer = true;
+    t.observer_gain = gain;
+    t.joint_torques = Vec::Zero(nv);
+    for (Vec* x : {&t.state.obs_integral, &t.state.obs_r, &t.state.obs_p0,
+                   &t.state.obs_state_term})
+      *x = Vec::Zero(nv);
+    t.state.obs_started = Vec::Zero(1);
+  }
+
   void set_force_switching(int task, double contact_threshold, double release_threshold,
                            double ramp_time) {
     auto& t = task_as<ForceTask>(task);
@@ -2241,6 +2296,17 @@ class Kernel {
     out["measured"] = vec(s.measured);
     out["reference"] = vec(t.reference);
     out["reading"] = vec(t.reading);
+    if (t.observer) {
+      auto dyn = [&](Vec& x) {
+        return py::array_t<double>({x.size()}, {sizeof(double)}, x.data(), self);
+      };
+      out["joint_torques"] = dyn(t.joint_torques);
+      out["obs_started"] = dyn(s.obs_started);
+      out["obs_integral"] = dyn(s.obs_integral);
+      out["obs_r"] = dyn(s.obs_r);
+      out["obs_p0"] = dyn(s.obs_p0);
+      out["obs_state_term"] = dyn(s.obs_state_term);
+    }
     return out;
   }
 
@@ -2566,6 +2632,7 @@ PYBIND11_MODULE(_kernel, m) {
       .def("set_force_law", &Kernel::set_force_law)
       .def("set_force_sensor", &Kernel::set_force_sensor)
       .def("set_force_switching", &Kernel::set_force_switching)
+      .def("set_force_observer", &Kernel::set_force_observer)
       .def("force_views",
            [](py::object self, int task) { return self.cast<Kernel&>().force_views(task, self); })
       .def("force_switches", &Kernel::force_switches)
