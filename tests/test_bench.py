@@ -131,3 +131,19 @@ def test_run_cases_structure_and_exponent():
     fake = [bench.BenchResult(f"chain{n}", "weighted", 2, "proxsuite", n, 5, 0,
                               {"total": (3.0 * n ** 1.5, 0.0, 0.0)}) for n in (7, 14, 28)]
     assert bench.fit_exponent(fake, "weighted", "proxsuite") == pytest.approx(1.5)
+
+
+def test_scenario_steps_runs_compiled_where_it_compiles(capsys):
+    """benchmarks/scenario_steps.py: the compiled backend for a stack the kernel covers, the
+    Python path (named in the table) for the analytic OSC, which it does not."""
+    sys.path.insert(0, str(bench.ROOT / "benchmarks"))
+    import scenario_steps
+
+    rows = scenario_steps.measure([bench.ROOT / "scenarios" / "two_link_wall.yaml"], quick=True)
+    assert [(r["case"], r["backend"], r["passed"]) for r in rows] == [
+        ("two_link_wall", "compiled", True), ("two_link_wall[compiled]", "compiled", True)]
+    assert all(r["p50"] > 0 and r["p99"] >= r["p50"] and r["rtf"] > 0 for r in rows)
+    path = bench.ROOT / "scenarios" / "wam_nullspace.yaml"
+    assert scenario_steps.main([str(path), "--quick"]) == 0
+    out = capsys.readouterr().out
+    assert "wam_nullspace[osc]" in out and "python" in out and "# 3/3 passed" in out
