@@ -185,8 +185,9 @@ class StepCheck(NamedTuple):
     switched: Callable[[], None] | None = None
 
 
-#: task class → function(build, index, task) that adds the task to the kernel and returns a
-#: `StepCheck` (or None); raises NotCompilableError for what the kernel cannot do
+#: task class → function(build, index, task) that adds the task to the kernel as exactly one
+#: kernel task, whose kernel index is ``index``, and returns a `StepCheck` (or None); it raises
+#: NotCompilableError for what the kernel cannot do, before adding anything
 Compiler = Callable[[Build, int, Any], StepCheck | None]
 _COMPILERS: dict[type, Compiler] = {}
 
