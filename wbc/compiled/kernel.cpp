@@ -616,7 +616,6 @@ struct ForceTask : FrameTask {
   Vec joint_torques;  // τ measured over the last period (nv, 0 on unactuated rows), from Python
   std::unique_ptr<pinocchio::Data> observer_data;  // the observer's own Data, as in Python
   Vec p_, JR_;
-  Mat coriolis_;
   bool torque_sensor = false;
   double tool_mass = 0.0;
   Vec3 tool_com = Vec3::Zero();
@@ -655,10 +654,10 @@ struct ForceTask : FrameTask {
     } else {
       s.obs_integral += (joint_torques + s.obs_state_term + s.obs_r) * ctx.dt;
     }
-    coriolis_ = pinocchio::computeCoriolisMatrix(model, *observer_data, ctx.q, ctx.v);
+    const Mat& C = pinocchio::computeCoriolisMatrix(model, *observer_data, ctx.q, ctx.v);
     const Vec& g = pinocchio::computeGeneralizedGravity(model, *observer_data, ctx.q);
     s.obs_r = observer_gain.cwiseProduct(p_ - s.obs_p0 - s.obs_integral);
-    s.obs_state_term.noalias() = coriolis_.transpose() * ctx.v;
+    s.obs_state_term.noalias() = C.transpose() * ctx.v;
     s.obs_state_term -= g;
     Eigen::Matrix<double, 6, 6> JJt = f.J * f.J.transpose();
     JJt.diagonal().array() += 1e-6;  // λ² (wrench_from_joint_torque's damping 1e-3)
@@ -2297,15 +2296,12 @@ class Kernel {
     out["reference"] = vec(t.reference);
     out["reading"] = vec(t.reading);
     if (t.observer) {
-      auto dyn = [&](Vec& x) {
-        return py::array_t<double>({x.size()}, {sizeof(double)}, x.data(), self);
-      };
-      out["joint_torques"] = dyn(t.joint_torques);
-      out["obs_started"] = dyn(s.obs_started);
-      out["obs_integral"] = dyn(s.obs_integral);
-      out["obs_r"] = dyn(s.obs_r);
-      out["obs_p0"] = dyn(s.obs_p0);
-      out["obs_state_term"] = dyn(s.obs_state_term);
+      out["joint_torques"] = view(t.joint_torques, self, true);
+      out["obs_started"] = view(s.obs_started, self, true);
+      out["obs_integral"] = view(s.obs_integral, self, true);
+      out["obs_r"] = view(s.obs_r, self, true);
+      out["obs_p0"] = view(s.obs_p0, self, true);
+      out["obs_state_term"] = view(s.obs_state_term, self, true);
     }
     return out;
   }
