@@ -16,6 +16,19 @@ A lower level therefore searches only where every higher level keeps its optimum
 change a higher one's result. When Z has no column left, the remaining levels cannot act
 and are skipped.
 
+Pinned rows. Below level 1, z = 0 lies on every bound the levels above left active, and
+such rows can pin z: rows of opposite sense (in one dimension z ≥ 0 and z ≤ 0) leave a
+feasible set that is a point, or a face, of lower dimension. These implicit equalities
+are found exactly: a row i active at z = 0 (sense σ_i, σ_i c_i z ≥ 0 near 0) holds with
+equality on the whole feasible set iff some λ ≥ 0 gives σ_i c_i + Σ_{j≠i} λ_j σ_j c_j = 0
+(Stiemke's alternative over the tangent cone at 0; a non-negative least-squares residual
+of zero). When the level needs the solver, those rows are eliminated like equalities
+(Z ← Z null(C_pinned Z)) before it is called. Nothing changes in exact arithmetic (every
+feasible z already has C_pinned Z z = 0); without it, an active-set solver is handed a
+degenerate vertex, and quadprog declared such a problem inconsistent whenever its rounding
+put its iterate 1e-15 outside one of the rows: on AMD EPYC it did at 2 of the 3 states of
+tests/test_formulations.py (level 2 "not found"), on Intel it did not.
+
 Singular configurations (`wbc.formulations.base`, ``singularity``): a task with directions
 u_i of kinematic gain g_i < ε asks there only its damped-least-squares correction about the
 level's starting point x₀ (target b̂, weight W_λ), and its level freezes only the rows U_wᵀ A
@@ -74,6 +87,10 @@ FROZEN_ROW_TOLERANCE = 1e-4
 FEASIBILITY_TOLERANCE = 1e-9
 #: largest violation of the level-0 equalities that still counts as consistent
 EQUALITY_TOLERANCE = 1e-6
+#: a row whose bound is within this of z = 0 (relative to max(1, |bound|)) is active there
+ACTIVE_TOLERANCE = 1e-6
+#: relative residual below which an active row is a non-negative combination's negative
+PINNED_TOLERANCE = 1e-8
 
 
 def null_space(A: np.ndarray) -> np.ndarray:
@@ -130,7 +147,8 @@ class HierarchicalQP(Formulation):
         return Solution(tau=tau, x=x0, ok=solved == len(terms.levels), status=status,
                         levels_solved=solved, damped=damped)
 
-    def _solve_level(self, k, model, layout, level, x0, Z, C, l, u, handed_down):
+    def _solve_level(self, k, model, layout, level, x0, Z, C, l, u, handed_down,
+                     restricted: bool = False):
         r = Z.shape[1]
         costs = [task_cost(model, layout, task, t, self.metric, self.singularity, x0)
                  for task, t in level if t.equality]
@@ -178,6 +196,18 @@ class HierarchicalQP(Formulation):
                 reach <= uz + FEASIBILITY_TOLERANCE):
             z = z_free[:r]
         else:
+            if k > 0 and not restricted and C.shape[0]:
+                offset = C @ x0
+                pinned = pinned_rows(C @ Z, l - offset, u - offset)
+                if pinned.size:  # eliminate them, then pose the level again
+                    P = C[pinned] @ Z  # (may have more rows than columns: by the SVD)
+                    sv, Vt = np.linalg.svd(P)[1:]
+                    rank = int(np.sum(sv > RANK_TOLERANCE * max(sv[0], 1.0)))
+                    Z = Z @ Vt[rank:].T
+                    if Z.shape[1] == 0:  # pinned to z = 0: this level (and those below) cannot act
+                        return x0, Z, C, l, u, _handed_down(costs, layout.n)
+                    return self._solve_level(k, model, layout, level, x0, Z, C, l, u,
+                                             handed_down, restricted=True)
             result = self._solver(k).solve(H, g, np.zeros((0, nz)), np.zeros(0),
                                            Cz, lz, uz)
             if not result.ok:
@@ -199,6 +229,34 @@ class HierarchicalQP(Formulation):
         reached = C @ x
         return (x, Z, C, np.minimum(l, reached), np.maximum(u, reached),
                 _handed_down(costs, layout.n))
+
+
+def pinned_rows(C: np.ndarray, l: np.ndarray, u: np.ndarray) -> np.ndarray:
+    """Indices of the rows of l ≤ C z ≤ u that hold with equality on the whole feasible set,
+    given that z = 0 is feasible (the implicit equalities; see the module docstring).
+
+    Row i active at 0 in sense σ_i (σ = +1 at its lower bound, −1 at its upper) is pinned iff
+    min_{λ ≥ 0} ‖σ_i c_i + Σ_{j≠i} λ_j σ_j c_j‖ ≤ `PINNED_TOLERANCE` ‖c_i‖ over the other
+    active rows j.
+    """
+    from scipy.optimize import nnls
+
+    lower = np.flatnonzero(l >= -ACTIVE_TOLERANCE * np.maximum(1.0, np.abs(l)))
+    upper = np.flatnonzero(u <= ACTIVE_TOLERANCE * np.maximum(1.0, np.abs(u)))
+    rows = np.concatenate([lower, upper])
+    if rows.size < 2:
+        return np.zeros(0, dtype=int)
+    directed = np.vstack([C[lower], -C[upper]])  # σ_i c_i
+    norms = np.linalg.norm(directed, axis=1)
+    pinned = []
+    for i in range(rows.size):
+        if norms[i] == 0.0:
+            continue
+        others = np.delete(directed, i, axis=0)
+        residual = nnls(others.T, -directed[i])[1]
+        if residual <= PINNED_TOLERANCE * norms[i]:
+            pinned.append(rows[i])
+    return np.unique(np.asarray(pinned, dtype=int))
 
 
 def _handed_down(costs: list[TaskCost], n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
