@@ -6,6 +6,8 @@ Exit codes (every command):
 - 1: some threshold failed (``run``, ``check``);
 - 2: bad input: a `ConfigError` (file, line, key path, what was found, what is allowed), a
   missing file, an unknown option value. The one-line message goes to stderr, never a traceback.
+- 3: an internal error (a bug in wbc, not in the input): one line asking for a report; the
+  traceback with ``--traceback`` or ``WBC_TRACEBACK=1``.
 
 ``wbc check`` and the regression tests (tests/test_regression.py) run a scenario through the
 same function, `run_case`, so a scenario passes in CI exactly when it passes on the command line.
@@ -14,7 +16,9 @@ same function, `run_case`, so a scenario passes in CI exactly when it passes on 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import math
+import os
 import sys
 import time
 from collections.abc import Callable, Sequence
@@ -23,6 +27,7 @@ from pathlib import Path
 from typing import TextIO
 
 from wbc.config import (
+    MAX_RECORDED_STEPS,
     SCENARIO_KEYS,
     ConfigError,
     check_stack,
@@ -33,7 +38,7 @@ from wbc.config import (
 )
 from wbc.scenario import RunResult, Scenario, run
 
-EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
+EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_INTERNAL = 0, 1, 2, 3
 
 #: metrics measured in wall time: they differ between identical runs
 TIMING_METRICS = ("controller.step_median_us", "controller.step_p99_us", "controller.step_max_us")
@@ -98,7 +103,7 @@ def run_case(path: Path, variant: str | None = None, *, settings: Sequence[str] 
     """
     wall0 = time.perf_counter()
     scenario = load_scenario(Path(path), variant, list(settings), formulation, solver,
-                             duration, seed, quick=quick)
+                             duration, seed, quick=quick, max_steps=MAX_RECORDED_STEPS)
     logger = None
     if rrd is not None:
         from wbc.log import RerunLogger
@@ -181,18 +186,38 @@ def _progress_for(name: str, duration: float, quiet: bool) -> Progress | None:
     return p if p.enabled and not quiet else None
 
 
+def rerun_disabled() -> bool:
+    """True when the environment's ``RERUN`` (rerun's own switch) turns recording off."""
+    return os.environ.get("RERUN", "").strip().lower() in ("off", "0", "false", "no")
+
+
 def cmd_run(args: argparse.Namespace) -> int:
     paths = [Path(p) for p in args.scenarios]
+    if not (math.isfinite(args.log_rate) and args.log_rate > 0):
+        raise ConfigError("--log-rate", None, "", f"found {args.log_rate:g}; expected a "
+                          "number of frames per second > 0 (at most one per control step is "
+                          "recorded)")
     todo: list[tuple[Path, str | None]] = []
     for p in paths:
+        validate_file(p)  # every variant of the file, not only the one that runs
         if args.all_variants:
             todo.extend(cases([p]))
         elif args.variant:
             todo.append((p, args.variant))
         else:
-            scenario_variants(p)  # validates the file's top level early
             todo.append((p, None))
+    rrd = args.rrd
+    if rrd is not None and rerun_disabled():
+        print(f"warning: RERUN={os.environ['RERUN']} in the environment turns rerun off: "
+              f"--rrd {rrd} is not written (unset RERUN to record)", file=sys.stderr)
+        rrd = None
     many = len(todo) > 1
+    if args.quiet:  # nothing on the terminal: the exit code (and --out) say the result
+        import logging
+        import warnings
+
+        logging.getLogger("wbc").setLevel(logging.CRITICAL + 1)
+        warnings.simplefilter("ignore")
     outcomes = []
     for path, variant in todo:
         name = case_name(path, variant)
@@ -202,7 +227,7 @@ def cmd_run(args: argparse.Namespace) -> int:
         out = run_case(
             path, variant, settings=args.set or [], formulation=args.formulation,
             solver=args.solver, duration=args.duration, seed=args.seed,
-            rrd=_numbered(args.rrd, name, many), plot=_numbered(args.plot, name, many),
+            rrd=_numbered(rrd, name, many), plot=_numbered(args.plot, name, many),
             log_rate_hz=args.log_rate, progress=bar)
         if bar:
             bar.done()
@@ -291,18 +316,19 @@ def file_kind(path: Path) -> str:
 
 
 def validate_file(path: Path) -> str:
-    """Check a stack or scenario file (every variant built, nothing run); the OK line.
+    """Check a stack or scenario file; the OK line. Raises `ConfigError` on the first mistake.
 
-    Raises `ConfigError` on the first mistake.
+    A scenario's base and every variant are built, every name resolved against the robot and
+    the plant, and each dry-run for a few control steps (`wbc.config.load_scenario`'s
+    ``dry_run``: metric providers see the plant, thresholds name metrics that exist).
     """
     path = Path(path)
     if file_kind(path) == "stack":
         tasks = check_stack(path)
         return f"{path}: OK (stack, {len(tasks)} tasks)"
     variants = scenario_variants(path)
-    load_scenario(path)
-    for v in variants:
-        load_scenario(path, v)
+    for v in [None, *variants]:
+        load_scenario(path, v, max_steps=MAX_RECORDED_STEPS, dry_run=True)
     extra = f" + {len(variants)} variant{'s' * (len(variants) != 1)}" if variants else ""
     return f"{path}: OK (scenario{extra})"
 
@@ -327,23 +353,42 @@ def describe_file(path: Path) -> str:
         return f"(invalid: {exc})"
 
 
+def _fit(text: str, width: int) -> str:
+    """``text`` cut to ``width`` characters (an ellipsis marks the cut)."""
+    return text if len(text) <= width else text[:max(width - 1, 0)].rstrip() + "…"
+
+
 def cmd_list(args: argparse.Namespace) -> int:
+    """One line per scenario and stack (name, description cut to the terminal's width), the
+    scenario's variants on wrapped lines below it."""
+    import shutil
+    import textwrap
+
+    width = max(shutil.get_terminal_size((80, 24)).columns, 40)
     base = project_root()
-    rows = []
-    for p in scenario_files(base):
-        try:
-            variants = scenario_variants(p)
-        except ConfigError:
-            variants = []
-        name = p.stem + (f" [{', '.join(variants)}]" if variants else "")
-        rows.append(["scenario", name, describe_file(p)])
-    for p in stack_files(base):
-        try:
-            description, _ = load_stack(p)
-        except ConfigError as exc:
-            description = f"(invalid: {exc})"
-        rows.append(["stack", p.stem, description])
-    print(table(rows, ["kind", "name", "description"]))
+    scenarios, stacks = scenario_files(base), stack_files(base)
+    name_width = min(max((len(p.stem) for p in scenarios + stacks), default=0), width // 2)
+    lines = []
+    for title, paths in (("scenarios", scenarios), ("task stacks", stacks)):
+        lines.append(f"{title}:")
+        for p in paths:
+            variants: list[str] = []
+            if paths is scenarios:
+                with contextlib.suppress(ConfigError):  # an invalid file: listed, no variants
+                    variants = scenario_variants(p)
+                description = describe_file(p)
+            else:
+                try:
+                    description = load_stack(p)[0]
+                except ConfigError as exc:
+                    description = f"(invalid: {exc})"
+            head = f"  {p.stem:<{name_width}}  "
+            lines.append(head + _fit(" ".join(str(description).split()), width - len(head)))
+            if variants:
+                lines.extend(textwrap.wrap(", ".join(variants), width,
+                                           initial_indent=" " * 4 + "variants: ",
+                                           subsequent_indent=" " * 14))
+    print("\n".join(lines))
     return EXIT_OK
 
 
@@ -388,7 +433,10 @@ class _Parser(argparse.ArgumentParser):
 
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="wbc", description="Whole-body control scenarios: run, check, "
-                     "validate, list. Exit codes: 0 pass, 1 a threshold failed, 2 bad input.")
+                     "validate, list. Exit codes: 0 pass, 1 a threshold failed, 2 bad input, "
+                     "3 internal error.")
+    parser.add_argument("--traceback", action="store_true",
+                        help="on an internal error (exit 3), print its traceback")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     p = sub.add_parser("run", help="run scenarios headless and print their metrics",
@@ -468,8 +516,13 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+#: where to report an internal error
+ISSUES = "the wbc issue tracker"
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
+    traceback_wanted = args.traceback or os.environ.get("WBC_TRACEBACK", "") not in ("", "0")
     try:
         return args.func(args)
     except ConfigError as exc:
@@ -481,6 +534,16 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130
+    except Exception as exc:  # a bug in wbc, not a mistake of the input
+        if traceback_wanted:
+            import traceback
+
+            traceback.print_exc()
+        where = "" if traceback_wanted else " (--traceback or WBC_TRACEBACK=1 shows where)"
+        print(f"internal error: {type(exc).__name__}: {exc}. This is a bug in wbc, not in "
+              f"your input: please report it to {ISSUES} with the command and its files"
+              f"{where}", file=sys.stderr)
+        return EXIT_INTERNAL
 
 
 if __name__ == "__main__":

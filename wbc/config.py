@@ -15,6 +15,7 @@ names them, then from each parent directory in turn; the first match wins.
 
 from __future__ import annotations
 
+import difflib
 import inspect
 import itertools
 import math
@@ -59,10 +60,25 @@ class ConfigError(ValueError):
 
 # ---------------------------------------------------------------------------- YAML with lines
 class _Map(dict):
-    """A YAML mapping that remembers the line of each key."""
+    """A YAML mapping that remembers the line of each key.
+
+    ``replace`` is set by the tag ``!replace``: merged over another mapping (a variant, a
+    ``--set``), it replaces it wholesale instead of key by key.
+    """
 
     lines: dict[str, int]
     line: int
+    replace: bool = False
+
+
+class _Delete:
+    """The value of a key tagged ``!delete``: merging removes the inherited key."""
+
+    def __repr__(self) -> str:
+        return "!delete"
+
+
+DELETE = _Delete()
 
 
 class _Seq(list):
@@ -75,16 +91,32 @@ class _Loader(yaml.SafeLoader):
 
 
 def _construct_mapping(loader: _Loader, node: yaml.MappingNode) -> _Map:
-    out = _Map()
+    """A mapping with its lines; YAML merge keys (``<<: *anchor``) supported.
+
+    The keys merged in come first and may be overridden by the mapping's own keys (as the
+    YAML merge-key specification says); a key written twice in the mapping itself is an error.
+    """
+    merge_keys = [k for k, _ in node.value if k.tag == "tag:yaml.org,2002:merge"]
+    own = len(node.value) - len(merge_keys)
+    try:
+        loader.flatten_mapping(node)
+    except yaml.constructor.ConstructorError:
+        raise ConfigError(loader.name, merge_keys[0].start_mark.line + 1, "<<",
+                          "a merge key takes an alias of a mapping (<<: *name) or a list of "
+                          "them") from None
+    merged = len(node.value) - own
+    out, own_keys = _Map(), set()
     out.lines, out.line = {}, node.start_mark.line + 1
-    for key_node, value_node in node.value:
+    for index, (key_node, value_node) in enumerate(node.value):
         key = loader.construct_object(key_node, deep=True)
         if not isinstance(key, str):
             raise ConfigError(loader.name, key_node.start_mark.line + 1, "",
                               f"found key {key!r}; keys must be strings")
-        if key in out:
-            raise ConfigError(loader.name, key_node.start_mark.line + 1, key,
-                              "duplicate key")
+        if index >= merged:
+            if key in own_keys:
+                raise ConfigError(loader.name, key_node.start_mark.line + 1, key,
+                                  "duplicate key")
+            own_keys.add(key)
         out[key] = loader.construct_object(value_node, deep=True)
         out.lines[key] = key_node.start_mark.line + 1
     return out
@@ -96,8 +128,41 @@ def _construct_sequence(loader: _Loader, node: yaml.SequenceNode) -> _Seq:
     return out
 
 
+def _construct_replace(loader: _Loader, node: yaml.Node) -> Any:
+    """``!replace {…}``: a mapping that replaces, when merged, instead of merging key by key."""
+    if isinstance(node, yaml.MappingNode):
+        out = _construct_mapping(loader, node)
+        out.replace = True
+        return out
+    if isinstance(node, yaml.SequenceNode):
+        return _construct_sequence(loader, node)
+    # a scalar replaces anyway: read it as if untagged
+    tag = loader.resolve(yaml.ScalarNode, node.value, (True, False))
+    return loader.construct_object(yaml.ScalarNode(tag, node.value, node.start_mark,
+                                                   node.end_mark, node.style))
+
+
+def _construct_delete(loader: _Loader, node: yaml.Node) -> _Delete:
+    if not isinstance(node, yaml.ScalarNode) or node.value not in ("", "~", "null"):
+        raise ConfigError(loader.name, node.start_mark.line + 1, "",
+                          "!delete takes no value (write `key: !delete`)")
+    return DELETE
+
+
 _Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
 _Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_SEQUENCE_TAG, _construct_sequence)
+_Loader.add_constructor("!replace", _construct_replace)
+_Loader.add_constructor("!delete", _construct_delete)
+# YAML 1.2 booleans: only true and false (PyYAML, YAML 1.1, also reads yes/no/on/off as
+# booleans; here they stay strings, and a boolean key given one says why it is refused)
+_Loader.yaml_implicit_resolvers = {
+    first: [(tag, rx) for tag, rx in resolvers if tag != "tag:yaml.org,2002:bool"]
+    for first, resolvers in yaml.SafeLoader.yaml_implicit_resolvers.items()}
+_Loader.add_implicit_resolver("tag:yaml.org,2002:bool",
+                              re.compile(r"^(?:true|True|TRUE|false|False|FALSE)$"),
+                              list("tTfF"))
+#: YAML 1.1 booleans, strings in YAML 1.2
+YAML11_BOOLEANS = {"yes", "no", "on", "off", "y", "n"}
 # YAML 1.2 floats: PyYAML (YAML 1.1) reads 1e-9 and 1e3 (no dot, or no exponent sign) as strings
 _Loader.add_implicit_resolver(
     "tag:yaml.org,2002:float",
@@ -109,9 +174,16 @@ def load_yaml(path: Path) -> Any:
     if not path.is_file():
         raise ConfigError(path, None, "", "file not found")
     try:
-        text = path.read_text()
+        raw = path.read_bytes()
     except OSError as exc:
         raise ConfigError(path, None, "", f"cannot read: {exc.strerror}") from None
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = raw[:exc.start].count(b"\n") + 1
+        column = exc.start - (raw.rfind(b"\n", 0, exc.start) + 1) + 1
+        raise ConfigError(path, line, "", f"not UTF-8 text: byte 0x{raw[exc.start]:02x} at "
+                          f"column {column}; save the file as UTF-8") from None
     loader = _Loader(text)
     loader.name = str(path)
     try:
@@ -142,7 +214,11 @@ class Node:
         return ConfigError(self.file, self.line, self.path, message)
 
     def fail(self, expected: str) -> ConfigError:
-        return self.error(f"found {_show(self.value)}; expected {expected}")
+        hint = ""
+        if (isinstance(self.value, str) and self.value.lower() in YAML11_BOOLEANS
+                and "true or false" in expected):
+            hint = " (files are YAML 1.2: write true or false)"
+        return self.error(f"found {_show(self.value)}; expected {expected}{hint}")
 
     # -- mappings
     def mapping(self, allowed: set[str] | None = None, required: set[str] = frozenset()
@@ -153,7 +229,8 @@ class Node:
             for key in self.value:
                 if key not in allowed:
                     raise self.child(key).error(
-                        f"unknown key; allowed here: {', '.join(sorted(allowed))}")
+                        f"unknown key; allowed here: {', '.join(sorted(allowed))}"
+                        f"{did_you_mean(key, allowed)}")
         for key in sorted(required):
             if key not in self.value:
                 raise self.error(f"missing required key {key!r}")
@@ -210,7 +287,7 @@ class Node:
         if not isinstance(self.value, str):
             raise self.fail("a string" if not choices else f"one of {', '.join(choices)}")
         if choices is not None and self.value not in choices:
-            raise self.fail(f"one of {', '.join(choices)}")
+            raise self.fail(f"one of {', '.join(choices)}{did_you_mean(self.value, choices)}")
         return self.value
 
     def boolean(self) -> bool:
@@ -226,6 +303,12 @@ class Node:
         if size is not None and len(items) != size:
             raise self.fail(expected)
         return np.array([n.number(minimum) for n in items])
+
+
+def did_you_mean(word: Any, choices: Any) -> str:
+    """``; did you mean 'x'?`` for a near miss among ``choices``, else ``""``."""
+    close = difflib.get_close_matches(str(word), [str(c) for c in choices], n=1, cutoff=0.7)
+    return f"; did you mean {close[0]!r}?" if close else ""
 
 
 def _show(value: Any) -> str:
@@ -262,9 +345,21 @@ def resolve_path(node: Node) -> Path:
 STACK_KEYS = {"description", "tasks"}
 
 
+def _kind_of(path: Path) -> str:
+    """'scenario' for a mapping that names a robot and no tasks, else 'stack'."""
+    data = root(path).value
+    return ("scenario" if isinstance(data, dict) and "robot" in data and "tasks" not in data
+            else "stack")
+
+
 def load_stack(path: Path) -> tuple[str, list[Node]]:
     """The description and the task entries of a stack file, unbuilt."""
-    doc = root(path).mapping(STACK_KEYS, {"tasks"})
+    doc = root(path)
+    if isinstance(doc.value, dict) and "robot" in doc.value and "tasks" not in doc.value:
+        raise doc.child("robot").error("this is a scenario, not a task stack: give a file "
+                                       "of tasks/ (with 'tasks:') here")
+    doc.mapping(STACK_KEYS, {"tasks"})
+    _no_delete_left(doc)
     description = doc.child("description").string() if doc.has("description") else ""
     entries = doc.child("tasks").sequence()
     if not entries:
@@ -306,8 +401,10 @@ def build_task(entry: Node, model: RobotModel, override: Node | None = None) -> 
             if key == "type":
                 continue
             if key not in params:
+                hint = (" (a task's name is fixed by its stack)" if key == "name"
+                        else did_you_mean(key, allowed))
                 raise node.error(f"unknown key for a {type_name} task; allowed: "
-                                 f"{', '.join(sorted(allowed))}")
+                                 f"{', '.join(sorted(allowed))}{hint}")
             values[key] = _convert(node, params[key][0], key, model)
     missing = [k for k, (_, d) in params.items() if d is inspect.Parameter.empty
                and k not in values]
@@ -316,18 +413,28 @@ def build_task(entry: Node, model: RobotModel, override: Node | None = None) -> 
     try:
         task = cls(**values)
     except ValueError as exc:
-        raise entry.error(str(exc)) from None
+        message = str(exc)
+        # point at the key the message names (the scenario's override before the stack)
+        named = [k for k in values if re.search(rf"\b{re.escape(k)}\b", message)]
+        raise _source_of(sources, named).error(message) from None
     try:
         _check_task_names(task, model)
     except ModelError as exc:
         key = getattr(exc, "wbc_key", None)
-        node = entry
-        for source in reversed(sources):  # the override wins: point at it
-            if key is not None and source.has(key):
-                node = source.child(key)
-                break
-        raise node.error(str(exc).split(": ", 1)[-1]) from None
+        known = model.keyframes if key == "target" else model.frame_names()
+        raise _source_of(sources, [key] if key else []).error(
+            str(exc).split(": ", 1)[-1] + did_you_mean(getattr(task, key), known)) from None
     return task
+
+
+def _source_of(sources: list[Node], keys: list[str]) -> Node:
+    """The node that set one of ``keys``: the last source (the scenario's override) that sets
+    any, the first of them it sets; else the first source (the stack's entry) as a whole."""
+    for source in reversed(sources):
+        for key in keys:
+            if source.has(key):
+                return source.child(key)
+    return sources[0]
 
 
 def check_stack(path: Path) -> list[Task]:
@@ -411,7 +518,8 @@ def build_stack(entries: list[Node], model: RobotModel,
         for name, node in overrides.items():
             if name not in names:
                 raise node.error(f"no task {name!r} in the stack; it has: "
-                                 f"{', '.join(sorted(str(n) for n in names))}")
+                                 f"{', '.join(sorted(str(n) for n in names))}"
+                                 f"{did_you_mean(name, names)}")
     for entry in entries:
         entry.mapping(None, {"name", "type"})
         name = entry.child("name").string()
@@ -461,6 +569,10 @@ def _rotation(node: Node, initial: np.ndarray) -> np.ndarray:
     key = next(iter(node.value))
     v = node.child(key).vector(4 if key == "quat_wxyz" else 3)
     if key == "rpy":
+        if np.any(np.abs(v) > 2 * np.pi):  # no angle needs more than a turn: degrees
+            raise node.child(key).error(
+                f"found {[float(f'{x:g}') for x in v]}, angles beyond 2π rad (a full turn): "
+                f"these look like degrees; write rpy_deg: […] for degrees, rpy in radians")
         return refs.rotation_from_rpy(v)
     if key == "rpy_deg":
         return refs.rotation_from_rpy(np.deg2rad(v))
@@ -545,7 +657,7 @@ def build_pose_reference(node: Node, task: FrameTask, model: RobotModel,
     if node.has("type"):
         kind = node.child("type").string((*TRAJECTORY_KEYS, "pose_waypoints"))
         if kind == "pose_waypoints":
-            return _pose_waypoints(node, p0, R0)
+            return _pose_waypoints(node, task, p0, R0)
         if "linear" not in task.components:
             raise node.child("type").error(
                 f"task {task.name!r} controls orientation only; give 'orientation' instead")
@@ -559,14 +671,20 @@ def build_pose_reference(node: Node, task: FrameTask, model: RobotModel,
     return PoseReference(position=position, orientation=orientation)
 
 
-def _pose_waypoints(node: Node, p0: np.ndarray, R0: np.ndarray) -> PoseReference:
+def _pose_waypoints(node: Node, task: FrameTask, p0: np.ndarray, R0: np.ndarray
+                    ) -> PoseReference:
+    """Waypoints of a pose; of a position or an orientation only for a task that controls only
+    that (a waypoint may then not give the other)."""
     node.mapping({"type", "points"}, {"points"})
     points = node.child("points").sequence()
+    controls = {"position": "linear" in task.components,
+                "orientation": "angular" in task.components}
+    keys = [k for k, on in controls.items() if on]
     if not points:
-        raise node.child("points").fail("a non-empty list of {t, position, orientation}")
+        raise node.child("points").fail(f"a non-empty list of {{t, {', '.join(keys)}}}")
     times, positions, rotations = [], [], []
     for p in points:
-        p.mapping({"t", "position", "orientation"}, {"t"})
+        p.mapping({"t", *keys}, {"t"})
         times.append(p.child("t").number(0.0))
         positions.append(_point(p.child("position"), p0) if p.has("position")
                          else (positions[-1] if positions else p0))
@@ -574,8 +692,10 @@ def _pose_waypoints(node: Node, p0: np.ndarray, R0: np.ndarray) -> PoseReference
                          else (rotations[-1] if rotations else R0))
     if any(b <= a for a, b in itertools.pairwise(times)):
         raise node.child("points").error(f"waypoint times must increase strictly, got {times}")
-    return PoseReference(position=refs.Waypoints(times, positions),
-                         orientation=refs.OrientationWaypoints(times, rotations))
+    return PoseReference(
+        position=refs.Waypoints(times, positions) if controls["position"] else None,
+        orientation=refs.OrientationWaypoints(times, rotations) if controls["orientation"]
+        else None)
 
 
 def apply_reference(task: Task, node: Node, model: RobotModel, q0: np.ndarray) -> None:
@@ -616,11 +736,21 @@ PLANT_KEYS = {"payload", "mass_scale", "timestep", "noise", "delay_steps", "join
 
 
 def merge(base: Any, override: Any) -> Any:
-    """Deep merge of YAML data: mappings merge key by key, anything else is replaced."""
-    if isinstance(base, dict) and isinstance(override, dict):
+    """Deep merge of YAML data: mappings merge key by key, anything else is replaced.
+
+    A mapping tagged ``!replace`` replaces the inherited one wholesale; a key whose value is
+    ``!delete`` removes the inherited key (left in place, and refused by `_no_delete_left`,
+    when there is none to remove).
+    """
+    if isinstance(base, dict) and isinstance(override, dict) and not getattr(
+            override, "replace", False):
         out = _Map(base)  # a plain dict too (from --set) gets line bookkeeping
         lines = dict(getattr(base, "lines", {}))
         for key, value in override.items():
+            if value is DELETE and key in base:
+                del out[key]
+                lines.pop(key, None)
+                continue
             out[key] = merge(base[key], value) if key in base else value
             lines[key] = getattr(override, "lines", {}).get(key, lines.get(key))
         out.lines = lines
@@ -629,9 +759,61 @@ def merge(base: Any, override: Any) -> Any:
     return override
 
 
+def _no_delete_left(node: Node) -> None:
+    """Refuse a ``!delete`` that removed nothing (a key the base does not have, or the base
+    file itself)."""
+    if node.value is DELETE:
+        raise node.error("!delete removes a key inherited from the base (in a variant or "
+                         "--set), but there is no such key here to remove")
+    if isinstance(node.value, dict):
+        for key, child in node.items():
+            if node.path or key != "variants":  # a variant's own !delete is merged when built
+                _no_delete_left(child)
+    elif isinstance(node.value, list):
+        for child in node.sequence():
+            _no_delete_left(child)
+
+
+def _scenario_mapping(node: Node, doc: Node, allowed: set[str],
+                      required: set[str] = frozenset()) -> Node:
+    """``node.mapping(allowed, required)`` for a scenario or a variant; an unknown key that is
+    a task of the scenario's stack (or ``tasks``) says where task changes go."""
+    try:
+        return node.mapping(allowed, required)
+    except ConfigError as exc:
+        key = exc.path.rpartition(".")[2]
+        if not exc.message.startswith("unknown key"):
+            raise
+        if key == "tasks":
+            raise ConfigError(exc.file, exc.line, exc.path, "a scenario does not list tasks: "
+                              "they are in its stack file ('stack:'); change a task's keys "
+                              "under overrides: {task: {key: value}}") from None
+        try:
+            _, entries = load_stack(resolve_path(doc.child("stack")))
+            names = {e.value.get("name") for e in entries if isinstance(e.value, dict)}
+        except ConfigError:
+            names = set()
+        if key in names:
+            raise ConfigError(exc.file, exc.line, exc.path,
+                              f"unknown key; {key!r} is a task of the stack: change its keys "
+                              f"under overrides: {{{key}: {{…}}}}, its reference under "
+                              f"references: {{{key}: {{…}}}}") from None
+        raise
+
+
+def _not_a_stack(doc: Node) -> None:
+    """A task stack given where a scenario is expected: say so instead of 'unknown key'."""
+    if isinstance(doc.value, dict) and "tasks" in doc.value and "robot" not in doc.value:
+        raise doc.child("tasks").error(
+            "this is a task stack, not a scenario: a scenario names it under 'stack:' "
+            "(wbc validate checks a stack on its own)")
+
+
 def scenario_variants(path: Path) -> list[str]:
     """The names of a scenario file's variants (without building anything)."""
-    doc = root(path).mapping(SCENARIO_KEYS)
+    doc = root(path)
+    _not_a_stack(doc)
+    _scenario_mapping(doc, doc, SCENARIO_KEYS)
     if not doc.has("variants"):
         return []
     return [k for k, _ in doc.child("variants").mapping().items()]
@@ -640,13 +822,16 @@ def scenario_variants(path: Path) -> list[str]:
 def load_scenario(path: Path, variant: str | None = None, settings: list[str] | None = None,
                   formulation: str | None = None, solver: str | None = None,
                   duration: float | None = None, seed: int | None = None,
-                  quick: bool = False) -> Scenario:
+                  quick: bool = False, max_steps: int | None = None,
+                  dry_run: bool = False) -> Scenario:
     """Build a runnable `Scenario` from a file (and one of its variants, and overrides).
 
     Precedence, lowest first: the file, the variant, each ``--set key.path=value`` in order,
     then the explicit arguments (formulation, solver, duration, seed). ``quick`` runs for the
     scenario's own ``regression: {duration: T}`` (if it has one) instead of ``duration``; an
-    explicit ``duration`` wins over both.
+    explicit ``duration`` wins over both. ``max_steps`` refuses a run of more control steps
+    (before anything is allocated; `MAX_RECORDED_STEPS` for a recorded run). ``dry_run``
+    also runs a few steps of a throwaway copy to check the metric names (`check_scenario`).
     """
     path = Path(path)
     if formulation is not None and formulation not in FORMULATIONS:
@@ -660,7 +845,8 @@ def load_scenario(path: Path, variant: str | None = None, settings: list[str] | 
     if seed is not None and seed < 0:
         raise ConfigError("--seed", None, "", f"found {seed!r}; expected an integer >= 0")
     doc = root(path)
-    doc.mapping(SCENARIO_KEYS, {"robot", "stack", "duration"})
+    _not_a_stack(doc)
+    _scenario_mapping(doc, doc, SCENARIO_KEYS, {"robot", "stack", "duration"})
     data = doc.value
     name = path.stem
     if variant is not None:
@@ -668,7 +854,7 @@ def load_scenario(path: Path, variant: str | None = None, settings: list[str] | 
         if variants is None or not variants.has(variant):
             known = ", ".join(k for k, _ in variants.items()) if variants else "none"
             raise doc.error(f"no variant {variant!r}; the file has: {known}")
-        vnode = variants.child(variant).mapping(SCENARIO_KEYS - {"variants"})
+        vnode = _scenario_mapping(variants.child(variant), doc, SCENARIO_KEYS - {"variants"})
         data = merge(data, vnode.value)
         name = f"{name}[{variant}]"
     set_keys = []
@@ -695,8 +881,10 @@ def load_scenario(path: Path, variant: str | None = None, settings: list[str] | 
     doc = Node(data, path, getattr(data, "line", 1), "")
     try:
         doc.mapping(SCENARIO_KEYS, {"robot", "stack", "duration"})
+        _no_delete_left(doc)
         return _build_scenario(doc, name, quick=quick and duration is None,
-                               explicit_duration=duration is not None)
+                               explicit_duration=duration is not None, max_steps=max_steps,
+                               dry_run=dry_run)
     except ConfigError as exc:
         # say so when the offending value came from the command line or a variant
         note = []
@@ -746,8 +934,17 @@ def _setting(text: str, path: Path, data: Any = None) -> dict:
     return out
 
 
+#: the most control steps a recorded run (`wbc.scenario.run`: every series kept per step) may
+#: have: 2·10⁶ (2000 s at 1 kHz, a few GB of series for the biped); `wbc soak` keeps no
+#: per-step series and has no such limit
+MAX_RECORDED_STEPS = 2_000_000
+#: control steps of the dry run of `check_scenario`
+DRY_RUN_STEPS = 3
+
+
 def _build_scenario(doc: Node, name: str, quick: bool = False,
-                    explicit_duration: bool = False) -> Scenario:
+                    explicit_duration: bool = False, max_steps: int | None = None,
+                    dry_run: bool = False) -> Scenario:
     robot_path = resolve_path(doc.child("robot"))
     scene_path = resolve_path(doc.child("scene")) if doc.has("scene") else robot_path
     try:
@@ -782,6 +979,8 @@ def _build_scenario(doc: Node, name: str, quick: bool = False,
 
     stack_node = doc.child("stack")
     stack_path = resolve_path(stack_node)
+    if _kind_of(stack_path) == "scenario":
+        raise stack_node.fail("a task stack (a file with 'tasks:'); this file is a scenario")
     _, entries = load_stack(stack_path)
     overrides = doc.child("overrides") if doc.has("overrides") else None
     tasks = build_stack(entries, model, overrides)
@@ -791,7 +990,7 @@ def _build_scenario(doc: Node, name: str, quick: bool = False,
         for task_name, node in doc.child("references").mapping().items():
             if task_name not in by_name:
                 raise node.error(f"no task {task_name!r} in the stack; it has: "
-                                 f"{', '.join(by_name)}")
+                                 f"{', '.join(by_name)}{did_you_mean(task_name, by_name)}")
             apply_reference(by_name[task_name], node, model, q0)
 
     plant_node = doc.child("plant").mapping(PLANT_KEYS) if doc.has("plant") else None
@@ -803,22 +1002,32 @@ def _build_scenario(doc: Node, name: str, quick: bool = False,
                           else (0.0, 0.0, 0.0))
     mass_scale = _opt(plant_node, "mass_scale", lambda n: n.number(0.0, strict_min=True), 1.0)
     timestep = _opt(plant_node, "timestep", lambda n: n.number(0.0, strict_min=True), None)
+    noise = None
+    if plant_node is not None and plant_node.has("noise"):
+        nn = plant_node.child("noise").mapping({"q", "v"})
+        noise = SensorNoise(q=_opt(nn, "q", lambda n: n.number(0.0), 0.0),
+                            v=_opt(nn, "v", lambda n: n.number(0.0), 0.0))
+    plant_options = dict(
+        mass_scale=mass_scale, timestep=timestep, noise=noise, seed=seed,
+        delay_steps=_opt(plant_node, "delay_steps", lambda n: n.integer(0), 0),
+        joint_damping=_opt(plant_node, "joint_damping", _number_or_vector, 0.0),
+        joint_friction=_opt(plant_node, "joint_friction", _number_or_vector, 0.0))
+    scene_node = doc.child("scene" if doc.has("scene") else "robot")
     try:
-        noise = None
-        if plant_node is not None and plant_node.has("noise"):
-            nn = plant_node.child("noise").mapping({"q", "v"})
-            noise = SensorNoise(q=_opt(nn, "q", lambda n: n.number(0.0), 0.0),
-                                v=_opt(nn, "v", lambda n: n.number(0.0), 0.0))
-        plant = Plant(
-            scene_path, model, payload=payload, mass_scale=mass_scale, timestep=timestep,
-            noise=noise, seed=seed,
-            delay_steps=_opt(plant_node, "delay_steps", lambda n: n.integer(0), 0),
-            joint_damping=_opt(plant_node, "joint_damping", _number_or_vector, 0.0),
-            joint_friction=_opt(plant_node, "joint_friction", _number_or_vector, 0.0))
+        plant = Plant(scene_path, model, payload=payload, **plant_options)
     except PlantError as exc:
-        raise (plant_node or doc).error(str(exc)) from None
+        message = str(exc)
+        if payload is not None and message.startswith("payload body"):
+            bodies = _plant_names(Plant(scene_path, model, **plant_options), "body")
+            body = plant_node.child("payload").child("body")
+            raise body.error(f"the plant has no body {payload.body!r}; it has: "
+                             f"{', '.join(bodies)}{did_you_mean(payload.body, bodies)}") from None
+        key = next((k for k in ("joint_damping", "joint_friction") if message.startswith(k)),
+                   None)
+        node = plant_node.child(key) if key and plant_node is not None else scene_node
+        raise node.error(message.removeprefix(f"{key}: ") if key else message) from None
     except ValueError as exc:  # MuJoCo's compile errors
-        raise doc.child("scene" if doc.has("scene") else "robot").error(str(exc)) from None
+        raise scene_node.error(str(exc)) from None
     if doc.has("disturbances"):
         plant.disturbances = [_disturbance(n, plant) for n in doc.child("disturbances").sequence()]
 
@@ -828,17 +1037,26 @@ def _build_scenario(doc: Node, name: str, quick: bool = False,
         node = ctrl.child("rate_hz") if ctrl is not None and ctrl.has("rate_hz") else doc
         raise node.fail(f"a control rate whose period is a multiple of the plant timestep "
                         f"{plant.timestep:g} s")
+    safe_mode_after = _opt(ctrl, "safe_mode_after", lambda n: n.integer(1), 200)
     try:
         form = make_formulation(formulation, solver, metric, osc_damping, singularity)
         controller = Controller(model, tasks, form, dt=dt, safe_damping=safe_damping,
-                                safe_mode_after=_opt(ctrl, "safe_mode_after",
-                                                     lambda n: n.integer(1), 200),
-                                backend=backend)
+                                safe_mode_after=safe_mode_after, backend=backend)
         controller.initialize(q0)
     except NotCompilableError as exc:
         raise ctrl.child("backend").error(str(exc)) from None
-    except ValueError as exc:
-        raise doc.error(str(exc)) from None
+    except ValueError as exc:  # a task refusing its values: point at the key it names
+        message = str(exc)
+        name, _, rest = message.partition(": ")
+        if name in by_name:
+            sources = [e for e in entries if isinstance(e.value, dict)
+                       and e.value.get("name") == name]
+            if overrides is not None and overrides.has(name):
+                sources.append(overrides.child(name))
+            named = sorted((k for s in sources for k in s.value
+                            if re.search(rf"\b{re.escape(k)}\b", rest)), key=rest.find)
+            raise _source_of(sources, named).error(message) from None
+        raise doc.error(message) from None
 
     expectations = []
     if doc.has("expect"):
@@ -856,14 +1074,81 @@ def _build_scenario(doc: Node, name: str, quick: bool = False,
                     raise node.child("after_s").fail(f"a time before the end of {what} "
                                                      f"({end:g} s)")
             expectations.append(Expectation(metric_name, hi, lo, after))
-    providers = [build_metric(n, model) for n in doc.child("metrics").sequence()] if doc.has(
-        "metrics") else []
+    steps = round(duration / dt)
+    if max_steps is not None and steps > max_steps:
+        node = doc.child("duration")
+        raise node.error(f"found {duration:g} s at {rate:g} Hz: {steps:.3g} control steps; a "
+                         f"recorded run has at most {max_steps:,} (its series are kept in "
+                         f"memory; `wbc soak` runs longer without them)")
+    metric_nodes = doc.child("metrics").sequence() if doc.has("metrics") else []
+    providers = [build_metric(n, model) for n in metric_nodes]
+    for node in metric_nodes:
+        _check_metric_names(node, plant, model, by_name)
     description = doc.child("description").string() if doc.has("description") else ""
-    return Scenario(metric_providers=providers, name=name, description=description,
-                    source=doc.file, model=model,
-                    controller=controller, plant=plant, q0=q0, duration=duration,
-                    expectations=expectations, formulation=formulation, solver=solver,
-                    seed=seed, settings={"rate_hz": rate, "metric": metric})
+    scenario = Scenario(metric_providers=providers, name=name, description=description,
+                        source=doc.file, model=model,
+                        controller=controller, plant=plant, q0=q0, duration=duration,
+                        expectations=expectations, formulation=formulation, solver=solver,
+                        seed=seed, settings={"rate_hz": rate, "metric": metric})
+    if dry_run:
+        _dry_run(scenario, metric_nodes, doc.child("expect") if doc.has("expect") else None)
+    return scenario
+
+
+#: constructor keywords of metric providers that name MuJoCo objects of the plant
+_METRIC_NAME_KINDS = {"geom": "geom", "floor_geom": "geom", "site": "site", "sites": "site",
+                      "body": "body", "torso": "body"}
+
+
+def _check_metric_names(entry: Node, plant: Plant, model: RobotModel,
+                        tasks: dict[str, Task]) -> None:
+    """The names a metric entry gives (geoms, sites, bodies of the plant; frames of the
+    model; tasks of the stack) exist."""
+    for key, node in entry.items():
+        kind = _METRIC_NAME_KINDS.get(key)
+        if kind is not None:
+            known = _plant_names(plant, kind)
+        elif key == "frame":
+            kind, known = "frame", model.frame_names()
+        elif key == "task":
+            kind, known = "task", list(tasks)
+        else:
+            continue
+        for item in (node.sequence() if isinstance(node.value, list) else [node]):
+            if isinstance(item.value, str) and item.value not in known:
+                raise item.error(f"the {'stack' if kind == 'task' else 'plant'} has no {kind} "
+                                 f"{item.value!r}{did_you_mean(item.value, known)}; it has: "
+                                 f"{', '.join(known)}")
+
+
+def _dry_run(scenario: Scenario, metric_nodes: list[Node], expect: Node | None) -> None:
+    """Run `DRY_RUN_STEPS` control steps and compute every metric: a metric provider that
+    refuses the plant, or a threshold on a metric nothing in the scenario produces, is a
+    mistake of the file. (Metrics under a provider's own prefix may appear only later in a
+    run: those names are not refused.)"""
+    import dataclasses
+
+    from wbc.scenario import Recorder, compute_metrics, simulate
+
+    short = dataclasses.replace(scenario, duration=DRY_RUN_STEPS * scenario.controller.dt)
+    rec = Recorder(DRY_RUN_STEPS)
+    try:
+        simulate(short, rec)
+    except ValueError as exc:  # a metric provider naming what the plant lacks
+        message = str(exc)
+        for provider, node in zip(scenario.metric_providers, metric_nodes, strict=True):
+            if message.startswith(f"{provider.type_name}:"):
+                raise node.error(message) from None
+        raise
+    produced = compute_metrics(rec.series(), scenario.model, 0.0, scenario.metric_providers)
+    prefixes = {getattr(p, "name", None) or p.type_name for p in scenario.metric_providers}
+    prefixes |= {p.type_name for p in scenario.metric_providers}
+    if expect is None:
+        return
+    for name, node in expect.items():
+        if name not in produced and name.rpartition(".")[0] not in prefixes:
+            raise node.error(f"no metric {name!r} in this scenario; it has: "
+                             f"{', '.join(sorted(produced))}{did_you_mean(name, produced)}")
 
 
 def build_metric(entry: Node, model: RobotModel) -> MetricProvider:
@@ -876,6 +1161,16 @@ def build_metric(entry: Node, model: RobotModel) -> MetricProvider:
         return cls(**values)
     except (TypeError, ValueError) as exc:
         raise entry.error(str(exc)) from None
+
+
+def _plant_names(plant: Plant, kind: str) -> list[str]:
+    """The names of the plant's MuJoCo objects of a kind (body, geom, site)."""
+    import mujoco
+
+    obj = getattr(mujoco.mjtObj, f"mjOBJ_{kind.upper()}")
+    count = {"body": plant.model.nbody, "geom": plant.model.ngeom, "site": plant.model.nsite}
+    names = (mujoco.mj_id2name(plant.model, obj, i) for i in range(count[kind]))
+    return [n for n in names if n]
 
 
 def _number_or_vector(node: Node) -> float | np.ndarray:
@@ -911,7 +1206,9 @@ def _disturbance(node: Node, plant: Plant) -> Disturbance:
     try:
         plant.body_id(body)
     except PlantError as exc:
-        raise node.child("body").error(str(exc)) from None
+        bodies = _plant_names(plant, "body")
+        raise node.child("body").error(f"{exc}; it has: {', '.join(bodies)}"
+                                       f"{did_you_mean(body, bodies)}") from None
     return Disturbance(
         body=body, start=node.child("start").number(0.0),
         duration=node.child("duration").number(0.0, strict_min=True),

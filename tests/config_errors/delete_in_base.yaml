@@ -1,0 +1,6 @@
+robot: robots/wam/wam.xml
+scene: robots/wam/scene.xml
+stack: _support/stack.yaml
+initial: {q: ready}
+duration: 2
+seed: !delete

@@ -1,0 +1,8 @@
+robot: robots/wam/wam.xml
+scene: robots/wam/scene.xml
+stack: _support/stack.yaml
+initial: {q: ready}
+duration: 2
+variants:
+  loose:
+    expect: {tool.position_rms_mm: !delete {max: 1}}

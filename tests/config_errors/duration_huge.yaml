@@ -1,0 +1,5 @@
+robot: robots/wam/wam.xml
+scene: robots/wam/scene.xml
+stack: _support/stack.yaml
+initial: {q: ready}
+duration: 1.0e+9

@@ -1,0 +1,3 @@
+robot: robots/wam/wam.xml
+stack: _support/scenario.yaml
+duration: 2
