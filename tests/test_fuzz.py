@@ -1,10 +1,15 @@
-"""Property-based fuzzing of the YAML input (hypothesis).
+"""Property-based fuzzing of the YAML input (hypothesis), over every shipped file.
 
-Valid scenario and stack files are mutated (a key removed, renamed or given a value of another
-type: text, huge, tiny, NaN, infinite, negative, a list, a mapping, null) and then validated
-and, if valid, run for a few control steps. wbc must either accept the file or raise a
-`ConfigError` whose message names the file and a key path: never another exception (which
-the user would see as a traceback), never a hang (a deadline per example).
+Each scenario of scenarios/ and each stack of tasks/ (run through a scenario that uses it) is
+mutated once per example: a key removed, renamed (a near-miss spelling) or given a value of
+another type or out of range (text, a wrong name, huge, tiny, NaN, infinite, negative, a list,
+a mapping, null). `wbc.cli.validate_file` (what ``wbc validate`` and ``wbc run`` check first)
+must then accept the file or raise a `ConfigError`: one line naming the file. Never another
+exception, which the user would see as a traceback (exit 3). A file it accepts must also run,
+cut to a few control steps, through the Python API.
+
+Bounded: a fixed number of derandomized examples per file, no deadline (a build takes
+0.1–0.5 s), variants other than the mutated one left out; about a minute on one core.
 """
 
 from __future__ import annotations
@@ -13,24 +18,48 @@ import copy
 import math
 from pathlib import Path
 
+import pytest
 import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from wbc.cli import validate_file
-from wbc.config import ConfigError, load_scenario
+from wbc.config import ConfigError, load_scenario, load_yaml
 from wbc.scenario import run
 
 ROOT = Path(__file__).resolve().parent.parent
-SCENARIO = yaml.safe_load((ROOT / "scenarios/wam_circle.yaml").read_text())
-STACK = yaml.safe_load((ROOT / "tasks/wam_tool_posture.yaml").read_text())
+SCENARIOS = sorted((ROOT / "scenarios").glob("*.yaml"))
+STACKS = sorted((ROOT / "tasks").glob("*.yaml"))
+#: examples per file
+EXAMPLES = 6
+
+
+def plain(data):
+    """wbc's YAML (YAML 1.2 numbers, line bookkeeping) as plain dicts and lists."""
+    if isinstance(data, dict):
+        return {k: plain(v) for k, v in data.items()}
+    if isinstance(data, list):
+        return [plain(v) for v in data]
+    return data
+
+
+def user_of(stack: Path) -> dict:
+    """A shipped scenario that uses the stack (its variants left out)."""
+    for path in SCENARIOS:
+        scenario = plain(load_yaml(path))
+        if Path(scenario["stack"]).name == stack.name:
+            scenario.pop("variants", None)
+            return scenario
+    raise AssertionError(f"no scenario uses {stack}")
+
 
 ODD_VALUES = st.one_of(
     st.none(), st.booleans(), st.integers(-10**12, 10**12),
-    st.sampled_from([math.nan, math.inf, -math.inf, 1e300, -1e300, 1e-300, 0.0, -1.0]),
+    st.sampled_from([math.nan, math.inf, -math.inf, 1e300, -1e300, 1e-300, 0.0, -1.0, 1e9,
+                     "nope", "ee_x", "initial", "yes", [], {}, [1, 2], [0.0] * 7]),
     st.floats(allow_nan=True, allow_infinity=True), st.text(max_size=12),
-    st.lists(st.floats(-1e3, 1e3), max_size=8), st.dictionaries(st.text(max_size=5),
-                                                                st.integers(), max_size=3),
+    st.lists(st.floats(-1e3, 1e3), max_size=8),
+    st.dictionaries(st.text(max_size=5), st.integers(), max_size=3),
 )
 
 
@@ -56,63 +85,74 @@ def mutate(data, path, action, value):
     if action == "delete":
         del parent[key]
     elif action == "rename" and isinstance(parent, dict):
-        parent[f"{key}_x"] = parent.pop(key)
+        parent[f"{key}x"[1:] if len(str(key)) > 3 else f"{key}_x"] = parent.pop(key)
     else:
         parent[key] = value
     return data
 
 
-def absolute(scenario: dict, stack_path: Path) -> dict:
+def absolute(scenario: dict, stack_path: Path | None) -> dict:
     s = copy.deepcopy(scenario)
-    for key in ("robot", "scene"):
+    for key in ("robot", "scene", "stack"):
         if isinstance(s.get(key), str):
             s[key] = str(ROOT / s[key])
-    s["stack"] = str(stack_path)
+    if stack_path is not None:
+        s["stack"] = str(stack_path)
     return s
 
 
-def check(tmp: Path, scenario: dict, stack: dict) -> None:
-    stack_path = tmp / "stack.yaml"
-    scenario_path = tmp / "scenario.yaml"
-    stack_path.write_text(yaml.safe_dump(stack, allow_unicode=True))
-    scenario_path.write_text(yaml.safe_dump(absolute(scenario, stack_path), allow_unicode=True)
-                             if isinstance(scenario, dict) else yaml.safe_dump(scenario))
+def check(tmp: Path, scenario, stack: dict | None) -> None:
+    """Validate (and, if valid, run a few steps of) a scenario, with its stack if given."""
+    stack_path = None
+    if stack is not None:
+        stack_path = tmp / "stack.yaml"
+        stack_path.write_text(yaml.safe_dump(stack, allow_unicode=True))
+    path = tmp / "scenario.yaml"
+    data = absolute(scenario, stack_path) if isinstance(scenario, dict) else scenario
+    path.write_text(yaml.safe_dump(data, allow_unicode=True))
     try:
-        validate_file(scenario_path)
+        validate_file(path)
     except ConfigError as exc:
         text = str(exc)
-        assert text.startswith(str(tmp)), text  # names the file
-        assert exc.path or "file" in text or "YAML" in text or "mapping" in text, text
+        assert text.startswith(str(tmp)), text  # names the file (the scenario or the stack)
+        assert "\n" not in text, text
         return
-    # valid: it must also run (a few steps) without an exception
-    short = {k: v for k, v in scenario.items() if k not in ("expect", "variants", "regression")}
-    short["duration"] = 0.02
-    scenario_path.write_text(yaml.safe_dump(absolute(short, stack_path), allow_unicode=True))
-    result = run(load_scenario(scenario_path))
-    assert result.steps >= 1
+    # accepted: it runs, cut short (without the thresholds, which the short run cannot meet)
+    short = {k: v for k, v in data.items() if k not in ("expect", "variants", "regression")}
+    path.write_text(yaml.safe_dump(short, allow_unicode=True))
+    assert run(load_scenario(path, duration=0.005)).steps >= 1
 
 
-SETTINGS = settings(max_examples=40, deadline=20000, derandomize=True,
+def scenario_paths(scenario: dict) -> list[tuple]:
+    return [p for p in paths(scenario) if p and p[0] not in ("robot", "scene", "stack")]
+
+
+SETTINGS = settings(max_examples=EXAMPLES, deadline=None, derandomize=True, database=None,
                     suppress_health_check=[HealthCheck.function_scoped_fixture,
                                            HealthCheck.too_slow])
 
 
+@pytest.mark.parametrize("file", SCENARIOS, ids=[p.stem for p in SCENARIOS])
 @SETTINGS
 @given(data=st.data())
-def test_mutated_scenarios_are_accepted_or_rejected_cleanly(tmp_path_factory, data) -> None:
-    tmp = tmp_path_factory.mktemp("fuzz")
-    all_paths = [p for p in paths(SCENARIO) if p and p[0] not in ("robot", "scene", "stack")]
-    path = data.draw(st.sampled_from(all_paths))
+def test_mutated_scenarios_are_accepted_or_rejected_cleanly(tmp_path_factory, file, data):
+    scenario = plain(load_yaml(file))
+    path = data.draw(st.sampled_from(scenario_paths(scenario)))
+    if path[0] != "variants":
+        scenario.pop("variants", None)  # the base only: each variant would be built too
+    elif len(path) > 1:
+        scenario["variants"] = {path[1]: scenario["variants"][path[1]]}
     action = data.draw(st.sampled_from(["delete", "rename", "replace"]))
     value = data.draw(ODD_VALUES)
-    check(tmp, mutate(SCENARIO, path, action, value), STACK)
+    check(tmp_path_factory.mktemp("fuzz"), mutate(scenario, path, action, value), None)
 
 
+@pytest.mark.parametrize("file", STACKS, ids=[p.stem for p in STACKS])
 @SETTINGS
 @given(data=st.data())
-def test_mutated_stacks_are_accepted_or_rejected_cleanly(tmp_path_factory, data) -> None:
-    tmp = tmp_path_factory.mktemp("fuzz")
-    path = data.draw(st.sampled_from([p for p in paths(STACK) if p]))
+def test_mutated_stacks_are_accepted_or_rejected_cleanly(tmp_path_factory, file, data):
+    stack = plain(load_yaml(file))
+    path = data.draw(st.sampled_from([p for p in paths(stack) if p]))
     action = data.draw(st.sampled_from(["delete", "rename", "replace"]))
     value = data.draw(ODD_VALUES)
-    check(tmp, SCENARIO, mutate(STACK, path, action, value))
+    check(tmp_path_factory.mktemp("fuzz"), user_of(file), mutate(stack, path, action, value))

@@ -512,7 +512,8 @@ def _describe(args: set) -> str:
 def build_stack(entries: list[Node], model: RobotModel,
                 overrides: Node | None = None) -> list[Task]:
     tasks, seen = [], {}
-    names = {e.value.get("name") for e in entries if isinstance(e.value, dict)}
+    names = {e.value.get("name") for e in entries
+             if isinstance(e.value, dict) and isinstance(e.value.get("name"), str)}
     if overrides is not None:
         overrides.mapping()
         for name, node in overrides.items():
@@ -790,7 +791,8 @@ def _scenario_mapping(node: Node, doc: Node, allowed: set[str],
                               "under overrides: {task: {key: value}}") from None
         try:
             _, entries = load_stack(resolve_path(doc.child("stack")))
-            names = {e.value.get("name") for e in entries if isinstance(e.value, dict)}
+            names = {e.value.get("name") for e in entries
+                     if isinstance(e.value, dict) and isinstance(e.value.get("name"), str)}
         except ConfigError:
             names = set()
         if key in names:
@@ -1121,6 +1123,20 @@ def _check_metric_names(entry: Node, plant: Plant, model: RobotModel,
                                  f"{', '.join(known)}")
 
 
+def _refusing_at(node: Node, type_name: str, record):
+    """A metric provider's ``record`` whose refusal (a name the plant lacks, a quantity it
+    cannot compute at this state) is a `ConfigError` at the provider's entry."""
+
+    def checked(*args, **kwargs):
+        try:
+            return record(*args, **kwargs)
+        except (ValueError, np.linalg.LinAlgError) as exc:
+            message = str(exc).removeprefix(f"{type_name}: ")
+            raise node.error(f"{type_name}: {message} (at the start of the run)") from None
+
+    return checked
+
+
 def _dry_run(scenario: Scenario, metric_nodes: list[Node], expect: Node | None) -> None:
     """Run `DRY_RUN_STEPS` control steps and compute every metric: a metric provider that
     refuses the plant, or a threshold on a metric nothing in the scenario produces, is a
@@ -1132,14 +1148,9 @@ def _dry_run(scenario: Scenario, metric_nodes: list[Node], expect: Node | None) 
 
     short = dataclasses.replace(scenario, duration=DRY_RUN_STEPS * scenario.controller.dt)
     rec = Recorder(DRY_RUN_STEPS)
-    try:
-        simulate(short, rec)
-    except ValueError as exc:  # a metric provider naming what the plant lacks
-        message = str(exc)
-        for provider, node in zip(scenario.metric_providers, metric_nodes, strict=True):
-            if message.startswith(f"{provider.type_name}:"):
-                raise node.error(message) from None
-        raise
+    for provider, node in zip(scenario.metric_providers, metric_nodes, strict=True):
+        provider.record = _refusing_at(node, provider.type_name, provider.record)
+    simulate(short, rec)
     produced = compute_metrics(rec.series(), scenario.model, 0.0, scenario.metric_providers)
     prefixes = {getattr(p, "name", None) or p.type_name for p in scenario.metric_providers}
     prefixes |= {p.type_name for p in scenario.metric_providers}
