@@ -4,13 +4,19 @@ Panels, top to bottom (a panel is left out when the run has nothing for it):
 
 1. position tracking error of every task with one [mm] (frame origin or CoM, plant truth);
 2. orientation tracking error [deg];
-3. force error [N], if a metric provider records one: ‖f − f_d‖ from the series pairs
-   ``<name>.contact_force_task``/``<name>.force_reference`` and ``<name>.wrench``/
-   ``<name>.wrench_reference`` (force part), or any 1-D series named ``*force_error*``;
+3. force error [N], if a metric provider records one, the error its metric measures:
+   ‖f − f_d‖ over the provider's force axes (``contact_force``: the task's force axes, up to
+   its ``until_s``) from ``<name>.contact_force_task``/``<name>.force_reference``, the force
+   part of ``<name>.wrench``/``<name>.wrench_reference``, or any 1-D ``*force_error*`` series;
 4. commanded joint torque over its limit, τ_i / τ_max,i (±1 = at the limit), per joint;
 5. controller time per step [µs], with solver failures marked.
 
-Thresholds with ``after_s`` are shown as a shaded "not judged" interval.
+Every threshold the run checks is drawn: a ``*_max_*`` bound as a dashed line over its error;
+an ``*_rms_*`` bound as a dotted line over the running RMS since ``after_s``,
+√(Σ_{after ≤ t_k ≤ t} e_k² / n(t)), the quantity the metric takes at the end; the torque
+ratio bound as ±lines; every other threshold (solver failures, contacts, …) in a table
+under the panels with its value and PASS/FAIL. Thresholds with ``after_s`` are shown as a
+shaded "not judged" interval.
 """
 
 from __future__ import annotations
@@ -33,7 +39,7 @@ def plot_result(scenario: Scenario, result: RunResult, path: Path) -> None:
     pos = {k.rpartition(".")[0]: v * 1e3 for k, v in s.items() if k.endswith(".position")}
     ori = {k.rpartition(".")[0]: np.rad2deg(v) for k, v in s.items()
            if k.endswith(".orientation")}
-    force = _force_errors(s)
+    force = _force_errors(s, scenario)
     panels = [p for p in ("position", "orientation", "force", "torque", "timing")
               if {"position": pos, "orientation": ori, "force": force}.get(p, True)]
     fig, axes = plt.subplots(len(panels), 1, figsize=(10, 2.3 * len(panels) + 0.8),
@@ -44,18 +50,23 @@ def plot_result(scenario: Scenario, result: RunResult, path: Path) -> None:
                  f" — {status}", fontsize=12, fontweight="bold",
                  color="tab:green" if result.passed else "tab:red")
     after = max((c.expectation.after_s for c in result.checks), default=0.0)
-    thresholds = {c.expectation.metric: c.expectation.max for c in result.checks}
+    checks = {c.expectation.metric: c for c in result.checks}
+    drawn: set[str] = set()
     for ax, panel in zip(axes, panels, strict=True):
         if after > 0:
             ax.axvspan(t[0], after, color="0.92", zorder=0)
         if panel == "position":
-            _lines(ax, t, pos, "position error [mm]", thresholds, "position_max_mm")
+            drawn |= _lines(ax, t, pos, "position error [mm]", checks,
+                            ("position_max_mm", "position_rms_mm"))
         elif panel == "orientation":
-            _lines(ax, t, ori, "orientation error [deg]", thresholds, "orientation_max_deg")
+            drawn |= _lines(ax, t, ori, "orientation error [deg]", checks,
+                            ("orientation_max_deg", "orientation_rms_deg"))
         elif panel == "force":
-            _lines(ax, t, force, "force error [N]", thresholds, "force_max_error_N")
+            drawn |= _lines(ax, t, force, "force error [N]", checks,
+                            ("force_max_error_N", "force_rms_error_N"))
         elif panel == "torque":
-            _torques(ax, t, s["tau"], scenario)
+            _torques(ax, t, s["tau"], scenario, checks.get("torques.limit_ratio_max"))
+            drawn.add("torques.limit_ratio_max")
         else:
             ax.plot(t, s["step_us"], lw=0.6, color="tab:gray", label="controller step")
             fails = s["ok"] == 0
@@ -68,26 +79,62 @@ def plot_result(scenario: Scenario, result: RunResult, path: Path) -> None:
         ax.grid(True, alpha=0.3)
     axes[-1].set_xlabel("time [s]")
     axes[-1].set_xlim(t[0], t[-1] if t.size > 1 else t[0] + 1)
-    fig.tight_layout()
+    rest = [c for name, c in checks.items() if name not in drawn]
+    if rest:  # thresholds without a curve to draw them on
+        text = "\n".join(f"{c.expectation.metric} = {c.value:.4g}  ({c.expectation.describe()})"
+                         f"  {'PASS' if c.passed else 'FAIL'}" for c in rest)
+        fig.text(0.01, 0.005, text, fontsize=7, family="monospace", va="bottom")
+        fig.tight_layout(rect=(0, 0.018 * (len(rest) + 1), 1, 1))
+    else:
+        fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=110)
     plt.close(fig)
 
 
-def _lines(ax, t, series: dict[str, np.ndarray], ylabel: str, thresholds: dict,
-           suffix: str) -> None:
+def _lines(ax, t, series: dict[str, np.ndarray], ylabel: str, checks: dict,
+           suffixes: tuple[str, str]) -> set[str]:
+    """Each error curve with its max threshold, and its running RMS with the rms threshold;
+    the names of the thresholds drawn."""
+    drawn = set()
+    max_suffix, rms_suffix = suffixes
     for name, values in series.items():
         (line,) = ax.plot(t, values, lw=1.0, label=name)
-        limit = thresholds.get(f"{name}.{suffix}")
-        if limit is not None:
-            ax.axhline(limit, ls="--", lw=0.8, color=line.get_color(),
-                       label=f"{name} max {limit:g}")
+        color = line.get_color()
+        check = checks.get(f"{name}.{max_suffix}")
+        if check is not None:
+            drawn.add(check.expectation.metric)
+            for bound, word in ((check.expectation.max, "max"), (check.expectation.min, "min")):
+                if bound is not None:
+                    ax.axhline(bound, ls="--", lw=0.8, color=color, label=f"{name} {word} "
+                               f"{bound:g}")
+        check = checks.get(f"{name}.{rms_suffix}")
+        if check is not None:
+            drawn.add(check.expectation.metric)
+            ax.plot(t, _running_rms(t, values, check.expectation.after_s), ls="-.", lw=0.9,
+                    color=color, label=f"{name} rms since {check.expectation.after_s:g} s")
+            for bound, word in ((check.expectation.max, "max"), (check.expectation.min, "min")):
+                if bound is not None:
+                    ax.axhline(bound, ls=":", lw=1.0, color=color,
+                               label=f"{name} rms {word} {bound:g}")
     ax.set_ylabel(ylabel)
     ax.set_ylim(bottom=0)
     ax.legend(loc="upper right", fontsize=8, ncol=2)
+    return drawn
 
 
-def _torques(ax, t, tau: np.ndarray, scenario: Scenario) -> None:
+def _running_rms(t: np.ndarray, values: np.ndarray, after_s: float) -> np.ndarray:
+    """√(Σ_{after_s ≤ t_k ≤ t} e_k² / n(t)); NaN before after_s (and for NaN samples)."""
+    judged = (t >= after_s - 1e-12) & np.isfinite(values)
+    squares = np.cumsum(np.where(judged, values, 0.0) ** 2)
+    count = np.cumsum(judged)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        out = np.sqrt(squares / count)
+    out[t < after_s - 1e-12] = np.nan
+    return out
+
+
+def _torques(ax, t, tau: np.ndarray, scenario: Scenario, check=None) -> None:
     model = scenario.model
     limit = np.maximum(np.abs(model.tau_min), np.abs(model.tau_max))
     if tau.shape[1] != limit.size:
@@ -96,17 +143,30 @@ def _torques(ax, t, tau: np.ndarray, scenario: Scenario) -> None:
         ax.plot(t, tau[:, i] / limit[i], lw=0.8, label=joint)
     ax.axhline(1.0, color="k", lw=0.8, ls="--")
     ax.axhline(-1.0, color="k", lw=0.8, ls="--")
+    if check is not None and check.expectation.max is not None:
+        bound = check.expectation.max
+        ax.axhline(bound, color="tab:red", lw=0.8, ls=":", label=f"|τ|/τ_max max {bound:g}")
+        ax.axhline(-bound, color="tab:red", lw=0.8, ls=":")
     ax.set_ylim(-1.1, 1.1)
     ax.set_ylabel("τ / τ_max")
     ax.legend(loc="upper right", fontsize=7, ncol=min(5, max(1, len(limit) // 2)))
 
 
-def _force_errors(s: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+def _force_errors(s: dict[str, np.ndarray], scenario: Scenario) -> dict[str, np.ndarray]:
+    """‖f − f_d‖ per provider, over the axes and times its metric judges (NaN elsewhere)."""
+    providers = {getattr(p, "name", None): p for p in scenario.metric_providers}
     out = {k: v for k, v in s.items() if "force_error" in k and np.ndim(v) == 1}
     for measured, desired in ((".contact_force_task", ".force_reference"),
                               (".wrench", ".wrench_reference")):
         for key in s:
-            if key.endswith(measured) and key[:-len(measured)] + desired in s:
-                f, f_d = s[key][:, :3], s[key[:-len(measured)] + desired][:, :3]
-                out[key[:-len(measured)]] = np.linalg.norm(f - f_d, axis=1)
+            name = key[:-len(measured)]
+            if key.endswith(measured) and name + desired in s:
+                provider = providers.get(name)
+                axes = getattr(provider, "_axes", np.arange(3))  # the metric's force axes
+                f, f_d = s[key][:, :3][:, axes], s[name + desired][:, :3][:, axes]
+                error = np.linalg.norm(f - f_d, axis=1)
+                until = getattr(provider, "until_s", None)
+                if until is not None:
+                    error[s["t"] > until + 1e-12] = np.nan
+                out[name] = error
     return out
