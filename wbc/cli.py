@@ -197,6 +197,12 @@ def cmd_run(args: argparse.Namespace) -> int:
         raise ConfigError("--log-rate", None, "", f"found {args.log_rate:g}; expected a "
                           "number of frames per second > 0 (at most one per control step is "
                           "recorded)")
+    if args.quiet:  # nothing on the terminal but errors: the exit code (and --out) say it
+        import logging
+        import warnings
+
+        logging.getLogger("wbc").setLevel(logging.CRITICAL + 1)
+        warnings.simplefilter("ignore")
     todo: list[tuple[Path, str | None]] = []
     for p in paths:
         validate_file(p)  # every variant of the file, not only the one that runs
@@ -212,12 +218,6 @@ def cmd_run(args: argparse.Namespace) -> int:
               f"--rrd {rrd} is not written (unset RERUN to record)", file=sys.stderr)
         rrd = None
     many = len(todo) > 1
-    if args.quiet:  # nothing on the terminal: the exit code (and --out) say the result
-        import logging
-        import warnings
-
-        logging.getLogger("wbc").setLevel(logging.CRITICAL + 1)
-        warnings.simplefilter("ignore")
     outcomes = []
     for path, variant in todo:
         name = case_name(path, variant)

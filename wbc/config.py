@@ -1150,7 +1150,15 @@ def _dry_run(scenario: Scenario, metric_nodes: list[Node], expect: Node | None) 
     rec = Recorder(DRY_RUN_STEPS)
     for provider, node in zip(scenario.metric_providers, metric_nodes, strict=True):
         provider.record = _refusing_at(node, provider.type_name, provider.record)
-    simulate(short, rec)
+    import logging
+
+    logger = logging.getLogger("wbc")
+    level = logger.level
+    logger.setLevel(logging.CRITICAL + 1)  # a few steps of a check: not the run's messages
+    try:
+        simulate(short, rec)
+    finally:
+        logger.setLevel(level)
     produced = compute_metrics(rec.series(), scenario.model, 0.0, scenario.metric_providers)
     prefixes = {getattr(p, "name", None) or p.type_name for p in scenario.metric_providers}
     prefixes |= {p.type_name for p in scenario.metric_providers}
