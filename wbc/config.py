@@ -606,7 +606,7 @@ def apply_reference(task: Task, node: Node, model: RobotModel, q0: np.ndarray) -
 SCENARIO_KEYS = {
     "description", "robot", "scene", "stack", "overrides", "controller", "initial",
     "references", "plant", "disturbances", "duration", "expect", "seed", "variants", "metrics",
-    "regression",
+    "regression", "faults",
 }
 REGRESSION_KEYS = {"duration"}
 CONTROLLER_KEYS = {"formulation", "solver", "rate_hz", "metric", "safe_damping", "osc_damping",
@@ -821,6 +821,11 @@ def _build_scenario(doc: Node, name: str, quick: bool = False,
         raise doc.child("scene" if doc.has("scene") else "robot").error(str(exc)) from None
     if doc.has("disturbances"):
         plant.disturbances = [_disturbance(n, plant) for n in doc.child("disturbances").sequence()]
+    if doc.has("faults"):  # the schema and its checks live in wbc.faults
+        from wbc.faults import build_faults
+
+        plant.faults = build_faults(doc.child("faults"), model.joint_names,
+                                    model.actuated_names(), list(model.sensors))
 
     dt = 1.0 / rate
     substeps = dt / plant.timestep

@@ -17,6 +17,14 @@ by a normal attempt at the next one; after ``safe_mode_after`` consecutive failu
 200, i.e. 0.2 s at 1 kHz) the controller latches **safe mode**: every later step sends the safe
 torque until `Controller.reset_safe_mode` is called.
 
+**Sensor monitor** (``monitor``, `wbc.monitor.SensorMonitor`; the scenario loop turns it on):
+before either backend runs, the step's readings are tested (frozen or jumping encoders, NaN or
+stale sensors, a joint that does not deliver its commanded torque, a missed deadline); each
+finding is a named event in `ControlOutput.events`, counted in `Controller.events`, and the step
+runs on the repaired readings (a rejected sample is held). A hold that lasts too long makes the
+readings unusable: the step is not solved (guard 1 above, the safe torque); missed deadlines on
+``safe_mode_after`` consecutive steps latch safe mode.
+
 Backends (``backend``): ``"python"`` runs the step above in Python; ``"compiled"`` runs it in one
 C++ call (`wbc.compiled`: the same terms and torques in 15–20 µs instead of 250–500 µs on a
 7-DOF arm) for the stacks it covers, and refuses the others at `initialize` with the reason. A
@@ -35,6 +43,7 @@ import numpy as np
 from wbc.constraints import base_dynamics
 from wbc.formulations.base import Formulation, Solution, StackTerms
 from wbc.model import RobotModel
+from wbc.monitor import MonitorSettings, SensorMonitor
 from wbc.tasks.base import Contact, LinearTerm, Task, TaskContext, VariableLayout, all_finite
 
 log = logging.getLogger("wbc.controller")
@@ -53,6 +62,8 @@ class ControlOutput:
     levels_solved: int
     solution: Solution | None
     timing_us: dict[str, float] = field(default_factory=dict)
+    #: the sensor monitor's events at this step (`wbc.monitor.EVENTS`)
+    events: tuple[str, ...] = ()
 
 
 class Controller:
@@ -60,7 +71,8 @@ class Controller:
 
     def __init__(self, model: RobotModel, tasks: list[Task], formulation: Formulation,
                  dt: float = 1e-3, safe_damping: float | np.ndarray = 1.0,
-                 safe_mode_after: int | None = 200, backend: str = "python") -> None:
+                 safe_mode_after: int | None = 200, backend: str = "python",
+                 monitor: bool | MonitorSettings = False) -> None:
         if backend not in BACKENDS:
             raise ValueError(f"backend must be one of {', '.join(BACKENDS)}, got {backend!r}")
         names = [t.name for t in tasks]
@@ -91,6 +103,17 @@ class Controller:
         self.compiled = None
         #: the state of the last compiled step, when self.model was not updated at it
         self._model_behind: tuple[np.ndarray, np.ndarray] | None = None
+        #: steps at which each sensor-monitor event was raised, by name
+        self.events: dict[str, int] = {}
+        self.monitor: SensorMonitor | None = None
+        self._late_streak = 0
+        if monitor:
+            self.enable_monitor(monitor if isinstance(monitor, MonitorSettings) else None)
+
+    def enable_monitor(self, settings: MonitorSettings | None = None) -> None:
+        """Run the sensor monitor (`wbc.monitor`) in front of every step."""
+        self.monitor = SensorMonitor(self.model, self.dt, settings)
+        self.monitor.reset(self._last_finite[0])
 
     def task(self, name: str) -> Task:
         for t in self.tasks:
@@ -103,6 +126,10 @@ class Controller:
         for task in self.tasks:
             task.initialize(self.model, q0)
         self._last_finite = (np.asarray(q0, float).copy(), np.zeros(self.model.nv))
+        self.events = {}
+        self._late_streak = 0
+        if self.monitor is not None:
+            self.monitor.reset(q0)
         self.model.update(q0, np.zeros(self.model.nv))
         self._model_behind = None
         if self.backend == "compiled":
@@ -121,15 +148,46 @@ class Controller:
     # ------------------------------------------------------------------ one step
     @property
     def sensor_names(self) -> list[str]:
-        """The sensors the tasks read (their ``sensors`` attributes), each once, in task order."""
+        """The sensors the tasks read (their ``sensors`` attributes), each once, in task order,
+        then those the sensor monitor reads."""
         names: list[str] = []
         for task in self.tasks:
             names += [s for s in getattr(task, "sensors", ()) if s not in names]
+        if self.monitor is not None:
+            names += [s for s in self.monitor.sensors if s not in names]
         return names
 
     def step(self, t: float, q: np.ndarray, v: np.ndarray,
-             sensors: dict[str, np.ndarray] | None = None) -> ControlOutput:
-        """One control step at time t from the measured state and sensor readings (by name)."""
+             sensors: dict[str, np.ndarray] | None = None,
+             clock: float | None = None) -> ControlOutput:
+        """One control step at time t (the sample's timestamp [s]) from the measured state and
+        sensor readings (by name); ``clock``: when the step started (default t), for the
+        deadline test of the sensor monitor."""
+        monitor = self.monitor
+        if monitor is None:
+            return self._step(t, q, v, sensors)
+        seen = monitor.inspect(t, q, v, sensors or {}, clock)
+        for name in seen.events:
+            self.events[name] = self.events.get(name, 0) + 1
+        self._late_streak = self._late_streak + 1 if "deadline_missed" in seen.events else 0
+        if self.safe_mode_after is not None and self._late_streak >= self.safe_mode_after \
+                and not self.safe_mode:
+            self.safe_mode = True
+            log.error("step %d: %d consecutive missed deadlines: safe mode latched",
+                      self.step_count + 1, self._late_streak)
+        if seen.unusable is not None:
+            self.step_count += 1
+            out = self._safe(time.perf_counter(), f"sensor monitor: {seen.unusable}")
+        else:
+            out = self._step(t, seen.q, seen.v, seen.readings)
+        x = out.solution.x if out.solution is not None else None
+        monitor.sent(out.tau, x[self.layout.dv] if x is not None else None)
+        out.events = seen.events
+        return out
+
+    def _step(self, t: float, q: np.ndarray, v: np.ndarray,
+              sensors: dict[str, np.ndarray] | None) -> ControlOutput:
+        """The step of the module docstring, on readings the monitor (if any) passed."""
         self.step_count += 1
         t_start = time.perf_counter()
         if self.safe_mode:

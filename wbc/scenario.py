@@ -17,6 +17,15 @@ Metrics (names as used under ``expect:`` in a scenario file):
 - ``solver.failures``: control steps whose formulation failed (fallback used);
 - ``controller.safe_mode``: 1 if the controller latched its safe mode (see `wbc.controller`);
 - ``osc.clipped_steps``: steps where analytic OSC had to clip a torque;
+- ``torques.non_finite_steps``: steps at which the plant was sent a non-finite torque;
+- ``events.<name>``, ``events.total``: steps at which the sensor monitor raised each event
+  (`wbc.monitor.EVENTS`), and steps with any; a run without faults is checked for
+  ``events.total`` ≤ 0 unless its file bounds it itself (zero false positives);
+- with faults (`wbc.faults`): ``faults.detection_latency_ms`` (the largest over the faults of the
+  time from a fault's first sample to the first event in [start, end + 0.1 s]; NaN if a fault
+  raised none), ``faults.undetected`` (faults with no event there), ``faults.false_positives``
+  (steps with an event outside every such window); ``fault_recovery`` (a ``metrics:`` type) adds
+  the recovery time and the worst deviation of a tracking error;
 - ``controller.step_median_us``, ``controller.step_p99_us``, ``controller.step_max_us``:
   wall time of one controller step (not a benchmark: see ``wbc bench``).
 
@@ -35,6 +44,7 @@ import numpy as np
 
 from wbc.controller import Controller
 from wbc.model import RobotModel
+from wbc.monitor import EVENTS
 from wbc.sim import Disturbance, Plant
 
 
@@ -166,6 +176,42 @@ def register_metric(type_name: str) -> Callable[[type[MetricProvider]], type[Met
     return decorate
 
 
+@register_metric("fault_recovery")
+class FaultRecoveryMetric(MetricProvider):
+    """How a tracking error (a recorded scalar series, e.g. ``tool.position`` [m]) recovers from
+    the scenario's faults (truth: the series judge the plant's true state).
+
+    With T_e the end of the last fault (its last sample + one period): ``<name>.recovery_s`` is
+    the time after T_e until the error is at or below ``threshold`` (the series' units) for the
+    rest of the run (0 if it never left it; the run's remaining time plus one period if it never
+    came back), and ``<name>.worst`` the largest error from the first fault's start to the end
+    of the run. Without faults, neither is reported.
+    """
+
+    def __init__(self, error: str, threshold: float, name: str = "recovery") -> None:
+        if not threshold > 0:
+            raise ValueError(f"threshold must be > 0, got {threshold}")
+        self.error, self.threshold, self.name = error, float(threshold), name
+
+    def record(self, t, plant, truth, controller, output, rec) -> None:
+        pass  # reads the series the loop records
+
+    def compute(self, series, sel) -> dict[str, float]:
+        windows = fault_windows(series)
+        if not windows or self.error not in series:
+            return {}
+        t, error = series["t"], series[self.error]
+        period = float(t[1] - t[0]) if t.size > 1 else 0.0
+        start = min(first for first, _ in windows)
+        end = max(last for _, last in windows) + period
+        after = t >= end - 1e-12
+        bad = np.flatnonzero(after & ~(error <= self.threshold))
+        recovery = float(t[bad[-1]] + period - end) if bad.size else 0.0
+        span = t >= start - 1e-12
+        return {f"{self.name}.recovery_s": max(recovery, 0.0),
+                f"{self.name}.worst": float(np.max(error[span])) if span.any() else math.nan}
+
+
 def control_steps(scenario: Scenario) -> tuple[int, int]:
     """(control steps of the run, plant substeps per control step).
 
@@ -198,27 +244,49 @@ def simulate(scenario: Scenario, rec: Recorder, on_step: StepHook | None = None,
     dt = controller.dt
     steps, substeps = control_steps(scenario)
     truth = model.copy()  # judged at the plant's true state
+    if controller.monitor is None:  # the loop runs the controller with its sensor monitor
+        controller.enable_monitor()
     plant.reset(scenario.q0)
     controller.initialize(scenario.q0)
     tracked = [t for t in controller.tasks if hasattr(t, "tracking_errors")]
     limit = np.maximum(np.abs(model.tau_min), np.abs(model.tau_max))
     sensor_names = controller.sensor_names
+    faults = list(plant.faults)
+    sent = pending = out = None  # the torque the plant holds; a late step's torque
     wall0 = time.perf_counter()
     for k in range(steps):
         t = k * dt
-        q, v = plant.joint_state()
-        out = controller.step(t, q, v, {name: plant.sensor(name) for name in sensor_names})
-        plant.apply_torques(out.tau)
+        for i, fault in enumerate(faults):  # before sensing: a spike's sample ends it
+            rec.put(f"fault.{i}.active", 1.0 if fault.active(t) else 0.0)
+        q, v = plant.joint_state(t)
+        readings = plant.sensor_readings(sensor_names, t)
+        timing = plant.faults.timing(t) if faults else None
+        events: tuple[str, ...] = ()
+        if timing == "step_skipped" and out is not None:
+            tau = sent  # no step: the plant holds the last torque
+        else:
+            late = timing == "step_late"
+            out = controller.step(t, q, v, readings, clock=t + dt if late else t)
+            events = out.events
+            if late and sent is not None:  # its torque reaches the plant one period later
+                tau, pending = (sent if pending is None else pending), out.tau
+            else:
+                tau, pending = out.tau, None
+        plant.apply_torques(tau, t)
+        sent = tau
         q, v = plant.true_joint_state()  # metrics judge the true state, not the sensed one
         truth.update(q, v)
         rec.put("t", t)
         rec.put("q", q)
-        rec.put("tau", out.tau)
-        rec.put("tau_ratio", float(np.max(np.abs(out.tau) / limit)))
+        rec.put("tau", tau)
+        rec.put("tau_ratio", float(np.max(np.abs(tau) / limit)))
         rec.put("ok", 1.0 if out.ok else 0.0)
         rec.put("safe_mode", 1.0 if controller.safe_mode else 0.0)
         rec.put("clipped", float(out.solution.clipped if out.solution else 0))
         rec.put("step_us", out.timing_us.get("total", np.nan))
+        rec.put("events", float(len(events)))
+        for name in EVENTS:
+            rec.put(f"event.{name}", 1.0 if name in events else 0.0)
         for task in tracked:
             for component, value in task.tracking_errors(truth, t).items():
                 rec.put(f"{task.name}.{component}", value)
@@ -243,7 +311,10 @@ def run(scenario: Scenario, on_step: StepHook | None = None,
     series = rec.series()
     metrics = compute_metrics(series, model, 0.0, scenario.metric_providers)
     checks = []
-    for e in scenario.expectations:
+    expectations = list(scenario.expectations)
+    if not scenario.plant.faults and not any(e.metric == "events.total" for e in expectations):
+        expectations.append(Expectation("events.total", max=0.0))  # no false positive
+    for e in expectations:
         value = compute_metrics(series, model, e.after_s,
                                 scenario.metric_providers).get(e.metric, math.nan)
         checks.append(Check(e, value, e.holds(value)))
@@ -279,7 +350,14 @@ def compute_metrics(series: dict[str, np.ndarray], model: RobotModel, after_s: f
     if len(t_sel) > 1:
         rate = np.abs(np.diff(tau, axis=0)) / np.diff(t_sel)[:, None]
         out["torques.rate_max_Nm_per_s"] = float(np.max(rate))
+    out["torques.non_finite_steps"] = float(np.sum(~np.all(np.isfinite(tau), axis=1)))
     out["solver.failures"] = float(np.sum(series["ok"][sel] == 0.0))
+    for name in EVENTS:
+        if f"event.{name}" in series:
+            out[f"events.{name}"] = float(np.sum(series[f"event.{name}"][sel]))
+    if "events" in series:
+        out["events.total"] = float(np.sum(series["events"][sel] > 0))
+    out.update(_fault_metrics(series))
     out["controller.safe_mode"] = float(np.max(series["safe_mode"][sel], initial=0.0))
     out["osc.clipped_steps"] = float(np.sum(series["clipped"][sel] > 0))
     step_us = series["step_us"][sel]
@@ -290,6 +368,41 @@ def compute_metrics(series: dict[str, np.ndarray], model: RobotModel, after_s: f
     for provider in providers:
         out.update(provider.compute(series, sel))
     return out
+
+
+#: how long after a fault's end an event still counts as its detection [s]
+FAULT_TAIL_S = 0.1
+
+
+def fault_windows(series: dict[str, np.ndarray]) -> list[tuple[float, float]]:
+    """(first, last) sample time of each fault's activity (``fault.<i>.active`` series)."""
+    t, out, i = series["t"], [], 0
+    while f"fault.{i}.active" in series:
+        active = np.flatnonzero(series[f"fault.{i}.active"] > 0.5)
+        if active.size:
+            out.append((float(t[active[0]]), float(t[active[-1]])))
+        i += 1
+    return out
+
+
+def _fault_metrics(series: dict[str, np.ndarray]) -> dict[str, float]:
+    windows = fault_windows(series)
+    if not windows or "events" not in series:
+        return {}
+    t, flagged = series["t"], series["events"] > 0
+    inside = np.zeros(t.size, dtype=bool)
+    latencies, undetected = [], 0
+    for first, last in windows:
+        window = (t >= first - 1e-12) & (t <= last + FAULT_TAIL_S + 1e-12)
+        inside |= window
+        hits = np.flatnonzero(window & flagged)
+        if hits.size:
+            latencies.append((t[hits[0]] - first) * 1e3)
+        else:
+            undetected += 1
+    return {"faults.detection_latency_ms": max(latencies) if not undetected else math.nan,
+            "faults.undetected": float(undetected),
+            "faults.false_positives": float(np.sum(flagged & ~inside))}
 
 
 def _rms(v: np.ndarray) -> float:

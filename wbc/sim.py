@@ -9,7 +9,8 @@ poses are read only by the metrics (`Plant.truth_*`).
 Everything that differs between the plant and the controller's model lives here and changes only
 the plant: disturbances (a wrench on a body over a time window), an unmodelled payload on a
 body, scaled link masses, joint viscous damping and dry friction, encoder noise and measurement
-delay.
+delay, and the faults of `wbc.faults` (encoder dropouts and spikes, stale or NaN sensors, weak or
+saturating actuators: `Plant.faults`, applied to what the plant reports and what it is sent).
 
 Joint friction (``joint_damping`` b [N·m·s/rad], ``joint_friction`` τ_c [N·m], each a scalar for
 every actuated joint or one value per actuated joint in the actuators' order) is added to what
@@ -34,6 +35,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from wbc.faults import FaultSet
 from wbc.model import RobotModel
 
 
@@ -143,6 +145,13 @@ class Plant:
         self.delay_steps = int(delay_steps)
         self._rng = np.random.default_rng(seed)
         self._history: list[tuple[np.ndarray, np.ndarray]] = []
+        #: the faults of the run (`wbc.faults`); set by the scenario
+        self.faults = FaultSet()
+        self._encoder_index = {name: robot.joint_index(name) for name in robot.joint_names
+                               if robot.pin_model.joints[robot.pin_model.getJointId(name)].nq
+                               == 1}
+        self._actuator_index = {name: i for i, name in enumerate(robot.actuated_names())}
+        self._last_readings: dict[str, np.ndarray] = {}
 
     def _id(self, kind, name: str) -> int:
         i = mujoco.mj_name2id(self.model, kind, name)
@@ -170,20 +179,30 @@ class Plant:
 
     def reset(self, q: np.ndarray, v: np.ndarray | None = None) -> None:
         self._history.clear()
+        self.faults.reset()
+        self._last_readings.clear()
         mujoco.mj_resetData(self.model, self.data)
         self.data.qpos[:] = q
         self.data.qvel[:] = 0.0 if v is None else v
         mujoco.mj_forward(self.model, self.data)
 
     # ------------------------------------------------------------------ what a robot reports
-    def joint_state(self) -> tuple[np.ndarray, np.ndarray]:
+    def joint_state(self, t: float | None = None) -> tuple[np.ndarray, np.ndarray]:
         """(q, v): the encoders' positions and velocities, in the controller's joint order.
 
         With ``noise``, zero-mean Gaussian noise of the given standard deviations is added
         (seeded, so runs repeat); with ``delay_steps`` d, the reading is the one taken d calls
         earlier (a measurement delay of d control periods; the first reading is held until the
-        buffer fills).
+        buffer fills); then the encoder faults active at loop time ``t`` (default: the
+        simulation time) are applied.
         """
+        q, v = self._encoder_readings()
+        if self.faults:
+            t = self.data.time if t is None else t
+            q, v = self.faults.encoders(t, q.copy(), v.copy(), self._encoder_index)
+        return q, v
+
+    def _encoder_readings(self) -> tuple[np.ndarray, np.ndarray]:
         q, v = self.data.qpos.copy(), self.data.qvel.copy()
         if self.noise is not None:
             q += self._rng.normal(0.0, self.noise.q, q.size)
@@ -205,9 +224,26 @@ class Plant:
         adr, dim = self.model.sensor_adr[sid], self.model.sensor_dim[sid]
         return self.data.sensordata[adr:adr + dim].copy()
 
+    def sensor_readings(self, names: list[str], t: float | None = None
+                        ) -> dict[str, np.ndarray]:
+        """The readings of the named sensors as the controller gets them: with the sensor
+        faults active at loop time ``t`` (default: the simulation time) applied."""
+        out = {name: self.sensor(name) for name in names}
+        if self.faults:
+            t = self.data.time if t is None else t
+            for name in names:
+                out[name] = self.faults.sensor(t, name, out[name], self._last_readings.get(name))
+                self._last_readings[name] = out[name]
+        return out
+
     # ------------------------------------------------------------------ actuation and time
-    def apply_torques(self, tau: np.ndarray) -> None:
-        """Send joint torques (controller order); MuJoCo clamps them to the actuator ranges."""
+    def apply_torques(self, tau: np.ndarray, t: float | None = None) -> None:
+        """Send joint torques (controller order); MuJoCo clamps them to the actuator ranges.
+        The actuator faults active at loop time ``t`` (default: the simulation time) change
+        what the actuators deliver."""
+        if self.faults:
+            tau = self.faults.actuators(self.data.time if t is None else t,
+                                        np.asarray(tau, float), self._actuator_index)
         self.data.ctrl[self._actuator_ids] = tau / self._gear
 
     def step(self, substeps: int = 1) -> None:
