@@ -19,8 +19,11 @@ Tests, per sample k at time t_k (Δ = t_k − t_{k−1}, at least the control pe
 - **sensor_non_finite** (a sensor the tasks or the monitor read): a NaN or infinite component.
 - **sensor_stale**: the reading bit-identical over ``stale_samples`` (3) consecutive samples,
   once it has been seen changing (an F/T sensor's noise and contact dynamics change every
-  sample; a joint torque sensor's reading only when its commanded torque changed: the test
-  applies then only). Latency: two samples.
+  sample). A joint torque sensor's reading changes only when its command does, and also
+  freezes when its actuator saturates: it is stale only if its commanded torque changed since
+  the freeze while the observer driven by the command shows no residual growing on the joint
+  (|Δr_j| ≤ the mismatch threshold below: the joint responded as commanded). Latency: two
+  samples.
 - **actuator_mismatch** (joint j, robots with one joint torque sensor, ``jointactuatorfrc``, per
   actuator, in the actuators' order): the generalised-momentum observer of
   `wbc.estimation.MomentumObserver` (gain ``observer_gain`` K_O = 200 /s) is run twice on the
@@ -28,7 +31,8 @@ Tests, per sample k at time t_k (Δ = t_k − t_{k−1}, at least the control pe
   is τ_ext plus the model's error, low-passed; the observer is linear in τ, so their difference
   Δr = r(τ_cmd) − r(τ_m) is exactly the low-passed torque the joint did not deliver,
   Δṙ = K_O (τ_cmd − τ_m − Δr): external forces, contacts and model error cancel. Flagged when
-  |Δr_j| > max(``mismatch_fraction`` · τ_limit,j, ``mismatch_floor``) (5 %, 0.2 N·m).
+  |Δr_j| > max(``mismatch_fraction`` · τ_limit,j, ``mismatch_floor``) (1 %, 0.05 N·m: a
+  healthy actuator delivers what it is sent, to the solver's tolerance).
 - **deadline_missed**: the sample's timestamp is more than 1.5 dt after the previous one (a step
   was skipped), or the step started (``clock``, from the loop) at least one period after its
   sample (its torque misses the next sample).
@@ -70,8 +74,8 @@ class MonitorSettings:
     speed_bound: float = 10.0
     encoder_resolution: float = 1e-12
     stale_samples: int = 3
-    mismatch_fraction: float = 0.05
-    mismatch_floor: float = 0.2
+    mismatch_fraction: float = 0.01
+    mismatch_floor: float = 0.05
     observer_gain: float = 200.0
     max_hold_s: float = 0.1
 
@@ -136,6 +140,8 @@ class SensorMonitor:
         self._sensor_changed: dict[str, bool] = {}
         self._sensor_held_since: dict[str, float] = {}
         self._tau_at_freeze: dict[str, np.ndarray] = {}
+        self._r_at_freeze: dict[str, np.ndarray] = {}
+        self._r_command = np.zeros(nv)
         for observer in self._observers:
             observer.reset()
 
@@ -156,10 +162,16 @@ class SensorMonitor:
         unusable = None
         if finite and self.encoders:
             q, v, unusable = self._encoders(t, q, v, elapsed, events)
+        residual = None
+        if finite and self._observers and self.tau_sent is not None:
+            residual = self._residuals(q, v, readings, elapsed)
         readings, why = self._sensors(t, dict(readings), events)
         unusable = unusable or why
-        if finite and self._observers and self.tau_sent is not None:
-            self._actuators(q, v, readings, elapsed, events)
+        if residual is not None:
+            held = np.array([name in self._sensor_held_since for name in self.torque_sensors])
+            mismatch = np.abs(residual[self.model.actuated]) > self.mismatch_threshold
+            if np.any(mismatch & ~held):
+                events.append("actuator_mismatch")
         return Inspection(q, v, readings, tuple(events), unusable)
 
     def sent(self, tau: np.ndarray, acceleration: np.ndarray | None) -> None:
@@ -222,6 +234,7 @@ class SensorMonitor:
                     repeats = self._sensor_repeats.get(name, 0) + 1
                     if repeats == 1 and self.tau_sent is not None:
                         self._tau_at_freeze[name] = self.tau_sent.copy()
+                        self._r_at_freeze[name] = self._r_command.copy()
                 else:
                     repeats = 0
                     if previous is not None:
@@ -247,25 +260,34 @@ class SensorMonitor:
 
     def _should_change(self, name: str) -> bool:
         """Whether a repeated reading is implausible: always for sensors of the world (F/T);
-        for a joint torque sensor, only if its commanded torque changed since the freeze."""
+        for a joint torque sensor, only if its commanded torque changed since the freeze while
+        the joint responded as commanded (an actuator saturating at c reads c while it is sent
+        more: the joint then does not respond as commanded, the mismatch test's case)."""
         if name not in self.torque_sensors or self.tau_sent is None:
             return True
         i = self.torque_sensors.index(name)
         at_freeze = self._tau_at_freeze.get(name)
-        return at_freeze is not None and at_freeze[i] != self.tau_sent[i]
+        if at_freeze is None or at_freeze[i] == self.tau_sent[i]:
+            return False
+        # a joint that does not respond as commanded: the observer driven by the command sees
+        # a residual grow on it since the freeze (it does not when only the sensor froze)
+        j = self.model.actuated[i]
+        grown = abs(self._r_command[j] - self._r_at_freeze[name][j])
+        return not grown > self.mismatch_threshold[i]
 
-    def _actuators(self, q: np.ndarray, v: np.ndarray, readings: dict[str, np.ndarray],
-                   elapsed: float, events: list[str]) -> None:
+    def _residuals(self, q: np.ndarray, v: np.ndarray, readings: dict[str, np.ndarray],
+                   elapsed: float) -> np.ndarray:
+        """Advance both observers over the interval that ended; r(τ_cmd) − r(τ_m) (nv).
+
+        A missing or non-finite torque reading is replaced by the command (no evidence)."""
         model = self.model
         commanded = np.zeros(model.nv)
         commanded[model.actuated] = self.tau_sent
         measured = commanded.copy()
         for i, name in enumerate(self.torque_sensors):
-            held = name in self._sensor_held_since or name not in readings
-            if not held:
-                measured[model.actuated[i]] = float(np.asarray(readings[name]).ravel()[0])
+            value = float(np.asarray(readings.get(name, np.nan), float).ravel()[0])
+            if np.isfinite(value):
+                measured[model.actuated[i]] = value
         by_command, by_measurement = self._observers
-        residual = by_command.update(q, v, commanded, elapsed) - \
-            by_measurement.update(q, v, measured, elapsed)
-        if np.any(np.abs(residual[model.actuated]) > self.mismatch_threshold):
-            events.append("actuator_mismatch")
+        self._r_command = by_command.update(q, v, commanded, elapsed)
+        return self._r_command - by_measurement.update(q, v, measured, elapsed)
