@@ -142,6 +142,8 @@ class SensorMonitor:
         self._tau_at_freeze: dict[str, np.ndarray] = {}
         self._r_at_freeze: dict[str, np.ndarray] = {}
         self._r_command = np.zeros(nv)
+        #: the last mismatch residual Δr = r(τ_cmd) − r(τ_m) [N·m] (nv)
+        self.mismatch = np.zeros(nv)
         for observer in self._observers:
             observer.reset()
 
@@ -168,6 +170,7 @@ class SensorMonitor:
         readings, why = self._sensors(t, dict(readings), events)
         unusable = unusable or why
         if residual is not None:
+            self.mismatch = residual
             held = np.array([name in self._sensor_held_since for name in self.torque_sensors])
             mismatch = np.abs(residual[self.model.actuated]) > self.mismatch_threshold
             if np.any(mismatch & ~held):

@@ -62,6 +62,11 @@ def run_record(outcome: Any) -> dict[str, Any]:
             for c in r.checks
         ],
         "solver_failures": int(m.get("solver.failures", 0)),
+        # the sensor monitor's events (steps raising each), and the faults' detection
+        "events": {k.removeprefix("events."): int(v) for k, v in m.items()
+                   if k.startswith("events.") and math.isfinite(v)},
+        "faults": {k.removeprefix("faults."): _num(v) for k, v in m.items()
+                   if k.startswith("faults.")},
         "controller_time_us": {
             "median": _num(m.get("controller.step_median_us")),
             "p99": _num(m.get("controller.step_p99_us")),
