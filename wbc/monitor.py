@@ -65,6 +65,15 @@ from wbc.model import RobotModel
 EVENTS = ("encoder_frozen", "encoder_jump", "sensor_non_finite", "sensor_stale",
           "actuator_mismatch", "deadline_missed")
 TORQUE_SENSOR_KINDS = ("jointactfrc", "jointactuatorfrc")
+#: the response to each event (the module docstring says more)
+RESPONSES = {
+    "encoder_frozen": "reject, hold the prediction",
+    "encoder_jump": "reject, hold the prediction",
+    "sensor_non_finite": "reject, hold the last good reading",
+    "sensor_stale": "reject, hold the last good reading",
+    "actuator_mismatch": "reported, control goes on",
+    "deadline_missed": "the plant holds the last torque",
+}
 
 
 @dataclass(frozen=True)
