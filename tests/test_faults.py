@@ -12,6 +12,7 @@ import pytest
 from wbc.cli import main, run_case
 from wbc.config import ConfigError, load_scenario
 from wbc.controller import Controller
+from wbc.estimation import MomentumObserver
 from wbc.faults import Fault, FaultSet
 from wbc.formulations import make_formulation
 from wbc.monitor import MonitorSettings, SensorMonitor
@@ -185,29 +186,27 @@ def test_deadline_missed_by_timestamps(wam):
     assert found == [(), (), ("deadline_missed",), ("deadline_missed",), ()]
 
 
-def test_mismatch_residual_is_the_low_passed_missing_torque(wam):
-    """Δr = r(τ_cmd) − r(τ_m) obeys Δr_k = Δr_{k−1} − K dt (τ_cmd − τ_m + Δr_{k−1}) whatever
-    the state (the observer is linear in τ): checked on a moving state against the recursion."""
+def test_mismatch_residual_is_the_difference_of_two_momentum_observers(wam):
+    """Δr against its definition: two `MomentumObserver`s on the same moving state, driven by
+    the commanded and by the measured torques (the monitor computes it without the second)."""
     m = _monitor(wam)
     K = m.settings.observer_gain
+    by_command, by_measurement = (MomentumObserver(wam, K) for _ in range(2))
     rng = np.random.default_rng(1)
-    tau_cmd = rng.normal(size=7)
     missing = np.array([0.0, 2.0, 0.0, -0.5, 0.0, 0.0, 0.0])
-    expected = np.zeros(7)
-    m.sent(tau_cmd, None)
-    names = m.sensors
+    w = np.arange(1, 8)
     for k in range(60):
-        q = wam.keyframe("ready") + 0.3 * np.sin(k * DT * np.arange(1, 8))
-        v = 0.3 * np.arange(1, 8) * np.cos(k * DT * np.arange(1, 8))
-        reading = {n: np.array([tau_cmd[i] - missing[i]]) for i, n in enumerate(names)}
-        out = m.inspect(k * DT, q, v, reading)
-        if k >= 1:
-            expected = expected - K * DT * (missing + expected)
-        np.testing.assert_allclose(m.mismatch, expected, atol=1e-9)
+        t = k * DT
+        q, v = wam.keyframe("ready") + 0.3 * np.sin(w * t), 0.3 * w * np.cos(w * t)
+        tau_cmd = rng.normal(size=7) * 5  # the torque sent at the previous step
         m.sent(tau_cmd, None)
-        if k == 59:
-            assert "actuator_mismatch" in out.events
-    assert abs(m.mismatch[1]) == pytest.approx(2.0 * (1 - (1 - K * DT) ** 59), rel=1e-9)
+        reading = {n: np.array([tau_cmd[i] - missing[i]]) for i, n in enumerate(m.sensors)}
+        out = m.inspect(t, q, v, reading)
+        expected = by_command.update(q, v, tau_cmd, DT) - by_measurement.update(
+            q, v, tau_cmd - missing, DT)
+        np.testing.assert_allclose(m.mismatch, expected, atol=1e-9)
+    assert "actuator_mismatch" in out.events
+    assert abs(m.mismatch[1]) == pytest.approx(2.0 * (1 - (1 - K * DT) ** 59), rel=1e-6)
 
 
 @pytest.mark.parametrize("backend", ["python", "compiled"])

@@ -26,12 +26,13 @@ Tests, per sample k at time t_k (Δ = t_k − t_{k−1}, at least the control pe
   samples.
 - **actuator_mismatch** (joint j, robots with one joint torque sensor, ``jointactuatorfrc``, per
   actuator, in the actuators' order): the generalised-momentum observer of
-  `wbc.estimation.MomentumObserver` (gain ``observer_gain`` K_O = 200 /s) is run twice on the
-  same state, driven by the commanded torques τ_cmd and by the measured ones τ_m. Each residual
-  is τ_ext plus the model's error, low-passed; the observer is linear in τ, so their difference
-  Δr = r(τ_cmd) − r(τ_m) is exactly the low-passed torque the joint did not deliver,
-  Δṙ = K_O (τ_cmd − τ_m − Δr): external forces, contacts and model error cancel. Flagged when
-  |Δr_j| > max(``mismatch_fraction`` · τ_limit,j, ``mismatch_floor``) (1 %, 0.05 N·m: a
+  `wbc.estimation.MomentumObserver` (gain ``observer_gain`` K_O = 200 /s) driven by the
+  commanded torques τ_cmd has the residual r(τ_cmd) = τ_ext + the model's error + the torque
+  the joints did not deliver, low-passed; driven by the measured ones τ_m, r(τ_m) would lack
+  the last. The observer is linear in τ, so their difference Δr = r(τ_cmd) − r(τ_m) is exactly
+  the low-passed missing torque, Δṙ = −K_O (τ_cmd − τ_m + Δr) (computed by that recursion, not
+  by a second observer: tested against two): external forces, contacts and model error cancel.
+  Flagged when |Δr_j| > max(``mismatch_fraction`` · τ_limit,j, ``mismatch_floor``) (1 %, 0.05 N·m: a
   healthy actuator delivers what it is sent, to the solver's tolerance).
 - **deadline_missed**: the sample's timestamp is more than 1.5 dt after the previous one (a step
   was skipped), or the step started (``clock``, from the loop) at least one period after its
@@ -55,6 +56,7 @@ Responses:
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -120,11 +122,11 @@ class SensorMonitor:
         limit = np.maximum(np.abs(model.tau_min), np.abs(model.tau_max))
         limit = np.where(np.isfinite(limit), limit, 0.0)
         self.mismatch_threshold = np.maximum(s.mismatch_fraction * limit, s.mismatch_floor)
-        self._observers = []
+        self._observer = None
         if self.torque_sensors:
             from wbc.estimation import MomentumObserver  # lazy, as in wbc.tasks.force
 
-            self._observers = [MomentumObserver(model, s.observer_gain) for _ in range(2)]
+            self._observer = MomentumObserver(model, s.observer_gain)
         self.reset(model.q.copy())
 
     @property
@@ -143,8 +145,8 @@ class SensorMonitor:
         self.joint_held_since = np.full(nv, np.nan)
         self.acceleration = np.zeros(nv)
         self.tau_sent: np.ndarray | None = None
-        self._sensor_raw: dict[str, np.ndarray] = {}
-        self._sensor_good: dict[str, np.ndarray] = {}
+        self._sensor_raw: dict[str, list[float]] = {}
+        self._sensor_good: dict[str, tuple[list[float], tuple[int, ...]]] = {}
         self._sensor_repeats: dict[str, int] = {}
         self._sensor_changed: dict[str, bool] = {}
         self._sensor_held_since: dict[str, float] = {}
@@ -153,8 +155,8 @@ class SensorMonitor:
         self._r_command = np.zeros(nv)
         #: the last mismatch residual Δr = r(τ_cmd) − r(τ_m) [N·m] (nv)
         self.mismatch = np.zeros(nv)
-        for observer in self._observers:
-            observer.reset()
+        if self._observer is not None:
+            self._observer.reset()
 
     # ------------------------------------------------------------------ one sample
     def inspect(self, t: float, q: np.ndarray, v: np.ndarray,
@@ -174,12 +176,11 @@ class SensorMonitor:
         if finite and self.encoders:
             q, v, unusable = self._encoders(t, q, v, elapsed, events)
         residual = None
-        if finite and self._observers and self.tau_sent is not None:
+        if finite and self._observer is not None and self.tau_sent is not None:
             residual = self._residuals(q, v, readings, elapsed)
         readings, why = self._sensors(t, dict(readings), events)
         unusable = unusable or why
         if residual is not None:
-            self.mismatch = residual
             held = np.array([name in self._sensor_held_since for name in self.torque_sensors])
             mismatch = np.abs(residual[self.model.actuated]) > self.mismatch_threshold
             if np.any(mismatch & ~held):
@@ -232,17 +233,20 @@ class SensorMonitor:
 
     def _sensors(self, t: float, readings: dict[str, np.ndarray], events: list[str]
                  ) -> tuple[dict[str, np.ndarray], str | None]:
+        # readings are a few numbers each: compared as Python floats (exact equality)
         unusable = None
+        stale_after = self.settings.stale_samples - 1
         for name, reading in readings.items():
-            r = np.asarray(reading, float)
+            array = np.asarray(reading, float)
+            values = array.ravel().tolist()
             good = True
-            if not np.all(np.isfinite(r)):
+            if not all(map(math.isfinite, values)):
                 good = False
                 if "sensor_non_finite" not in events:
                     events.append("sensor_non_finite")
             else:
                 previous = self._sensor_raw.get(name)
-                if previous is not None and np.array_equal(r, previous):
+                if values == previous:
                     repeats = self._sensor_repeats.get(name, 0) + 1
                     if repeats == 1 and self.tau_sent is not None:
                         self._tau_at_freeze[name] = self.tau_sent.copy()
@@ -252,22 +256,23 @@ class SensorMonitor:
                     if previous is not None:
                         self._sensor_changed[name] = True
                 self._sensor_repeats[name] = repeats
-                if repeats >= self.settings.stale_samples - 1 and \
-                        self._sensor_changed.get(name, False) and self._should_change(name):
+                if repeats >= stale_after and name in self._sensor_changed and \
+                        self._should_change(name):
                     good = False
                     if "sensor_stale" not in events:
                         events.append("sensor_stale")
-                self._sensor_raw[name] = r.copy()
+                self._sensor_raw[name] = values
             if good:
-                self._sensor_good[name] = r.copy()
-                self._sensor_held_since.pop(name, None)
-                readings[name] = r
+                self._sensor_good[name] = (values, array.shape)  # a copy
+                if self._sensor_held_since:
+                    self._sensor_held_since.pop(name, None)
                 continue
             since = self._sensor_held_since.setdefault(name, t)
             if t - since > self.settings.max_hold_s:
                 unusable = f"sensor {name} rejected for more than {self.settings.max_hold_s:g} s"
             if name in self._sensor_good:
-                readings[name] = self._sensor_good[name].copy()
+                good_values, shape = self._sensor_good[name]
+                readings[name] = np.array(good_values, dtype=float).reshape(shape)
         return readings, unusable
 
     def _should_change(self, name: str) -> bool:
@@ -289,17 +294,22 @@ class SensorMonitor:
 
     def _residuals(self, q: np.ndarray, v: np.ndarray, readings: dict[str, np.ndarray],
                    elapsed: float) -> np.ndarray:
-        """Advance both observers over the interval that ended; r(τ_cmd) − r(τ_m) (nv).
+        """Advance the observer over the interval that ended (driven by τ_cmd) and the mismatch
+        Δr = r(τ_cmd) − r(τ_m) (nv).
 
-        A missing or non-finite torque reading is replaced by the command (no evidence)."""
-        model = self.model
+        The observer is linear in τ: two of them on the same state, driven by τ_cmd and by τ_m,
+        differ by Δr_k = Δr_{k−1} − K_O Δ (τ_cmd − τ_m + Δr_{k−1}) (their rectangle rule), which
+        needs neither the model nor a second observer (tested against two). A missing or
+        non-finite torque reading is replaced by the command (no evidence)."""
+        model, observer = self.model, self._observer
         commanded = np.zeros(model.nv)
         commanded[model.actuated] = self.tau_sent
-        measured = commanded.copy()
+        missing = np.zeros(model.nv)
         for i, name in enumerate(self.torque_sensors):
             value = float(np.asarray(readings.get(name, np.nan), float).ravel()[0])
-            if np.isfinite(value):
-                measured[model.actuated[i]] = value
-        by_command, by_measurement = self._observers
-        self._r_command = by_command.update(q, v, commanded, elapsed)
-        return self._r_command - by_measurement.update(q, v, measured, elapsed)
+            if math.isfinite(value):
+                missing[model.actuated[i]] = self.tau_sent[i] - value
+        if observer.started:
+            self.mismatch = self.mismatch - observer.gain * elapsed * (missing + self.mismatch)
+        self._r_command = observer.update(q, v, commanded, elapsed)
+        return self.mismatch
