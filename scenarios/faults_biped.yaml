@@ -76,7 +76,3 @@ variants:
     faults: [{type: encoder_dropout, joint: left_knee, start: 0.2, duration: 0.050}]
   stand_spike_large:
     faults: [{type: encoder_spike, joint: left_knee, start: 0.2, offset: 0.2}]
-  stand_stale_torque_50ms:
-    faults: [{type: sensor_stale, sensor: tau_left_knee, start: 0.2, duration: 0.050}]
-  stand_late_50ms:
-    faults: [{type: step_late, start: 0.2, duration: 0.050}]

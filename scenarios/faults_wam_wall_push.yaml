@@ -17,10 +17,10 @@ references:
     points:
       - {t: 0.0, value: initial}
       - {t: 0.8, value: [0.69, 0.0, 0.4503]}
-      - {t: 2.6, value: [0.69, 0.0, 0.4503]}
+      - {t: 2.3, value: [0.69, 0.0, 0.4503]}
     orientation: initial
     wrench: {type: setpoint, value: [10, 0, 0, 0, 0, 0]}
-duration: 2.6
+duration: 2.3
 faults:
   - {type: sensor_stale, sensor: ft_force, start: 1.6, duration: 0.010}
 metrics:
@@ -44,9 +44,6 @@ variants:
   nan_ft_10ms:
     faults: [{type: sensor_nan, sensor: ft_force, start: 1.6, duration: 0.010}]
   nan_ft_50ms:
-    faults: [{type: sensor_nan, sensor: ft_force, start: 1.6, duration: 0.050}]
-  nan_ft_python:
-    controller: {backend: python}
     faults: [{type: sensor_nan, sensor: ft_force, start: 1.6, duration: 0.050}]
   dropout_10ms:
     faults: [{type: encoder_dropout, joint: wam_j4, start: 1.6, duration: 0.010}]

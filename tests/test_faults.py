@@ -279,3 +279,24 @@ def test_a_run_without_faults_is_checked_for_zero_events():
     result = run_case(SUPPORT, duration=1.1).result
     check = next(c for c in result.checks if c.expectation.metric == "events.total")
     assert check.passed and check.value == 0.0
+
+
+def test_each_matrix_has_every_fault_at_two_severities():
+    """Each matrix file (run by the regression suite, one case per variant) holds every fault
+    type at two severities at least; the F/T faults on the wall push, which reads the F/T."""
+    import yaml
+
+    from wbc.faults import FAULT_KEYS
+
+    for name in ("faults_wam_circle", "faults_wam_wall_push", "faults_biped"):
+        doc = yaml.safe_load((ROOT / "scenarios" / f"{name}.yaml").read_text())
+        entries = [doc["faults"], *(v["faults"] for v in doc["variants"].values()
+                                    if "faults" in v)]
+        severities: dict[str, set] = {}
+        for faults in entries:
+            (fault,) = faults
+            severity = tuple(fault.get(k) for k in ("duration", "offset", "fraction", "limit"))
+            severities.setdefault(fault["type"], set()).add(severity)
+        wanted = set(FAULT_KEYS) - ({"sensor_nan"} if name != "faults_wam_wall_push" else set())
+        assert wanted <= set(severities), (name, wanted - set(severities))
+        assert all(len(severities[t]) >= 2 for t in wanted), (name, severities)
