@@ -28,10 +28,10 @@ from wbc.monitor import EVENTS, RESPONSES
 ROOT = Path(__file__).resolve().parent.parent
 DOC = ROOT / "docs" / "faults.md"
 BEGIN, END = "<!-- faults_table -->", "<!-- /faults_table -->"
-#: what the recovery metric follows in each matrix, and its unit's scale
-ERRORS = {"faults_wam_circle": ("tool position", 1e3, "mm"),
-          "faults_wam_wall_push": ("tool tangential", 1e3, "mm"),
-          "faults_biped": ("CoM position", 1e3, "mm")}
+#: the fault_recovery metric each matrix is summarised by: its name, what it follows, unit
+ERRORS = {"faults_wam_circle": ("recovery", "tool position", 1e3, "mm"),
+          "faults_wam_wall_push": ("force_recovery", "normal force", 1.0, "N"),
+          "faults_biped": ("recovery", "CoM position", 1e3, "mm")}
 
 
 def describe(fault) -> str:
@@ -54,7 +54,7 @@ def rows(paths: list[Path]) -> tuple[list[str], bool]:
         outcome = run_case(path, variant)
         result, m = outcome.result, outcome.result.metrics
         passed &= result.passed
-        what, scale, unit = ERRORS.get(path.stem, ("error", 1.0, ""))
+        metric, what, scale, unit = ERRORS.get(path.stem, ("recovery", "error", 1.0, ""))
         raised = [f"{e} ({int(m[f'events.{e}'])})" for e in EVENTS if m.get(f"events.{e}")]
         responses = sorted({RESPONSES[e] for e in EVENTS if m.get(f"events.{e}")})
         failed = [c.expectation.metric for c in result.checks if not c.passed]
@@ -64,8 +64,8 @@ def rows(paths: list[Path]) -> tuple[list[str], bool]:
             ", ".join(raised) or "none",
             f"{m.get('faults.detection_latency_ms', float('nan')):.0f} ms",
             "; ".join(responses) or "-",
-            f"{m.get('recovery.worst', float('nan')) * scale:.2f} {unit} ({what})",
-            f"{m.get('recovery.recovery_s', float('nan')):.3f} s",
+            f"{m.get(f'{metric}.worst', float('nan')) * scale:.2f} {unit} ({what})",
+            f"{m.get(f'{metric}.recovery_s', float('nan')):.3f} s",
             "pass |" if result.passed else f"FAIL: {', '.join(failed)} |",
         ]))
         print(lines[-1], file=sys.stderr, flush=True)

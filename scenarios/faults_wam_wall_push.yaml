@@ -1,11 +1,12 @@
 description: >
   Fault matrix on the wall push (wam_wall_push's stack and scene, shortened: approach in 0.8 s,
-  switch to force control on contact, 10 N held from 1.5 s; the compiled backend, the Python path
-  in the `python` variant): one fault per variant at 1.6 s, at two severities (the file itself:
-  a 10 ms stale wrist F/T reading). Thresholds: no non-finite torque, joint ranges held, every
-  fault detected (within 10 ms for the sensor faults), no event outside a fault's window
-  (+0.1 s), the contact never lost, and the tool's tangential error back within 2 mm
-  (wam_wall_push's RMS bound) within 0.5 s of the fault's end. docs/faults.md has the figures.
+  switch to force control on contact, 10 N from 1.3 s, sliding 0.1 m along the wall from 1.4 s
+  to 2.3 s; the compiled backend, the Python path in the `python` variant): one fault per
+  variant at 1.6 s, at two severities (the file itself: a 10 ms stale wrist F/T reading).
+  Thresholds: no non-finite torque, joint ranges held, every fault detected (within 10 ms for
+  the sensor faults), no event outside a fault's window (+0.1 s), the contact never lost, and
+  the tool's tangential error back within 2 mm and the normal force within 0.5 N of 10 N
+  (wam_wall_push's RMS bounds) within 0.5 s of the fault's end. docs/faults.md has the figures.
 robot: robots/wam/wam.xml
 scene: robots/wam/scene_wall.xml
 stack: tasks/wam_wall_push.yaml
@@ -17,7 +18,8 @@ references:
     points:
       - {t: 0.0, value: initial}
       - {t: 0.8, value: [0.69, 0.0, 0.4503]}
-      - {t: 2.3, value: [0.69, 0.0, 0.4503]}
+      - {t: 1.4, value: [0.69, 0.0, 0.4503]}
+      - {t: 2.3, value: [0.69, 0.1, 0.4503]}
     orientation: initial
     wrench: {type: setpoint, value: [10, 0, 0, 0, 0, 0]}
 duration: 2.3
@@ -26,6 +28,7 @@ faults:
 metrics:
   - {type: contact_force, geom: wam_tool_sphere, task: push}
   - {type: fault_recovery, error: push.tangential_error, threshold: 0.002, name: recovery}
+  - {type: fault_recovery, error: push.force_error, threshold: 0.5, name: force_recovery}
 expect:
   torques.non_finite_steps: {max: 0}
   joints.range_violation_max_rad: {max: 0.001}
@@ -36,6 +39,7 @@ expect:
   faults.false_positives: {max: 0}
   faults.detection_latency_ms: {max: 10}
   recovery.recovery_s: {max: 0.5}
+  force_recovery.recovery_s: {max: 0.5}
   controller.safe_mode: {max: 0}
 variants:
   python: {controller: {backend: python}}

@@ -226,7 +226,8 @@ class ContactForceMetric(MetricProvider):
     rotated into the task's frame; metrics (``name`` prefix, default the task's name):
     ``.force_rms_error_N`` and ``.force_max_error_N`` (norm over the force axes fx fy fz
     selected by the task), ``.normal_mean_N`` (mean of the first selected axis),
-    ``.contact_lost_steps`` (steps without any contact of the geom), and the position error of
+    ``.contact_lost_steps`` (steps without any contact of the geom; the series ``.force_error``
+    [N] is the norm per step, e.g. for ``fault_recovery``), and the position error of
     the task's frame (truth) against its reference on the linear axes that are *not* force
     axes (the tangential axes of a push): ``.tangential_rms_mm``, ``.tangential_max_mm``.
     All over the samples with t ≤ ``until_s`` (when given) besides an expectation's after_s,
@@ -267,6 +268,8 @@ class ContactForceMetric(MetricProvider):
         rec.put(f"{self.name}.contact_force", applied)
         rec.put(f"{self.name}.contact_force_task", R_t.T @ applied)
         rec.put(f"{self.name}.force_reference", ref[:3])
+        rec.put(f"{self.name}.force_error", float(np.linalg.norm(
+            (R_t.T @ applied - ref[:3])[self._axes])))
         rec.put(f"{self.name}.in_contact", float(n_contacts > 0))
 
     def compute(self, series, sel) -> dict[str, float]:
