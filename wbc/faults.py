@@ -155,10 +155,6 @@ class FaultSet:
                 return f.type
         return None
 
-    def windows(self) -> list[tuple[float, float]]:
-        """[start, end) of each fault (a spike: its one sample, end = start)."""
-        return [(f.start, f.end) for f in self.faults]
-
 
 # ---------------------------------------------------------------------------- YAML schema
 def build_faults(node: Any, joint_names: list[str], actuated: list[str],

@@ -57,7 +57,7 @@ Responses:
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -101,7 +101,6 @@ class Inspection:
     events: tuple[str, ...] = ()
     #: why the readings cannot be used (a hold expired), else None
     unusable: str | None = None
-    holds: dict[str, float] = field(default_factory=dict)
 
 
 class SensorMonitor:
