@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import sys
 import time
 from collections.abc import Callable, Sequence
@@ -248,34 +249,155 @@ def _numbered(path: str | None, name: str, many: bool) -> Path | None:
     return p.with_name(f"{p.stem}.{name}{p.suffix}") if many else p
 
 
+class CaseCounter:
+    """``[k/N] name: PASS  elapsed 1:02, ETA 3:10`` per finished case, on any stream.
+
+    ETA = elapsed / k · (N − k): the mean wall time per finished case (with all workers busy)
+    times the cases left.
+    """
+
+    def __init__(self, total: int, stream: TextIO = sys.stderr, done: int = 0) -> None:
+        self.total, self.stream, self.done = total, stream, done
+        self._start_done = done
+        self._wall0 = time.perf_counter()
+
+    def tick(self, name: str, status: str) -> None:
+        self.done += 1
+        elapsed = time.perf_counter() - self._wall0
+        ran = self.done - self._start_done
+        eta = elapsed / ran * (self.total - self.done) if ran else math.nan
+        self.stream.write(f"[{self.done}/{self.total}] {name}: {status}  elapsed "
+                          f"{_clock(elapsed)}, ETA {_clock(eta)}\n")
+        self.stream.flush()
+
+
+def _clock(seconds: float) -> str:
+    if not math.isfinite(seconds):
+        return "?"
+    m, s = divmod(round(seconds), 60)
+    return f"{m // 60}:{m % 60:02d}:{s:02d}" if m >= 60 else f"{m}:{s:02d}"
+
+
+def check_record(path: Path, variant: str | None, quick: bool = False,
+                 duration: float | None = None, plot: Path | None = None,
+                 progress: Callable[[float, float], None] | None = None,
+                 settings: Sequence[str] = ()) -> dict:
+    """One case of ``wbc check`` (or ``wbc sweep``) as its results record (`run_record`).
+
+    Plus ``total_wall_s`` (building, running, plotting) and, with ``plot``, the PNG's path
+    under ``plot``. The one function of a case in the sequential and the parallel check and
+    in a sweep; ``settings`` are ``--set`` strings, as `run_case`'s.
+    """
+    from wbc.results import run_record
+
+    out = run_case(path, variant, settings=settings, quick=quick, duration=duration, plot=plot,
+                   progress=progress)
+    record = run_record(out)
+    record["total_wall_s"] = out.total_wall_s
+    if plot is not None:
+        record["plot"] = str(plot)
+    return record
+
+
+def check_cases(todo: Sequence[tuple[Path, str | None]], jobs: int = 1, *, quick: bool = False,
+                duration: float | None = None, plot_dir: Path | None = None,
+                on_done: Callable[[dict], None] | None = None,
+                bar: bool = False) -> list[dict]:
+    """The records of every case in ``todo``, in its order, by `check_record`.
+
+    ``jobs`` > 1: in a pool of that many processes (spawned, so each imports wbc afresh), the
+    cases with the longest simulated time submitted first so that the last ones to finish are
+    short; ``on_done(record)`` as each finishes. ``bar``: the per-step progress bar (sequential
+    runs on a terminal only).
+    """
+    plots = [None if plot_dir is None else Path(plot_dir) / f"{case_name(p, v)}.png"
+             for p, v in todo]
+    records: list[dict | None] = [None] * len(todo)
+    if jobs <= 1 or len(todo) <= 1:
+        for i, (path, variant) in enumerate(todo):
+            progress = Progress(case_name(path, variant),
+                                duration or _duration_hint(path, quick)) if bar else None
+            records[i] = check_record(path, variant, quick, duration, plots[i], progress)
+            if progress:
+                progress.done()
+            if on_done:
+                on_done(records[i])
+        return records  # type: ignore[return-value]
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+
+    order = sorted(range(len(todo)), key=lambda i: -(duration or _duration_hint(todo[i][0],
+                                                                               quick)))
+    with ProcessPoolExecutor(max_workers=min(jobs, len(todo)),
+                             mp_context=multiprocessing.get_context("spawn")) as pool:
+        futures = {pool.submit(check_record, todo[i][0], todo[i][1], quick, duration,
+                               plots[i]): i for i in order}
+        try:
+            for future in as_completed(futures):
+                records[futures[future]] = future.result()
+                if on_done:
+                    on_done(records[futures[future]])
+        except BaseException:
+            for future in futures:
+                future.cancel()
+            raise
+    return records  # type: ignore[return-value]
+
+
+def check_row(record: dict) -> list[str]:
+    """The summary-table row of one check record."""
+    bad = [e["metric"] for e in record["expectations"] if not e["passed"]]
+    rtf = record["real_time_factor"]
+    return [record["name"], record["formulation"], "PASS" if not bad else "FAIL",
+            ", ".join(bad) or "-", f"{record['total_wall_s']:.1f}",
+            f"{rtf:.2f}" if rtf is not None else "inf"]
+
+
+CHECK_HEADER = ["scenario", "formulation", "result", "failed metrics", "wall [s]",
+                "real-time factor"]
+
+
 def cmd_check(args: argparse.Namespace) -> int:
     paths = [Path(p) for p in args.scenarios] or scenario_files()
     if not paths:
         raise ConfigError(project_root() / "scenarios", None, "", "no scenario files found")
-    rows, failed, outcomes = [], 0, []
-    for path, variant in cases(paths):
-        name = case_name(path, variant)
-        bar = _progress_for(name, _duration_hint(path, args.quick), args.quiet)
-        out = run_case(path, variant, quick=args.quick, progress=bar)
-        if bar:
-            bar.done()
-        outcomes.append(out)
-        r = out.result
-        bad = [c.expectation.metric for c in r.checks if not c.passed]
-        failed += bool(bad)
-        rows.append([name, r.formulation, "PASS" if not bad else "FAIL",
-                     ", ".join(bad) or "-", f"{out.total_wall_s:.1f}",
-                     f"{r.real_time_factor:.2f}"])
-        if not args.quiet:
-            print(f"{name}: {'PASS' if not bad else 'FAIL ' + ', '.join(bad)}", file=sys.stderr)
-    print(table(rows, ["scenario", "formulation", "result", "failed metrics", "wall [s]",
-                       "real-time factor"]))
-    print(f"{len(rows) - failed}/{len(rows)} passed")
-    if args.out:
-        from wbc.results import write_results
+    if args.jobs is not None and args.jobs < 1:
+        raise ConfigError("--jobs", None, "", f"found {args.jobs}; expected an integer >= 1")
+    todo = cases(paths)
+    counter = CaseCounter(len(todo))
 
-        write_results(Path(args.out), outcomes, argv=sys.argv)
+    def done(record: dict) -> None:
+        if not args.quiet:
+            bad = [e["metric"] for e in record["expectations"] if not e["passed"]]
+            counter.tick(record["name"], "PASS" if not bad else "FAIL " + ", ".join(bad))
+
+    jobs = args.jobs or os.cpu_count() or 1
+    report_dir = Path(args.report) if args.report else None
+    records = check_cases(todo, jobs, quick=args.quick, on_done=done,
+                          plot_dir=report_dir / "plots" if report_dir else None,
+                          bar=jobs == 1 and not args.quiet and sys.stderr.isatty())
+    rows = [check_row(r) for r in records]
+    failed = sum(r[2] == "FAIL" for r in rows)
+    print(table(rows, CHECK_HEADER))
+    print(f"{len(rows) - failed}/{len(rows)} passed")
+    if args.out or report_dir:
+        from wbc.results import records_document, write_json
+
+        doc = records_document(records, argv=sys.argv)
+        if args.out:
+            write_json(Path(args.out), doc)
+        if report_dir:
+            from wbc.report import write_report
+
+            print(f"report: {write_report(doc, report_dir)}")
     return EXIT_FAILED if failed else EXIT_OK
+
+
+def cmd_report(args: argparse.Namespace) -> int:
+    from wbc.report import read_results, write_report
+
+    print(f"report: {write_report(read_results(Path(args.results)), Path(args.out))}")
+    return EXIT_OK
 
 
 def file_kind(path: Path) -> str:
@@ -421,7 +543,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--quick", action="store_true",
                    help="use each scenario's regression duration (regression: {duration: T})")
     p.add_argument("--out", metavar="results.json", help="write all results as JSON")
-    p.add_argument("-q", "--quiet", action="store_true", help="summary table only")
+    p.add_argument("-j", "--jobs", type=int, metavar="N",
+                   help="cases in parallel in N processes (default: every core, "
+                   f"{os.cpu_count()} here); -j 1 runs them in this process")
+    p.add_argument("--report", metavar="DIR",
+                   help="write an HTML report (DIR/index.html, one plot per case)")
+    p.add_argument("-q", "--quiet", action="store_true",
+                   help="summary table only (no [k/N] progress lines)")
     p.set_defaults(func=cmd_check)
 
     p = sub.add_parser("validate", help="check stack or scenario files without running them",
@@ -458,6 +586,21 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", metavar="soak.json", help="write the results with every window")
     p.add_argument("-q", "--quiet", action="store_true", help="no window table, no progress")
     p.set_defaults(func=cmd_soak)
+
+    from wbc import sweep
+
+    p = sub.add_parser("sweep", help="cases over grids, random draws and bisections, on Ray",
+                       description=sweep.__doc__.split("\n\n")[0] + " Spec format: "
+                       "docs/configuration.md (Sweep spec); see wbc/sweep.py.")
+    sweep.add_arguments(p)
+    p.set_defaults(func=sweep.cmd_sweep)
+
+    p = sub.add_parser("report", help="an HTML page of a check or sweep results file",
+                       description="Write DIR/index.html: one self-contained page (no "
+                       "network) of a results file of wbc check --out or wbc sweep.")
+    p.add_argument("results", metavar="results.json")
+    p.add_argument("-o", "--out", metavar="DIR", required=True, help="output directory")
+    p.set_defaults(func=cmd_report)
 
     from wbc import bench
 

@@ -56,6 +56,9 @@ class ConfigError(ValueError):
             where += f":{line}"
         super().__init__(f"{where}: {path + ': ' if path else ''}{message}")
 
+    def __reduce__(self):  # pickled whole: raised in a worker process, caught in the parent
+        return (type(self), (self.file, self.line, self.path, self.message))
+
 
 # ---------------------------------------------------------------------------- YAML with lines
 class _Map(dict):

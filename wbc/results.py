@@ -9,13 +9,14 @@ from __future__ import annotations
 import datetime as _dt
 import json
 import math
+import os
 import platform
 from importlib import metadata
 from pathlib import Path
 from typing import Any
 
 SCHEMA = "wbc.results/1"
-PACKAGES = ("wbc", "numpy", "pin", "proxsuite", "qpsolvers", "mujoco", "rerun-sdk")
+PACKAGES = ("wbc", "numpy", "pin", "proxsuite", "qpsolvers", "mujoco", "rerun-sdk", "ray")
 
 
 def versions() -> dict[str, str | None]:
@@ -72,18 +73,43 @@ def run_record(outcome: Any) -> dict[str, Any]:
     }
 
 
+def machine() -> dict[str, Any]:
+    """The machine a run was made on: CPU model (``/proc/cpuinfo``), cores, OS, host name."""
+    cpu = platform.processor() or platform.machine()
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.partition(":")[2].strip()
+                break
+    except OSError:
+        pass
+    return {"cpu": cpu, "cores": os.cpu_count(), "system": platform.platform(),
+            "host": platform.node()}
+
+
 def results_document(outcomes: list[Any], argv: list[str] | None = None) -> dict[str, Any]:
+    return records_document([run_record(o) for o in outcomes], argv)
+
+
+def records_document(records: list[dict[str, Any]], argv: list[str] | None = None
+                     ) -> dict[str, Any]:
+    """The results document of runs already turned into records (`run_record`)."""
     return {
         "schema": SCHEMA,
         "created": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
         "command": list(argv) if argv else None,
         "versions": versions(),
-        "passed": all(o.result.passed for o in outcomes),
-        "runs": [run_record(o) for o in outcomes],
+        "machine": machine(),
+        "passed": all(r["passed"] for r in records),
+        "runs": records,
     }
 
 
-def write_results(path: Path, outcomes: list[Any], argv: list[str] | None = None) -> None:
-    doc = results_document(outcomes, argv)
+def write_json(path: Path, doc: dict[str, Any]) -> None:
+    """``doc`` as strict JSON (no NaN), the parent directory created."""
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps(doc, indent=2, allow_nan=False) + "\n")
+
+
+def write_results(path: Path, outcomes: list[Any], argv: list[str] | None = None) -> None:
+    write_json(path, results_document(outcomes, argv))
