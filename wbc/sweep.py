@@ -36,6 +36,7 @@ from __future__ import annotations
 import argparse
 import ast
 import csv
+import datetime as _dt
 import hashlib
 import itertools
 import json
@@ -513,6 +514,8 @@ def _why(record: dict) -> str:
 
 def _result(spec: SweepSpec, order: list[str], values_of: dict, records: dict,
             searches: list[Search], axis: Axis | None, wall: float, ran: int) -> SweepResult:
+    if axis:  # search by search, each in trial order (not the order trials finished in)
+        order = [case_key({**s.point, axis.name: v}) for s in searches for v, _ in s.trials]
     cases = [{"key": k, "values": values_of[k], "passed": case_passed(records[k]),
               "record": records[k]} for k in order if k in records]
     found = [{"values": s.point, "limit": s.limit if s.next_value() is None else None,
@@ -527,6 +530,7 @@ def results_document(result: SweepResult, argv: list[str] | None = None) -> dict
     spec = result.spec
     return {
         "schema": SCHEMA,
+        "created": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
         "spec": str(spec.path), "spec_sha256": spec.digest,
         "description": spec.description,
         "scenario": str(spec.scenario), "variant": spec.variant,

@@ -1,0 +1,316 @@
+"""``wbc sweep``: the spec, bisection, a real two-node Ray cluster, resume, the HTML report.
+
+The cluster is started here (``ray start --block``: a head on 127.0.0.1 and one worker node,
+one CPU each, a 100 MB object store, no dashboard) and stopped in the fixture's finalizer by
+signalling the two processes it started (each stops the Ray processes it spawned).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import shutil
+import signal
+import socket
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import wbc
+from wbc.cli import run_case
+from wbc.config import ConfigError
+from wbc.sweep import Axis, Search, evaluate, load_spec, substitute
+
+HERE = Path(__file__).parent
+SHORT = HERE / "sweep_specs" / "short.yaml"
+SUPPORT = HERE / "config_errors" / "_support" / "scenario.yaml"
+ROOT = Path(wbc.__file__).resolve().parents[1]
+
+
+def _wbc(*args: str, timeout: float = 300) -> subprocess.CompletedProcess:
+    env = {**os.environ, "PYTHONPATH": str(ROOT), "RAY_USAGE_STATS_ENABLED": "0"}
+    return subprocess.run([sys.executable, "-m", "wbc.cli", *args], capture_output=True,
+                          text=True, timeout=timeout, env=env)
+
+
+# ---------------------------------------------------------------------------- the spec
+def _spec(tmp_path: Path, text: str) -> Path:
+    path = tmp_path / "spec.yaml"
+    path.write_text(text.replace("SCENARIO", str(SUPPORT)))
+    return path
+
+
+def test_expressions_and_templates():
+    assert evaluate("direction * impulse / push_s", {"direction": -1, "impulse": 3.0,
+                                                     "push_s": 0.2}) == -15.0
+    assert evaluate("2 ** -1 + (1 - 3)", {}) == -1.5
+    for bad in ("__import__('os')", "x.y", "a if b else c", "[1]"):
+        with pytest.raises(ValueError, match=r"not allowed|unknown name"):
+            evaluate(bad, {"x": 1})
+    assert substitute("f=[${a / 2}, 0]", {"a": 3}) == "f=[1.5, 0]"
+
+
+def test_bisection_finds_a_known_limit():
+    """Pass iff v <= 1.3 on [0, 6.4] to 0.2: the limit is within 0.2 below 1.3."""
+    search = Search({}, Axis("v", None, "bisect", low=0.0, high=6.4, tolerance=0.2))
+    while (v := search.next_value()) is not None:
+        search.update(v, v <= 1.3)
+    assert 1.3 - 0.2 <= search.limit <= 1.3
+    assert len(search.trials) == math.ceil(math.log2(6.4 / 0.2))
+
+
+def test_grid_random_points_and_settings(tmp_path):
+    path = _spec(tmp_path, """
+scenario: SCENARIO
+set: ["references.tool.radius=${r / 100}"]
+expect: {tool.position_max_mm: {max: 9.0}}
+axes:
+  r: {grid: [5, 10]}
+  seed: {key: seed, random: {count: 3, low: 0, high: 99, integer: true, seed: 4}}
+""")
+    spec = load_spec(path)
+    points = spec.points()
+    assert len(points) == 6 and [p["r"] for p in points] == [5, 5, 5, 10, 10, 10]
+    seeds = [p["seed"] for p in points[:3]]
+    assert seeds == [p["seed"] for p in points[3:]] and all(0 <= s <= 99 for s in seeds)
+    assert seeds == [p["seed"] for p in load_spec(path).points()[:3]]  # seeded: reproducible
+    from wbc.sweep import case_settings
+
+    settings = case_settings(spec, points[0])
+    assert settings[0] == "references.tool.radius=0.05"
+    assert settings[1] == f"seed={seeds[0]}"
+    assert settings[2:] == ["expect=null",
+                            'expect={"tool.position_max_mm": {"max": 9.0}}']
+    # the settings are wbc run --set strings: the spec's threshold replaces the file's
+    scenario = __import__("wbc.config", fromlist=["load_scenario"]).load_scenario(
+        SUPPORT, settings=settings)
+    assert [(e.metric, e.max) for e in scenario.expectations] == [("tool.position_max_mm", 9.0)]
+
+
+@pytest.mark.parametrize(("body", "where", "message"), [
+    ("scenario: SCENARIO\naxes: {a: {grid: []}}\n", ":2: axes.a.grid",
+     "expected a non-empty list"),
+    ("scenario: SCENARIO\naxes:\n  a: {grid: [1], random: {count: 2, low: 0, high: 1}}\n",
+     ":3: axes.a", "exactly one of grid, random, bisect"),
+    ("scenario: SCENARIO\nset: ['x=${b + 1}']\naxes: {a: {grid: [1]}}\n", ":2: set[0]",
+     "unknown name 'b'"),
+    ("scenario: SCENARIO\naxes:\n  a: {bisect: {low: 1, high: 0, tolerance: 0.1}}\n",
+     ":3: axes.a.bisect.high", "expected a number > low"),
+    ("scenario: SCENARIO\naxes: {a: {grid: [1]}}\nrepeat: 2\n", ":3: repeat",
+     "unknown key; allowed here:"),
+    ("scenario: nowhere.yaml\naxes: {a: {grid: [1]}}\n", ":1: scenario", "file not found"),
+])
+def test_spec_errors_name_file_line_key(tmp_path, body, where, message):
+    path = _spec(tmp_path, body)
+    with pytest.raises(ConfigError) as info:
+        load_spec(path)
+    assert f"{path}{where}" in str(info.value) and message in str(info.value)
+
+
+def test_spec_error_exits_2_with_one_line(tmp_path):
+    path = _spec(tmp_path, "scenario: SCENARIO\naxes: {a: {grid: 3}}\n")
+    proc = _wbc("sweep", str(path), "--out", str(tmp_path / "out"))
+    assert proc.returncode == 2
+    assert proc.stderr.strip().count("\n") == 0 and "Traceback" not in proc.stderr
+    assert f"{path}:2: axes.a.grid: found 3; expected a list" in proc.stderr
+
+
+# ---------------------------------------------------------------------------- on Ray
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.fixture(scope="module")
+def ray_cluster():
+    """The address of a two-node Ray cluster on 127.0.0.1 (head + one worker process)."""
+    pytest.importorskip("ray", reason="ray is not installed (pip install 'wbc[sweep]')")
+    ray_bin = Path(sys.executable).with_name("ray")
+    port = _free_port()
+    temp = tempfile.mkdtemp(prefix="wbcray-", dir="/tmp")  # Ray's socket paths must be short
+    env = {**os.environ, "PYTHONPATH": str(ROOT), "RAY_USAGE_STATS_ENABLED": "0"}
+    common = ["--block", "--node-ip-address=127.0.0.1", "--num-cpus=1",
+              "--object-store-memory=100000000", "--disable-usage-stats"]
+    started: list[subprocess.Popen] = []
+
+    def stop() -> None:
+        for proc in reversed(started):
+            if proc.poll() is None:
+                proc.send_signal(signal.SIGTERM)
+                try:
+                    proc.wait(timeout=30)
+                except subprocess.TimeoutExpired:
+                    proc.kill()
+                    proc.wait()
+        shutil.rmtree(temp, ignore_errors=True)
+
+    try:
+        started.append(subprocess.Popen(
+            [str(ray_bin), "start", "--head", f"--port={port}", "--include-dashboard=false",
+             f"--temp-dir={temp}", *common], env=env, stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL))
+        address = f"127.0.0.1:{port}"
+        _wait_for_nodes(ray_bin, address, 1, env)
+        started.append(subprocess.Popen(
+            [str(ray_bin), "start", f"--address={address}", *common], env=env,
+            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+        _wait_for_nodes(ray_bin, address, 2, env)
+        yield address
+    finally:
+        stop()
+
+
+def _wait_for_nodes(ray_bin: Path, address: str, nodes: int, env: dict) -> None:
+    deadline = time.monotonic() + 90
+    while time.monotonic() < deadline:
+        proc = subprocess.run([str(ray_bin), "status", f"--address={address}"],
+                              capture_output=True, text=True, env=env, timeout=60)
+        if proc.returncode == 0 and proc.stdout.count(" node_") >= nodes:
+            return
+        time.sleep(1.0)
+    raise RuntimeError(f"the Ray cluster at {address} did not reach {nodes} nodes")
+
+
+@pytest.fixture(scope="module")
+def cluster_sweep(ray_cluster, tmp_path_factory):
+    """tests/sweep_specs/short.yaml on the cluster, with its report: (process, out, report)."""
+    base = tmp_path_factory.mktemp("sweep")
+    out, report = base / "out", base / "report"
+    proc = _wbc("sweep", str(SHORT), "--address", ray_cluster, "--out", str(out),
+                "--report", str(report))
+    return proc, out, report
+
+
+def test_sweep_on_a_two_node_cluster(cluster_sweep):
+    proc, out, _ = cluster_sweep
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    doc = json.loads((out / "results.json").read_text())
+    assert doc["schema"] == "wbc.sweep/1" and len(doc["cases"]) == 20
+    assert "[20/20]" in proc.stderr and "ETA" in proc.stderr  # progress, not a terminal
+    for s in doc["searches"]:
+        assert len(s["trials"]) == 4
+        # the bisection's invariant: every passing trial <= limit < every failing one
+        assert all(v <= s["limit"] for v, ok in s["trials"] if ok)
+        assert all(v > s["limit"] for v, ok in s["trials"] if not ok)
+    # a case passes iff its threshold holds and no solver failure
+    for c in doc["cases"]:
+        (e,) = c["record"]["expectations"]
+        assert c["passed"] == (e["value"] <= 6.0 and c["record"]["solver_failures"] == 0)
+    rows = (out / "results.csv").read_text().splitlines()
+    assert rows[0].startswith("mass_scale,frequency_hz,passed") and len(rows) == 21
+    # one case again in this process through wbc run's code path: the same metric
+    case = doc["cases"][5]
+    again = run_case(SUPPORT, settings=[
+        f"references.tool.frequency_hz={case['values']['frequency_hz']}",
+        f"plant.mass_scale={case['values']['mass_scale']}", "expect=null", "expect={}"],
+        duration=0.3)
+    assert math.isclose(again.result.metrics["tool.position_max_mm"],
+                        case["record"]["metrics"]["tool.position_max_mm"], rel_tol=1e-9)
+
+
+def test_interrupted_sweep_resumes(cluster_sweep, ray_cluster, tmp_path):
+    """Cut the journal to its first 12 cases: the rerun runs the other 8 only, same table."""
+    _, out, _ = cluster_sweep
+    resumed = tmp_path / "out"
+    shutil.copytree(out, resumed)
+    journal = resumed / "cases.jsonl"
+    lines = journal.read_text().splitlines()
+    journal.write_text("\n".join(lines[:13]) + "\n" + lines[13][:40])  # a torn last line
+    proc = _wbc("sweep", str(SHORT), "--address", ray_cluster, "--out", str(resumed))
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert "12 cases from" in proc.stderr and "(8 run now)" in proc.stdout
+    first = json.loads((out / "results.json").read_text())
+    second = json.loads((resumed / "results.json").read_text())
+    assert [c["key"] for c in first["cases"]] == [c["key"] for c in second["cases"]]
+    assert [s["limit"] for s in first["searches"]] == [s["limit"] for s in second["searches"]]
+
+
+def test_journal_of_another_spec_is_refused(cluster_sweep, tmp_path):
+    _, out, _ = cluster_sweep
+    spec = tmp_path / "short.yaml"
+    spec.write_text(SHORT.read_text().replace("max: 6.0", "max: 7.0").replace(
+        "../config_errors", str(HERE / "config_errors")))
+    moved = tmp_path / "out"
+    shutil.copytree(out, moved)
+    proc = _wbc("sweep", str(spec), "--out", str(moved))
+    assert proc.returncode == 2 and "another version of the spec" in proc.stderr
+
+
+# ---------------------------------------------------------------------------- the report
+def _page_in_browser(page: Path, viewport=(1280, 900)) -> tuple[list[str], list[str], bytes]:
+    """(console errors and page errors, data-name of every case section, screenshot PNG)."""
+    if shutil.which("chromium") is None:
+        pytest.skip("chromium is not installed (apt-get install -y chromium)")
+    sync_api = pytest.importorskip("playwright.sync_api",
+                                   reason="playwright is not installed (pip install "
+                                   "'wbc[browser]')")
+    errors: list[str] = []
+    requests: list[str] = []
+    with sync_api.sync_playwright() as pw:
+        browser = pw.chromium.launch(executable_path=shutil.which("chromium"),
+                                     args=["--no-sandbox"])
+        try:
+            tab = browser.new_page(viewport={"width": viewport[0], "height": viewport[1]})
+            tab.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
+            tab.on("pageerror", lambda e: errors.append(str(e)))
+            tab.on("request", lambda r: requests.append(r.url))
+            tab.goto(page.resolve().as_uri(), wait_until="load")
+            names = tab.locator("section.case").evaluate_all(
+                "els => els.map(e => e.dataset.name)")
+            broken = tab.evaluate("Array.from(document.images).filter("
+                                  "i => !(i.complete && i.naturalWidth > 0)).length")
+            shot = tab.screenshot()
+        finally:
+            browser.close()
+    assert broken == 0, "an image did not load"
+    outside = [u for u in requests if not u.startswith(("file:", "data:"))]
+    assert not outside, f"the page fetched {outside}"
+    return errors, names, shot
+
+
+def _check_screenshot(png: bytes, size: tuple[int, int]) -> None:
+    import io
+
+    from PIL import Image
+
+    image = np.asarray(Image.open(io.BytesIO(png)).convert("RGB"))
+    assert image.shape[:2] == (size[1], size[0])
+    assert image.std() > 10  # not blank: text, tables, colours
+    assert len(np.unique(image.reshape(-1, 3), axis=0)) > 50
+
+
+def test_sweep_report_in_a_browser(cluster_sweep):
+    _, out, report = cluster_sweep
+    doc = json.loads((out / "results.json").read_text())
+    page = report / "index.html"
+    html = page.read_text()
+    assert "<svg" in html and html.count("data:image/png;base64,") == 20
+    assert "http://" not in html.replace('xmlns="http://www.w3.org/2000/svg"', "")
+    errors, names, shot = _page_in_browser(page)
+    assert errors == []
+    assert names == [" ".join(f"{k}={v:g}" for k, v in c["values"].items())
+                     for c in doc["cases"]]
+    _check_screenshot(shot, (1280, 900))
+
+
+def test_check_report_in_a_browser(tmp_path):
+    """wbc check --report: every case with its plot, thresholds beside the metrics."""
+    from wbc.cli import cases, check_cases
+    from wbc.report import write_report
+    from wbc.results import records_document
+
+    todo = cases([SUPPORT])
+    records = check_cases(todo, 1, duration=1.2, plot_dir=tmp_path / "plots")
+    page = write_report(records_document(records), tmp_path)
+    html = page.read_text()
+    assert html.count("data:image/png;base64,") == 2 and "&lt;= 0.5 (t &gt;= 1 s)" in html
+    errors, names, shot = _page_in_browser(page, (1024, 768))
+    assert errors == [] and names == ["scenario", "scenario[slow]"]
+    _check_screenshot(shot, (1024, 768))
