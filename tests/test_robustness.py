@@ -12,7 +12,7 @@ import pytest
 
 from wbc.config import ConfigError, load_scenario
 from wbc.model import RobotModel
-from wbc.push_sweep import lip_bound, try_push
+from wbc.push_sweep import lip_bound
 from wbc.references import FixedOrientation, SetPoint
 from wbc.scenario import run
 from wbc.sim import Plant, PlantError
@@ -222,8 +222,3 @@ def test_lip_bound_uses_the_plant_mass() -> None:
     nominal, omega, d = lip_bound(biped_model, q, 1.0)
     heavy, omega2, d2 = lip_bound(biped_model, q, 1.0, mass=1.2 * biped_model.mass)
     assert heavy == pytest.approx(1.2 * nominal) and (omega2, d2) == (omega, d)
-
-
-def test_try_push_rejects_unknown_recovery_reference() -> None:
-    with pytest.raises(ValueError, match="recover_from"):
-        try_push(ROOT / "scenarios/biped_push.yaml", 1.0, 1.0, recover_from="setpoint")

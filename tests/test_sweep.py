@@ -121,6 +121,41 @@ def test_spec_error_exits_2_with_one_line(tmp_path):
     assert f"{path}:2: axes.a.grid: found 3; expected a list" in proc.stderr
 
 
+def test_heatmap_cells_reduce_over_the_other_axes():
+    """max over seeds of a metric per (x, y); one map per value of ``split``."""
+    from wbc.report import sweep_heatmaps
+
+    def case(a, b, seed, value):
+        return {"values": {"a": a, "b": b, "seed": seed}, "passed": value < 2,
+                "record": {"metrics": {"m": value}, "expectations": []}}
+
+    doc = {"axes": [{"name": "a", "kind": "grid", "values": [1, 2]},
+                    {"name": "b", "kind": "grid", "values": [10]},
+                    {"name": "seed", "kind": "grid", "values": [0, 1]}],
+           "searches": [],
+           "cases": [case(1, 10, 0, 0.5), case(1, 10, 1, 1.5), case(2, 10, 0, 2.5),
+                     case(2, 10, 1, 0.25)],
+           "heatmaps": [{"x": "a", "y": "b", "value": "m", "reduce": "max"},
+                        {"x": "a", "y": "b", "value": "passed", "split": "seed"}]}
+    first, seed0, seed1 = sweep_heatmaps(doc)
+    cells = lambda svg: [t.rpartition(">")[2] for t in svg.split("</text>")  # noqa: E731
+                         if 'text-anchor="middle" fill=' in t]
+    assert cells(first) == ["1.5", "2.5"]
+    assert cells(seed0) == ["1", "0"] and cells(seed1) == ["1", "1"]
+    assert "seed = 0" in seed0
+
+
+def test_help_and_report_bad_input(tmp_path):
+    for command in ("sweep", "report"):
+        proc = _wbc(command, "--help")
+        assert proc.returncode == 0 and "usage: wbc" in proc.stdout
+    bad = tmp_path / "x.json"
+    bad.write_text('{"schema": "other/1"}')
+    proc = _wbc("report", str(bad), "-o", str(tmp_path / "r"))
+    assert proc.returncode == 2 and f"{bad}: schema: found 'other/1'" in proc.stderr
+    assert "Traceback" not in proc.stderr
+
+
 # ---------------------------------------------------------------------------- on Ray
 def _free_port() -> int:
     with socket.socket() as s:
@@ -178,18 +213,12 @@ def _wait_for_nodes(ray_bin: Path, address: str, nodes: int, env: dict) -> None:
     raise RuntimeError(f"the Ray cluster at {address} did not reach {nodes} nodes")
 
 
-@pytest.fixture(scope="module")
-def cluster_sweep(ray_cluster, tmp_path_factory):
-    """tests/sweep_specs/short.yaml on the cluster, with its report: (process, out, report)."""
-    base = tmp_path_factory.mktemp("sweep")
-    out, report = base / "out", base / "report"
-    proc = _wbc("sweep", str(SHORT), "--address", ray_cluster, "--out", str(out),
-                "--report", str(report))
-    return proc, out, report
-
-
-def test_sweep_on_a_two_node_cluster(cluster_sweep):
-    proc, out, _ = cluster_sweep
+def test_sweep_on_a_two_node_cluster_and_resume(ray_cluster, tmp_path):
+    """tests/sweep_specs/short.yaml on the cluster; then, its journal cut to 12 cases (and a
+    torn last line), the same sweep runs the other 8 only and gives the same table; the
+    journal of another spec is refused. One test, so that pytest-xdist starts one cluster."""
+    out = tmp_path / "out"
+    proc = _wbc("sweep", str(SHORT), "--address", ray_cluster, "--out", str(out))
     assert proc.returncode == 0, proc.stdout + proc.stderr
     doc = json.loads((out / "results.json").read_text())
     assert doc["schema"] == "wbc.sweep/1" and len(doc["cases"]) == 20
@@ -214,32 +243,22 @@ def test_sweep_on_a_two_node_cluster(cluster_sweep):
     assert math.isclose(again.result.metrics["tool.position_max_mm"],
                         case["record"]["metrics"]["tool.position_max_mm"], rel_tol=1e-9)
 
-
-def test_interrupted_sweep_resumes(cluster_sweep, ray_cluster, tmp_path):
-    """Cut the journal to its first 12 cases: the rerun runs the other 8 only, same table."""
-    _, out, _ = cluster_sweep
-    resumed = tmp_path / "out"
+    resumed = tmp_path / "resumed"
     shutil.copytree(out, resumed)
     journal = resumed / "cases.jsonl"
     lines = journal.read_text().splitlines()
-    journal.write_text("\n".join(lines[:13]) + "\n" + lines[13][:40])  # a torn last line
+    journal.write_text("\n".join(lines[:13]) + "\n" + lines[13][:40])
     proc = _wbc("sweep", str(SHORT), "--address", ray_cluster, "--out", str(resumed))
     assert proc.returncode == 0, proc.stdout + proc.stderr
     assert "12 cases from" in proc.stderr and "(8 run now)" in proc.stdout
-    first = json.loads((out / "results.json").read_text())
     second = json.loads((resumed / "results.json").read_text())
-    assert [c["key"] for c in first["cases"]] == [c["key"] for c in second["cases"]]
-    assert [s["limit"] for s in first["searches"]] == [s["limit"] for s in second["searches"]]
+    assert [c["key"] for c in doc["cases"]] == [c["key"] for c in second["cases"]]
+    assert [s["limit"] for s in doc["searches"]] == [s["limit"] for s in second["searches"]]
 
-
-def test_journal_of_another_spec_is_refused(cluster_sweep, tmp_path):
-    _, out, _ = cluster_sweep
-    spec = tmp_path / "short.yaml"
-    spec.write_text(SHORT.read_text().replace("max: 6.0", "max: 7.0").replace(
+    other = tmp_path / "short.yaml"
+    other.write_text(SHORT.read_text().replace("max: 6.0", "max: 7.0").replace(
         "../config_errors", str(HERE / "config_errors")))
-    moved = tmp_path / "out"
-    shutil.copytree(out, moved)
-    proc = _wbc("sweep", str(spec), "--out", str(moved))
+    proc = _wbc("sweep", str(other), "--out", str(out))
     assert proc.returncode == 2 and "another version of the spec" in proc.stderr
 
 
@@ -286,17 +305,39 @@ def _check_screenshot(png: bytes, size: tuple[int, int]) -> None:
     assert len(np.unique(image.reshape(-1, 3), axis=0)) > 50
 
 
-def test_sweep_report_in_a_browser(cluster_sweep):
-    _, out, report = cluster_sweep
-    doc = json.loads((out / "results.json").read_text())
-    page = report / "index.html"
+def test_sweep_report_in_a_browser(tmp_path):
+    """A real sweep document (every case run by the function a Ray task runs, here in this
+    process): axes, heatmaps, every case with its plot; no console error."""
+    from wbc.cli import check_record
+    from wbc.report import write_report
+    from wbc.sweep import _result, case_key, case_settings, write_outputs
+
+    spec = load_spec(_spec(tmp_path, """
+scenario: SCENARIO
+duration: 0.3
+expect: {tool.position_max_mm: {max: 6.0}}
+set: ["references.tool.frequency_hz=${f}"]
+axes:
+  mass_scale: {key: plant.mass_scale, grid: [0.8, 1.2]}
+  f: {grid: [0.25, 0.5]}
+columns: [tool.position_max_mm]
+heatmaps: [{x: f, y: mass_scale, value: tool.position_max_mm}, {x: f, y: mass_scale,
+           value: passed}]
+"""))
+    points = spec.points()
+    keys = [case_key(p) for p in points]
+    records = {k: check_record(spec.scenario, None, False, spec.duration,
+                               tmp_path / "plots" / f"{i}.png", settings=case_settings(spec, p))
+               for i, (k, p) in enumerate(zip(keys, points, strict=True))}
+    result = _result(spec, keys, dict(zip(keys, points, strict=True)), records, [], None,
+                     1.0, len(points))
+    page = write_report(write_outputs(result, tmp_path / "out"), tmp_path / "report")
     html = page.read_text()
-    assert "<svg" in html and html.count("data:image/png;base64,") == 20
+    assert html.count("<svg") == 2 and html.count("data:image/png;base64,") == 4
     assert "http://" not in html.replace('xmlns="http://www.w3.org/2000/svg"', "")
     errors, names, shot = _page_in_browser(page)
     assert errors == []
-    assert names == [" ".join(f"{k}={v:g}" for k, v in c["values"].items())
-                     for c in doc["cases"]]
+    assert names == [f"mass_scale={p['mass_scale']:g} f={p['f']:g}" for p in points]
     _check_screenshot(shot, (1280, 900))
 
 

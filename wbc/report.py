@@ -11,7 +11,8 @@ figure of ``wbc run --plot``) when it was made (``--report`` on check and sweep 
 
 A heatmap's cell (x, y) is the ``reduce`` (mean, min, max) over the cases (or searches) at that
 x and y, of: the bisect axis's limit, ``passed`` (the fraction of cases that passed) or a
-metric; ``split`` draws one heatmap per value of that axis.
+metric (as its threshold judges it, `wbc.sweep.column_value`); ``split`` draws one heatmap
+per value of that axis.
 """
 
 from __future__ import annotations
@@ -177,6 +178,8 @@ def _reduce(values: list[float], how: str) -> float | None:
 
 def sweep_heatmaps(doc: dict) -> list[str]:
     """The SVGs of the spec's ``heatmaps`` (see the module docstring)."""
+    from wbc.sweep import column_value
+
     axes = {a["name"]: a for a in doc["axes"]}
     bisect = next((a["name"] for a in doc["axes"] if a["kind"] == "bisect"), None)
     out = []
@@ -186,7 +189,7 @@ def sweep_heatmaps(doc: dict) -> list[str]:
         elif hm["value"] == "passed":
             items = [(c["values"], 1.0 if c["passed"] else 0.0) for c in doc["cases"]]
         else:
-            items = [(c["values"], c["record"]["metrics"].get(hm["value"]))
+            items = [(c["values"], column_value(c["record"], hm["value"]))
                      for c in doc["cases"]]
         splits = axes[hm["split"]]["values"] if hm.get("split") else [None]
         for split in splits:
@@ -221,6 +224,8 @@ def render(doc: dict, out_dir: Path) -> str:
                 f"<code>{_e(' '.join(doc.get('command') or []))}</code></p>")
     if sweep:
         cases = doc["cases"]
+        from wbc.sweep import column_value
+
         names = [a["name"] for a in doc["axes"] if a["kind"] != "bisect"]
         body.append(f"<p>{_e(doc.get('description', ''))}</p><p>scenario "
                     f"<code>{_e(doc['scenario'])}</code>"
@@ -250,7 +255,7 @@ def render(doc: dict, out_dir: Path) -> str:
             [[f'<a href="#case-{i}">{i}</a>', *(_num(c["values"].get(n))
                                                  for n in names + bisect_names),
               _verdict(c["passed"]), _e(_failed(c["record"])),
-              *(_num(c["record"]["metrics"].get(k)) for k in doc["columns"])]
+              *(_num(column_value(c["record"], k)) for k in doc["columns"])]
              for i, c in enumerate(cases)], raw=True))
         sections = [_case_section(i, " ".join(f"{k}={_num(v)}" for k, v in c["values"].items()),
                                   c["record"], c["passed"], base, out_dir)

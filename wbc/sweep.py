@@ -493,6 +493,13 @@ def run_sweep(spec: SweepSpec, out_dir: Path, *, address: str | None = None,
     return write_files()
 
 
+def column_value(record: dict, metric: str) -> float | None:
+    """A table column: the metric as its threshold judges it (over t >= after_s) when the
+    case has a threshold on it, else over the whole run."""
+    judged = [e["value"] for e in record["expectations"] if e["metric"] == metric]
+    return judged[0] if judged else record["metrics"].get(metric)
+
+
 def _label(values: dict) -> str:
     return " ".join(f"{k}={_fmt(v)}" for k, v in values.items())
 
@@ -563,9 +570,9 @@ def csv_rows(doc: dict) -> Iterator[list[Any]]:
     names = [a["name"] for a in doc["axes"]]
     yield [*names, "passed", "solver_failures", *doc["columns"], "wall_s"]
     for c in doc["cases"]:
-        m = c["record"]["metrics"]
         yield [*(c["values"].get(n) for n in names), c["passed"],
-               c["record"]["solver_failures"], *(m.get(k) for k in doc["columns"]),
+               c["record"]["solver_failures"],
+               *(column_value(c["record"], k) for k in doc["columns"]),
                round(c["record"]["total_wall_s"], 3)]
 
 
@@ -598,7 +605,7 @@ def summary_table(doc: dict) -> str:
                             "any trial passed"])
     rows = [[*(_fmt(c["values"][n]) for n in point_names),
              "PASS" if c["passed"] else "FAIL",
-             *(fmt(c["record"]["metrics"].get(k)) for k in doc["columns"])]
+             *(fmt(column_value(c["record"], k)) for k in doc["columns"])]
             for c in doc["cases"]]
     return table(rows, [*point_names, "result", *doc["columns"]])
 
