@@ -56,12 +56,14 @@ def test_expressions_and_templates():
     assert substitute("f=[${a / 2}, 0]", {"a": 3}) == "f=[1.5, 0]"
 
 
-def test_bisection_finds_a_known_limit():
-    """Pass iff v <= 1.3 on [0, 6.4] to 0.2: the limit is within 0.2 below 1.3."""
+@pytest.mark.parametrize("true_limit", [1.3, 3.05, 6.3])
+def test_bisection_finds_a_known_limit(true_limit):
+    """Pass iff v <= L on [0, 6.4] to 0.2: the limit is within 0.2 below L, in 5 trials
+    (3.05: the last interval is 3.0 - 2.8, more than 0.2 in floating point)."""
     search = Search({}, Axis("v", None, "bisect", low=0.0, high=6.4, tolerance=0.2))
     while (v := search.next_value()) is not None:
-        search.update(v, v <= 1.3)
-    assert 1.3 - 0.2 <= search.limit <= 1.3
+        search.update(v, v <= true_limit)
+    assert true_limit - 0.2 <= search.limit <= true_limit
     assert len(search.trials) == math.ceil(math.log2(6.4 / 0.2))
 
 

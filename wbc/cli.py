@@ -265,7 +265,7 @@ class CaseCounter:
         self.done += 1
         elapsed = time.perf_counter() - self._wall0
         ran = self.done - self._start_done
-        eta = elapsed / ran * (self.total - self.done) if ran else math.nan
+        eta = elapsed / ran * max(0, self.total - self.done) if ran else math.nan
         self.stream.write(f"[{self.done}/{self.total}] {name}: {status}  elapsed "
                           f"{_clock(elapsed)}, ETA {_clock(eta)}\n")
         self.stream.flush()

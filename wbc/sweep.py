@@ -306,6 +306,12 @@ def run_sweep_case(scenario: str, variant: str | None, settings: list[str],
 
 
 # ---------------------------------------------------------------------------- searches
+def bisect_trials(axis: Axis) -> int:
+    """⌈log2((high − low) / tolerance)⌉ (0 when the interval is already within tolerance)."""
+    ratio = (axis.high - axis.low) / axis.tolerance
+    return max(0, math.ceil(math.log2(ratio) - 1e-9)) if ratio > 1 else 0
+
+
 @dataclass
 class Search:
     """The bisection of one point: trials one after another (see the module docstring)."""
@@ -319,9 +325,15 @@ class Search:
     def __post_init__(self) -> None:
         self.lo, self.hi = self.axis.low, self.axis.high
 
+    @property
+    def budget(self) -> int:
+        """The trials until hi − lo ≤ tolerance: ⌈log2((high − low) / tolerance)⌉, counted
+        rather than compared in floating point (where 3.0 − 2.8 > 0.2)."""
+        return bisect_trials(self.axis)
+
     def next_value(self) -> float | None:
         """The next trial value; None when the search is finished."""
-        return 0.5 * (self.lo + self.hi) if self.hi - self.lo > self.axis.tolerance else None
+        return 0.5 * (self.lo + self.hi) if len(self.trials) < self.budget else None
 
     def update(self, value: float, passed: bool) -> None:
         self.trials.append((value, passed))
@@ -402,9 +414,7 @@ def run_sweep(spec: SweepSpec, out_dir: Path, *, address: str | None = None,
     points = spec.points()
     axis = spec.bisect
     searches = [Search(p, axis) for p in points] if axis else []
-    bisect_trials = math.ceil(math.log2((axis.high - axis.low) / axis.tolerance)) if axis \
-        and axis.high - axis.low > axis.tolerance else 0
-    total = len(points) * bisect_trials if axis else len(points)
+    total = len(points) * bisect_trials(axis) if axis else len(points)
     order: list[str] = []  # keys in case order (points, then trial order)
     records: dict[str, dict] = {}
     values_of: dict[str, dict] = {}
