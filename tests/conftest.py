@@ -1,12 +1,12 @@
 """Shared fixtures: the project's robot models."""
 
-from pathlib import Path
 
 import pytest
 
 from wbc.model import RobotModel
+from wbc.resources import data_root
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = data_root()  # the shipped robots/, tasks/, scenarios/ (package data)
 ROBOTS = {
     "wam": ROOT / "robots/wam/wam.xml",
     "planar_biped": ROOT / "robots/planar_biped/planar_biped.xml",

@@ -9,6 +9,7 @@ import pytest
 
 from wbc import bench
 from wbc.cli import build_parser
+from wbc.resources import data_root
 
 
 def _row(stack, side, rnd, median, p99, **extra):
@@ -80,7 +81,7 @@ def test_final_state_gap_aligns_joint_coordinates():
 
 
 def test_run_interleaved_rotates_sides_and_tags_rows(monkeypatch):
-    sys.path.insert(0, str(bench.ROOT / "benchmarks" / "peers"))
+    sys.path.insert(0, str(data_root() / "benchmarks" / "peers"))
     import run_peers
 
     calls = []
@@ -136,14 +137,14 @@ def test_run_cases_structure_and_exponent():
 def test_scenario_steps_runs_compiled_where_it_compiles(capsys):
     """benchmarks/scenario_steps.py: the compiled backend for a stack the kernel covers, the
     Python path (named in the table) for the analytic OSC, which it does not."""
-    sys.path.insert(0, str(bench.ROOT / "benchmarks"))
+    sys.path.insert(0, str(data_root() / "benchmarks"))
     import scenario_steps
 
-    rows = scenario_steps.measure([bench.ROOT / "scenarios" / "two_link_wall.yaml"], quick=True)
+    rows = scenario_steps.measure([data_root() / "scenarios" / "two_link_wall.yaml"], quick=True)
     assert [(r["case"], r["backend"], r["passed"]) for r in rows] == [
         ("two_link_wall", "compiled", True), ("two_link_wall[compiled]", "compiled", True)]
     assert all(r["p50"] > 0 and r["p99"] >= r["p50"] and r["rtf"] > 0 for r in rows)
-    path = bench.ROOT / "scenarios" / "wam_nullspace.yaml"
+    path = data_root() / "scenarios" / "wam_nullspace.yaml"
     assert scenario_steps.main([str(path), "--quick"]) == 0
     out = capsys.readouterr().out
     assert "wam_nullspace[osc]" in out and "python" in out and "# 3/3 passed" in out

@@ -2,16 +2,15 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 
 from wbc.config import load_scenario
 from wbc.metrics_contact import contact_forces_world
+from wbc.resources import data_root
 from wbc.scenario import run
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = data_root()  # the shipped robots/, tasks/, scenarios/ (package data)
 STAND = ROOT / "scenarios" / "biped_stand.yaml"
 SITES = ["left_heel", "left_toe", "right_heel", "right_toe"]
 

@@ -8,7 +8,6 @@ including the singularity damping and the hand-over of the steps the kernel does
 from __future__ import annotations
 
 from collections.abc import Callable
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -19,6 +18,7 @@ from wbc.controller import Controller
 from wbc.formulations import SingularityDamping, make_formulation
 from wbc.model import RobotModel
 from wbc.references import Circle, FixedOrientation, MinJerk, SetPoint
+from wbc.resources import data_root
 from wbc.tasks.base import TaskContext
 from wbc.tasks.force import ForceTask
 from wbc.tasks.frame import PoseReference
@@ -29,7 +29,7 @@ from wbc.tasks.joint_limits import JointLimitsTask
 from wbc.tasks.posture import PostureTask
 from wbc.tasks.torque_limits import TorqueLimitsTask
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = data_root()  # the shipped robots/, tasks/, scenarios/ (package data)
 WAM_CIRCLE = ROOT / "scenarios" / "wam_circle.yaml"
 
 

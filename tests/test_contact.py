@@ -2,19 +2,18 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pinocchio as pin
 import pytest
 
 from wbc.model import RobotModel
+from wbc.resources import data_root
 from wbc.tasks.base import Contact, TaskContext, VariableLayout
 from wbc.tasks.contact import PointContactTask, friction_rows, tangent_basis
 from wbc.tasks.force_regularization import GRAVITY, ContactForceShareTask
 from wbc.tasks.momentum import AngularMomentumTask, centroidal_terms
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = data_root()  # the shipped robots/, tasks/, scenarios/ (package data)
 BIPED = ROOT / "robots" / "planar_biped" / "planar_biped.xml"
 SITES = ["left_heel", "left_toe", "right_heel", "right_toe"]
 

@@ -1,16 +1,16 @@
 """External-force estimation against closed forms and MuJoCo: the static estimate at rest and the
 generalised-momentum observer in motion (first-order response, exact steady state)."""
 
-from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 
 from wbc.estimation import MomentumObserver, static_external_wrench, wrench_from_joint_torque
 from wbc.model import RobotModel
+from wbc.resources import data_root
 from wbc.sim import Disturbance, Plant
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = data_root()  # the shipped robots/, tasks/, scenarios/ (package data)
 WAM = ROOT / "robots/wam/wam.xml"
 
 

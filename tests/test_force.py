@@ -1,7 +1,6 @@
 """The force task against closed forms: τ_F = Jᵀ F, selection, PI with anti-windup, switching,
 the F/T sensor conversion (MuJoCo statics), and the seeds' example 1 in closed loop."""
 
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -10,11 +9,12 @@ from wbc.controller import Controller
 from wbc.formulations import make_formulation
 from wbc.model import RobotModel
 from wbc.references import SetPoint
+from wbc.resources import data_root
 from wbc.sim import Disturbance, Plant
 from wbc.tasks.base import TaskContext, VariableLayout
 from wbc.tasks.force import ForceTask
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = data_root()  # the shipped robots/, tasks/, scenarios/ (package data)
 WAM = ROOT / "robots/wam/wam.xml"
 TWO_LINK = ROOT / "robots/two_link/two_link.xml"
 

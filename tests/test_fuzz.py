@@ -19,9 +19,10 @@ from hypothesis import strategies as st
 
 from wbc.cli import validate_file
 from wbc.config import ConfigError, load_scenario
+from wbc.resources import data_root
 from wbc.scenario import run
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = data_root()  # the shipped robots/, tasks/, scenarios/ (package data)
 SCENARIO = yaml.safe_load((ROOT / "scenarios/wam_circle.yaml").read_text())
 STACK = yaml.safe_load((ROOT / "tasks/wam_tool_posture.yaml").read_text())
 

@@ -5,7 +5,6 @@ its once-per-step advance; in closed loop on the WAM, a held tool pose under an 
 2 kg payload: PD leaves the steady error m g / (Λ K_p), PID removes it.
 """
 
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -14,6 +13,7 @@ from wbc.config import ConfigError, load_scenario
 from wbc.model import RobotModel
 from wbc.push_sweep import lip_bound, try_push
 from wbc.references import FixedOrientation, SetPoint
+from wbc.resources import data_root
 from wbc.scenario import run
 from wbc.sim import Plant, PlantError
 from wbc.tasks.base import TaskContext, VariableLayout
@@ -22,7 +22,7 @@ from wbc.tasks.frame_orientation import FrameOrientationTask
 from wbc.tasks.frame_pose import FramePoseTask
 from wbc.tasks.frame_position import FramePositionTask
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = data_root()  # the shipped robots/, tasks/, scenarios/ (package data)
 DT = 1e-3
 
 

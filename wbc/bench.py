@@ -36,6 +36,7 @@ from wbc.formulations import make_formulation
 from wbc.model import RobotModel
 from wbc.qp import available_solvers
 from wbc.references import Circle, FixedOrientation
+from wbc.resources import shipped
 from wbc.sim import Plant
 from wbc.tasks.frame import PoseReference
 from wbc.tasks.frame_orientation import FrameOrientationTask
@@ -46,7 +47,6 @@ from wbc.tasks.posture import PostureTask
 from wbc.tasks.regularization import RegularizationTask
 from wbc.tasks.torque_limits import TorqueLimitsTask
 
-ROOT = Path(__file__).resolve().parent.parent
 PHASES = ("model", "tasks", "solve", "total")
 
 
@@ -156,7 +156,7 @@ def chain_case(n: int, levels: int, directory: Path):
 def scenario_case(name: str):
     from wbc.config import load_scenario
 
-    path = ROOT / "scenarios" / f"{name}.yaml"
+    path = shipped("scenarios") / f"{name}.yaml"
     if not path.exists():
         return None
     return load_scenario(path)
@@ -417,14 +417,12 @@ PEER_NAMES = ("tsid", "placo")
 
 
 def _peers_module():
-    """benchmarks/peers/run_peers.py of this checkout (stdlib only), imported by path."""
+    """benchmarks/peers/run_peers.py as shipped (`wbc.resources`; stdlib only), imported from
+    its directory (its modules import each other as scripts)."""
     import importlib
     import sys
 
-    here = ROOT / "benchmarks" / "peers"
-    if not (here / "run_peers.py").is_file():
-        raise FileNotFoundError(f"{here / 'run_peers.py'}: the peer benchmarks are not in this "
-                                "installation (run from a clone of the repository)")
+    here = shipped("benchmarks") / "peers"
     if str(here) not in sys.path:
         sys.path.insert(0, str(here))
     return importlib.import_module("run_peers")

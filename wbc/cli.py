@@ -31,6 +31,7 @@ from wbc.config import (
     root,
     scenario_variants,
 )
+from wbc.resources import data_root
 from wbc.scenario import RunResult, Scenario, run
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
@@ -41,12 +42,13 @@ TIMING_METRICS = ("controller.step_median_us", "controller.step_p99_us", "contro
 
 # ---------------------------------------------------------------------------- finding files
 def project_root(start: Path | None = None) -> Path:
-    """The directory with ``scenarios/``: the current directory or a parent, else the checkout."""
+    """The directory with ``scenarios/``: the current directory or a parent, else the files
+    shipped with wbc (`wbc.resources.data_root`)."""
     start = (start or Path.cwd()).resolve()
     for directory in [start, *start.parents]:
         if (directory / "scenarios").is_dir():
             return directory
-    return Path(__file__).resolve().parents[1]
+    return data_root()
 
 
 def scenario_files(base: Path | None = None) -> list[Path]:

@@ -24,6 +24,8 @@ from typing import Literal
 import numpy as np
 import pinocchio as pin
 
+from wbc.errors import WbcError
+
 Reference = Literal["world", "local"]
 BaseKind = Literal["fixed", "planar", "free"]
 
@@ -33,7 +35,7 @@ _PIN_REFERENCE = {
 }
 
 
-class ModelError(ValueError):
+class ModelError(WbcError, ValueError):
     """The robot description is unusable: a missing file, joints that disagree, an unknown frame."""
 
 
@@ -128,9 +130,14 @@ class RobotModel:
         A scene file (one that ``<include>``s the robot next to a floor or a wall) is accepted
         too: both libraries read the same file.
         """
-        import mujoco  # metadata only; the per-step control path never touches MuJoCo
-
         path = Path(path)
+        try:
+            import mujoco  # metadata only; the per-step control path never touches MuJoCo
+        except ImportError as exc:
+            raise ModelError(
+                f"{path}: reading an MJCF file's actuators, sensors and keyframes needs MuJoCo, "
+                "which is not installed: `pip install 'wbc[sim]'` (or load the robot with "
+                "RobotModel.from_urdf, or build it in code)") from exc
         if not path.is_file():
             raise ModelError(f"{path}: robot file not found")
         try:

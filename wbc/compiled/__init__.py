@@ -3,7 +3,7 @@
 Why. On the 7-DOF arms the Python step costs 200–500 µs, of which Pinocchio takes about 5 and
 the QP solver 10–40: the rest is several hundred NumPy and binding calls of 0.2–3 µs each
 (benchmarks/PROFILE.md). No rearrangement of Python calls gets near TSID's or placo's
-10–30 µs; one compiled call per step does. `wbc/compiled/kernel.cpp` is that call: Pinocchio's
+10–30 µs; one compiled call per step does. `wbc/compiled/src/kernel.cpp` is that call: Pinocchio's
 C++ algorithms, the tasks' terms, the weighted or hierarchical QP's costs with their
 singularity damping, and the QP, on buffers allocated once. The hard equalities are eliminated
 (x = x₀ + Z y) and each QP is solved exactly by warm-started active-set steps, then, where
@@ -68,10 +68,8 @@ after changing one.
 
 from __future__ import annotations
 
-import hashlib
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
@@ -95,20 +93,31 @@ class NotCompilableError(ValueError):
 
 def kernel_module() -> Any:
     """The extension `wbc.compiled._kernel`; NotCompilableError says why when it is missing,
-    or when it was built from another kernel.cpp than the one beside it (a stale build)."""
+    when it was built from other sources than those beside it (a stale build), or against
+    another Pinocchio than the one installed (the kernel links Pinocchio's compiled algorithms,
+    ``libpinocchio_default``, which must be the version whose headers it was built with)."""
+    import pinocchio  # loads libpinocchio_default, which the kernel links by its soname
+
+    from wbc.compiled import toolchain
+
     try:
         from wbc.compiled import _kernel
     except ImportError as exc:
         raise NotCompilableError(
-            f"the compiled kernel is not built ({exc}); reinstall wbc with a C++17 compiler "
-            "(`pip install -e .` builds wbc/compiled/kernel.cpp)") from None
-    source = Path(__file__).with_name("kernel.cpp")
-    if source.is_file():
-        digest = hashlib.sha256(source.read_bytes()).hexdigest()
-        if digest != getattr(_kernel, "source_sha256", None):
-            raise NotCompilableError(
-                f"the compiled kernel was built from another version of {source}; rebuild it "
-                "(`pip install -e .`, or `./dev`, which does so when kernel.cpp changes)")
+            f"the compiled kernel is not built ({exc}); reinstall wbc "
+            "(`pip install -e .` builds wbc/compiled/src/)") from None
+    stale = toolchain.source_digest() != getattr(_kernel, "source_sha256", None)
+    if toolchain.SOURCE_DIR.is_dir() and stale:
+        raise NotCompilableError(
+            f"the compiled kernel was built from another version of {toolchain.SOURCE_DIR}; "
+            "rebuild it (`pip install -e .`, or `./dev`, which does so when the kernel's "
+            "sources change)")
+    built = getattr(_kernel, "pinocchio_version", "")
+    if built and built != pinocchio.__version__:
+        raise NotCompilableError(
+            f"the compiled kernel was built against Pinocchio {built}, this environment has "
+            f"{pinocchio.__version__}; rebuild wbc (`pip install --force-reinstall --no-deps "
+            "wbc`) or install pin=={built}")
     return _kernel
 
 

@@ -1,3 +1,5 @@
+#pragma once
+
 // The compiled control step of wbc: the same step as the Python path, in one call.
 //
 //     (q, v) -> model update -> every task's linear term -> weighted or hierarchical QP -> tau
@@ -19,19 +21,14 @@
 // QP that did not solve, a non-finite solution) is reported to Python, which runs that step
 // through the Python path, with its retries, diagnosis and safe torque.
 
+#include "dynamics.hpp"
+#include "proxqp.hpp"
+
 #include <pinocchio/multibody.hpp>
-#include <pinocchio/algorithm/aba.hpp>
-#include <pinocchio/algorithm/center-of-mass.hpp>
-#include <pinocchio/algorithm/centroidal.hpp>
-#include <pinocchio/algorithm/compute-all-terms.hpp>
-#include <pinocchio/algorithm/rnea.hpp>
-#include <pinocchio/algorithm/frames.hpp>
-#include <pinocchio/algorithm/jacobian.hpp>
-#include <pinocchio/algorithm/joint-configuration.hpp>
-#include <pinocchio/algorithm/kinematics.hpp>
 #include <pinocchio/spatial.hpp>
 
-#include <proxsuite/proxqp/dense/dense.hpp>
+#include <Eigen/Dense>
+
 
 #include <pybind11/eigen.h>
 #include <pybind11/pybind11.h>
@@ -88,6 +85,7 @@ struct FrameSlot {
 struct Robot {
   pinocchio::Model model;
   std::unique_ptr<pinocchio::Data> data;
+  std::unique_ptr<pinocchio::Data> minv_data;  // M⁻¹'s own (dynamics::inverse_inertia)
   std::vector<int> actuated;  // velocity index of each actuator
   Vec tau_min, tau_max;
   Mat M, Minv;
@@ -100,7 +98,8 @@ struct Robot {
   bool need_com = false;        // a CoM task reads J̇_com v (data.acom)
 
   void finalize() {
-    data = std::make_unique<pinocchio::Data>(model);
+    data = dynamics::make_data(model);
+    minv_data = dynamics::make_data(model);
     M = Mat::Zero(model.nv, model.nv);
     Minv = Mat::Zero(model.nv, model.nv);
     h = Vec::Zero(model.nv);
@@ -112,9 +111,7 @@ struct Robot {
   // RobotModel.update: one computeAllTerms pass, which also leaves the drift accelerations
   // (v̇ = 0) in data.a; the CoM drift J̇_com v from those (no second kinematics pass)
   void update(const Eigen::Ref<const Vec>& q, const Eigen::Ref<const Vec>& v) {
-    pinocchio::computeAllTerms(model, *data, q, v);
-    if (need_com) pinocchio::centerOfMass(model, *data, pinocchio::ACCELERATION, true);
-    pinocchio::updateFramePlacements(model, *data);
+    dynamics::update(model, *data, q, v, need_com);
     M = data->M.selfadjointView<Eigen::Upper>();  // Pinocchio fills the upper triangle
     h = data->nle;
     bias = h;  // the tasks' commanded wrenches are added by the step (Task::add_generalized_force)
@@ -123,8 +120,8 @@ struct Robot {
 
   const Mat& M_inv(const Eigen::Ref<const Vec>& q) {
     if (minv_stamp != updates) {
-      pinocchio::computeMinverse(model, *data, q);
-      Minv = data->Minv.selfadjointView<Eigen::Upper>();
+      dynamics::inverse_inertia(model, *minv_data, q);
+      Minv = minv_data->Minv.selfadjointView<Eigen::Upper>();
       minv_stamp = updates;
     }
     return Minv;
@@ -133,14 +130,7 @@ struct Robot {
   FrameSlot& frame(int slot) {
     FrameSlot& f = frames[slot];
     if (f.stamp != updates) {
-      f.J.setZero();
-      pinocchio::getFrameJacobian(model, *data, f.id, pinocchio::LOCAL_WORLD_ALIGNED, f.J);
-      f.velocity =
-          pinocchio::getFrameVelocity(model, *data, f.id, pinocchio::LOCAL_WORLD_ALIGNED)
-              .toVector();
-      f.drift = pinocchio::getFrameClassicalAcceleration(model, *data, f.id,
-                                                          pinocchio::LOCAL_WORLD_ALIGNED)
-                    .toVector();
+      dynamics::frame_terms(model, *data, f.id, f.J, f.velocity, f.drift);
       f.stamp = updates;
     }
     return f;
@@ -635,7 +625,7 @@ struct ForceTask : FrameTask {
     rows = {0, 1, 2, 3, 4, 5};  // re-selected by compute
     FrameTask::setup(layout);
     n_cols = layout.n;
-    if (observer) observer_data = std::make_unique<pinocchio::Data>(layout.model);
+    if (observer) observer_data = dynamics::make_data(layout.model);
   }
 
   bool feedback() const { return sensor_slot >= 0 || observer; }
@@ -654,8 +644,8 @@ struct ForceTask : FrameTask {
     } else {
       s.obs_integral += (joint_torques + s.obs_state_term + s.obs_r) * ctx.dt;
     }
-    const Mat& C = pinocchio::computeCoriolisMatrix(model, *observer_data, ctx.q, ctx.v);
-    const Vec& g = pinocchio::computeGeneralizedGravity(model, *observer_data, ctx.q);
+    const Mat& C = dynamics::coriolis(model, *observer_data, ctx.q, ctx.v);
+    const Vec& g = dynamics::gravity(model, *observer_data, ctx.q);
     s.obs_r = observer_gain.cwiseProduct(p_ - s.obs_p0 - s.obs_integral);
     s.obs_state_term.noalias() = C.transpose() * ctx.v;
     s.obs_state_term -= g;
@@ -939,36 +929,7 @@ struct ContactWrenchTask : Task {
   }
 };
 
-void PointContactTask::compute(StepContext& ctx) {
-  const ContactSite& c = ctx.contacts.sites[site];
-  const FrameSlot& f = ctx.robot.frames[c.slot];
-  const int nv = ctx.robot.model.nv;
-  term.A.setZero();
-  term.lower.setZero();
-  int k = 0;
-  for (int a = 0; a < 3; ++a)
-    if (!c.zero[a]) {
-      term.A.row(k).head(nv) = f.J.row(a);
-      term.lower[k] = c.rhs[k];
-      ++k;
-    }
-  for (int a = 0; a < 3; ++a)
-    if (c.zero[a]) term.A(k++, c.force_col + a) = 1.0;
-  term.upper = term.lower;
-}
 
-void TorqueLimitsTask::compute(StepContext& ctx) {
-  Robot& r = ctx.robot;
-  const int nv = r.model.nv;
-  for (int i = 0; i < r.na(); ++i) {
-    const int j = r.actuated[i];
-    term.A.row(i).head(nv) = r.M.row(j);
-    for (const ContactSite& c : ctx.contacts.sites)
-      term.A.block<1, 3>(i, c.force_col) = -r.frames[c.slot].J.block<3, 1>(0, j).transpose();
-    term.lower[i] = scale * r.tau_min[i] - r.bias[j];
-    term.upper[i] = scale * r.tau_max[i] - r.bias[j];
-  }
-}
 
 // wbc.tasks.momentum.AngularMomentumTask.compute (its own Data, as the Python task's):
 //   (A_G v̇)_ang = (k̇_d + K_p (k_d − k_G) − (Ȧ_G v)_ang)[mask], k_G = (A_G v)_ang
@@ -978,14 +939,14 @@ struct AngularMomentumTask : Task {
   std::unique_ptr<pinocchio::Data> data;
 
   void setup(const Layout& layout) override {
-    data = std::make_unique<pinocchio::Data>(layout.model);
+    data = dynamics::make_data(layout.model);
     term.A = Mat::Zero(rows.size(), layout.n);
     term.lower = term.upper = Vec::Zero(rows.size());
     term.equality = true;
   }
 
   void compute(StepContext& ctx) override {
-    pinocchio::computeCentroidalMapTimeVariation(ctx.robot.model, *data, ctx.q, ctx.v);
+    dynamics::centroidal_map_rate(ctx.robot.model, *data, ctx.q, ctx.v);
     const Vec h = data->Ag * ctx.v;
     const Vec dh = data->dAg * ctx.v;
     const int nv = ctx.robot.model.nv;
@@ -1193,8 +1154,7 @@ class QPFormulation {
 
   // one ProxSuite instance (created per shape) and the warm start of its QP
   struct SolverState {
-    std::unique_ptr<proxsuite::proxqp::dense::QP<double>> qp;
-    std::array<int, 3> shape{-1, -1, -1};
+    ProxQP proxqp;
     std::vector<Bound> active;  // the rows at a bound in the last solution
   };
 
@@ -1441,8 +1401,8 @@ class QPFormulation {
   }
 
   void reset() {
-    main_.shape = {-1, -1, -1};
-    for (SolverState& state : level_solvers_) state.shape = {-1, -1, -1};
+    main_.proxqp.reset();
+    for (SolverState& state : level_solvers_) state.proxqp.reset();
   }
 
   bool hierarchical = false;
@@ -1753,7 +1713,7 @@ class QPFormulation {
     const int status = qp_solve(state, H, g, A, b, C, l, u, y);
     if (status != kSolved) return status;
     state.active.clear();
-    const Vec& z = state.qp->results.z;
+    const Vec& z = state.proxqp.inequality_duals();
     for (int r = 0; r < int(C.rows()) && r < z.size(); ++r)
       if (z[r] != 0.0) state.active.push_back({r, z[r] > 0.0});
     return kSolved;
@@ -1870,46 +1830,11 @@ class QPFormulation {
     return false;
   }
 
-  // wbc.qp.ProxSuiteSolver._solve without its DAQP fallback: created once per shape and
-  // warm-started; a failure other than running out of iterations is retried once, cold, with
-  // the infeasibility thresholds tightened (1e-4 misfires on nearly degenerate rows)
+  // wbc.qp.ProxSuiteSolver._solve without its DAQP fallback (proxqp.hpp)
   int qp_solve(SolverState& state, const Mat& H, const Vec& g, const Mat& A, const Vec& b,
                const Mat& C, const Vec& l, const Vec& u, Vec& x) {
-    using namespace proxsuite::proxqp;
-    const std::array<int, 3> shape{int(H.rows()), int(A.rows()), int(C.rows())};
-    auto& qp = state.qp;
-    auto init_cold = [&](bool tightened) {
-      qp = std::make_unique<dense::QP<double>>(shape[0], shape[1], shape[2]);
-      qp->settings.eps_abs = tolerance;
-      qp->settings.eps_rel = 0.0;
-      qp->settings.max_iter = max_iter;
-      qp->settings.max_iter_in = max_iter_in;
-      qp->settings.verbose = false;
-      if (tightened) qp->settings.eps_primal_inf = qp->settings.eps_dual_inf = 1e-12;
-      qp->settings.initial_guess = InitialGuessStatus::EQUALITY_CONSTRAINED_INITIAL_GUESS;
-      qp->init(H, g, A, b, C, l, u);
-    };
-    if (shape != state.shape) {
-      init_cold(false);
-      state.shape = shape;
-    } else {
-      qp->settings.initial_guess = InitialGuessStatus::WARM_START_WITH_PREVIOUS_RESULT;
-      qp->update(H, g, A, b, C, l, u);
-    }
-    qp->solve();
-    const auto first = qp->results.info.status;
-    if (first != QPSolverOutput::PROXQP_SOLVED &&
-        first != QPSolverOutput::PROXQP_MAX_ITER_REACHED) {
-      init_cold(true);
-      qp->solve();
-      state.shape = {-1, -1, -1};  // the retry's settings are not for every step
-    }
-    if (qp->results.info.status != QPSolverOutput::PROXQP_SOLVED) {
-      state.shape = {-1, -1, -1};  // start cold next time (the Python path handles this step)
-      return kQPFailed;
-    }
-    x = qp->results.x;
-    return kSolved;
+    const ProxQP::Settings settings{tolerance, max_iter, max_iter_in};
+    return state.proxqp.solve(settings, H, g, A, b, C, l, u, x) ? kSolved : kQPFailed;
   }
 };
 
@@ -1920,203 +1845,60 @@ class Kernel {
 
   // ---- model (wbc.model.RobotModel's Pinocchio model, rebuilt joint by joint)
   int add_joint(const std::string& type, int parent, const Mat4& placement, const Vec3& axis,
-                const std::string& name, double mass, const Vec3& lever, const Mat3& inertia) {
-    using namespace pinocchio;
-    JointModel joint;
-    if (type == "JointModelRX") joint = JointModelRX();
-    else if (type == "JointModelRY") joint = JointModelRY();
-    else if (type == "JointModelRZ") joint = JointModelRZ();
-    else if (type == "JointModelRevoluteUnaligned") joint = JointModelRevoluteUnaligned(axis);
-    else if (type == "JointModelPX") joint = JointModelPX();
-    else if (type == "JointModelPY") joint = JointModelPY();
-    else if (type == "JointModelPZ") joint = JointModelPZ();
-    else if (type == "JointModelPrismaticUnaligned") joint = JointModelPrismaticUnaligned(axis);
-    else if (type == "JointModelFreeFlyer") joint = JointModelFreeFlyer();
-    else throw std::invalid_argument("joint " + name + ": type " + type + " is not compiled");
-    const JointIndex id = robot_.model.addJoint(JointIndex(parent), joint, se3(placement), name);
-    robot_.model.appendBodyToJoint(id, Inertia(mass, lever, Symmetric3(inertia)),
-                                   SE3::Identity());
-    return int(id);
-  }
+                const std::string& name, double mass, const Vec3& lever, const Mat3& inertia);
 
-  void set_dynamics(const Vec& armature, const Vec3& gravity) {
-    robot_.model.armature = armature;
-    robot_.model.gravity.linear(gravity);
-  }
+  void set_dynamics(const Vec& armature, const Vec3& gravity);
 
-  int add_frame(const std::string& name, int parent_joint, const Mat4& placement) {
-    const auto id = robot_.model.addFrame(pinocchio::Frame(
-        name, pinocchio::JointIndex(parent_joint), se3(placement), pinocchio::OP_FRAME));
-    FrameSlot slot;
-    slot.id = id;
-    robot_.frames.push_back(slot);
-    return int(robot_.frames.size()) - 1;
-  }
+  int add_frame(const std::string& name, int parent_joint, const Mat4& placement);
 
-  void set_actuators(const std::vector<int>& v_idx, const Vec& tau_min, const Vec& tau_max) {
-    robot_.actuated = v_idx;
-    robot_.tau_min = tau_min;
-    robot_.tau_max = tau_max;
-  }
+  void set_actuators(const std::vector<int>& v_idx, const Vec& tau_min, const Vec& tau_max);
 
   // ---- tasks, in the controller's order
   void add_frame_task(const std::string& name, int level, double weight, int slot, bool linear,
-                      bool angular, const std::vector<int>& rows, const Vec& kp, const Vec& kd) {
-    auto* t = &add<FrameTask>(name, level, weight);
-    t->slot = slot;
-    t->linear = linear;
-    t->angular = angular;
-    t->rows = rows;
-    t->kp = kp;
-    t->kd = kd;
-  }
+                      bool angular, const std::vector<int>& rows, const Vec& kp, const Vec& kd);
 
-  void set_position_setpoint(int task, const Vec3& p) {
-    auto& t = task_as<FrameTask>(task);
-    t.position_kind = 0;
-    t.p_set = p;
-    t.dp_set.setZero();  // a set point: no velocity or acceleration (SetPoint.sample)
-    t.ddp_set.setZero();
-  }
+  void set_position_setpoint(int task, const Vec3& p);
 
   void set_position_circle(int task, const Vec3& center, double radius, int e1, int e2,
-                           double frequency_hz, double phase) {
-    auto& t = task_as<FrameTask>(task);
-    t.position_kind = 1;
-    t.center = center;
-    t.radius = radius;
-    t.e1 = e1;
-    t.e2 = e2;
-    t.omega = 2.0 * M_PI * frequency_hz;
-    t.phase = phase;
-  }
+                           double frequency_hz, double phase);
 
-  void set_orientation_fixed(int task, const Mat3& R) {
-    auto& t = task_as<FrameTask>(task);
-    t.orientation_waypoints = false;
-    t.R_ref = R;
-    t.w_ref.setZero();
-    t.a_ref.setZero();
-  }
+  void set_orientation_fixed(int task, const Mat3& R);
 
   // a reference sampled in Python before the step (any Trajectory / OrientationTrajectory)
-  void set_position_sample(int task, const Vec3& p, const Vec3& dp, const Vec3& ddp) {
-    auto& t = task_as<FrameTask>(task);
-    t.position_kind = 2;
-    t.p_set = p;
-    t.dp_set = dp;
-    t.ddp_set = ddp;
-  }
+  void set_position_sample(int task, const Vec3& p, const Vec3& dp, const Vec3& ddp);
 
-  void set_orientation_sample(int task, const Mat3& R, const Vec3& w, const Vec3& a) {
-    auto& t = task_as<FrameTask>(task);
-    t.orientation_waypoints = false;
-    t.R_ref = R;
-    t.w_ref = w;
-    t.a_ref = a;
-  }
+  void set_orientation_sample(int task, const Mat3& R, const Vec3& w, const Vec3& a);
 
   // waypoints (wbc.references.Waypoints / OrientationWaypoints), evaluated at each step
-  static Waypoints waypoints(const std::vector<double>& times, const Mat& points) {
-    if (times.empty() || points.rows() != 3 || points.cols() != Eigen::Index(times.size()))
-      throw std::invalid_argument("waypoints: expected 3 × " + std::to_string(times.size()) +
-                                  " points");
-    return {times, points};
-  }
-  void set_position_waypoints(int task, const std::vector<double>& times, const Mat& points) {
-    auto& t = task_as<FrameTask>(task);
-    t.position_wp = waypoints(times, points);
-    t.position_kind = 3;
-  }
+  static Waypoints waypoints(const std::vector<double>& times, const Mat& points);
+  void set_position_waypoints(int task, const std::vector<double>& times, const Mat& points);
   void set_orientation_waypoints(int task, const std::vector<double>& times,
                                  const std::vector<Mat3>& rotations,
-                                 const std::vector<Vec3>& logs) {
-    if (times.empty() || rotations.size() != times.size() ||
-        logs.size() + 1 != rotations.size())
-      throw std::invalid_argument("orientation waypoints: expected as many rotations as times "
-                                  "and one log fewer");
-    auto& t = task_as<FrameTask>(task);
-    t.orientation_wp.timing.times = times;
-    t.orientation_wp.rotations = rotations;
-    t.orientation_wp.logs = logs;
-    t.orientation_waypoints = true;
-  }
-  void set_com_waypoints(int task, const std::vector<double>& times, const Mat& points) {
-    auto& t = task_as<CoMTask>(task);
-    t.waypoints = waypoints(times, points);
-    t.kind = 3;
-  }
+                                 const std::vector<Vec3>& logs);
+  void set_com_waypoints(int task, const std::vector<double>& times, const Mat& points);
 
-  void set_com_sample(int task, const Vec3& c, const Vec3& dc, const Vec3& ddc) {
-    auto* t = &task_as<CoMTask>(task);
-    t->kind = 2;
-    t->offset = c;
-    t->d_offset = dc;
-    t->dd_offset = ddc;
-  }
+  void set_com_sample(int task, const Vec3& c, const Vec3& dc, const Vec3& ddc);
 
   void add_angular_momentum(const std::string& name, int level, double weight,
-                            const std::vector<int>& rows, const Vec3& kp) {
-    auto* t = &add<AngularMomentumTask>(name, level, weight);
-    t->rows = rows;
-    t->kp = kp;
-  }
+                            const std::vector<int>& rows, const Vec3& kp);
 
-  void set_momentum_sample(int task, const Vec3& value, const Vec3& rate) {
-    auto* t = &task_as<AngularMomentumTask>(task);
-    t->value = value;
-    t->rate = rate;
-  }
+  void set_momentum_sample(int task, const Vec3& value, const Vec3& rate);
 
   void add_constant(const std::string& name, int level, double weight, const Mat& A,
-                    const Vec& lower, const Vec& upper, bool equality) {
-    auto* t = &add<ConstantTask>(name, level, weight);
-    t->term.A = A;
-    t->term.lower = lower;
-    t->term.upper = upper;
-    t->term.equality = equality;
-  }
+                    const Vec& lower, const Vec& upper, bool equality);
 
   void add_posture(const std::string& name, int level, double weight,
                    const std::vector<int>& q_idx, const std::vector<int>& v_idx, const Vec& kp,
-                   const Vec& kd, const Vec& target) {
-    auto* t = &add<PostureTask>(name, level, weight);
-    t->q_idx = q_idx;
-    t->v_idx = v_idx;
-    t->kp = kp;
-    t->kd = kd;
-    t->target = target;
-    t->velocity = t->acceleration = Vec::Zero(target.size());
-  }
+                   const Vec& kd, const Vec& target);
 
   void set_posture_sample(int task, const Vec& target, const Vec& velocity,
-                          const Vec& acceleration) {
-    auto* t = &task_as<PostureTask>(task);
-    const auto na = t->target.size();
-    if (target.size() != na || velocity.size() != na || acceleration.size() != na)
-      throw std::invalid_argument("posture reference: expected " + std::to_string(na) +
-                                  " values");
-    t->target = target;
-    t->velocity = velocity;
-    t->acceleration = acceleration;
-  }
+                          const Vec& acceleration);
 
   void add_joint_limits(const std::string& name, int level, const std::vector<int>& q_idx,
                         const std::vector<int>& v_idx, const Vec& q_min, const Vec& q_max,
-                        const Vec& dq_max, const Vec& ddq_max) {
-    auto* t = &add<JointLimitsTask>(name, level, 1.0);
-    t->q_idx = q_idx;
-    t->v_idx = v_idx;
-    t->q_min = q_min;
-    t->q_max = q_max;
-    t->dq_max = dq_max;
-    t->ddq_max = ddq_max;
-  }
+                        const Vec& dq_max, const Vec& ddq_max);
 
-  void add_torque_limits(const std::string& name, int level, double scale) {
-    auto* t = &add<TorqueLimitsTask>(name, level, 1.0);
-    t->scale = scale;
-  }
+  void add_torque_limits(const std::string& name, int level, double scale);
 
   // a floating or planar base: the unactuated velocity indices (constraints.base_dynamics)
   void set_base(const std::vector<int>& unactuated) { robot_.unactuated = unactuated; }
@@ -2124,288 +1906,75 @@ class Kernel {
   // a point contact at level 0 (active, nominal bounds until `set_contact_state`); its force
   // columns follow in the order of addition
   void add_point_contact(const std::string& name, int slot, int parent_joint, double kc,
-                         double mu, double fz_min, double fz_max) {
-    ContactSite site;
-    site.name = name;
-    site.slot = slot;
-    site.parent = parent_joint;
-    site.kc = kc;
-    contacts_.sites.push_back(site);
-    auto* t = &add<PointContactTask>(name, 0, 1.0);
-    t->site = int(contacts_.sites.size()) - 1;
-    t->mu = mu;
-    t->fz_min = fz_min;
-    t->fz_max = fz_max;
-  }
+                         double mu, double fz_min, double fz_max);
 
   void add_com(const std::string& name, int level, double weight, const std::vector<int>& rows,
-               const Vec3& kp, const Vec3& kd) {
-    auto* t = &add<CoMTask>(name, level, weight);
-    t->rows = rows;
-    t->kp = kp;
-    t->kd = kd;
-    robot_.need_com = true;
-  }
+               const Vec3& kp, const Vec3& kd);
 
   void set_com_reference(int task, int kind, const Vec3& offset, const Vec3& amplitude,
-                         const Vec3& frequency_hz, const Vec3& phase) {
-    auto* t = &task_as<CoMTask>(task);
-    t->kind = kind;
-    t->offset = offset;
-    t->amplitude = amplitude;
-    t->omega = 2.0 * M_PI * frequency_hz;
-    t->phase = phase;
-    t->d_offset.setZero();  // only a sample (kind 2) has its own rates
-    t->dd_offset.setZero();
-  }
+                         const Vec3& frequency_hz, const Vec3& phase);
 
   // a contact wrench task; its contacts are named with set_contact_wrench_contacts (they may
   // come later in the stack), before finalize
-  void add_contact_wrench(const std::string& name, int level, double weight, int slot) {
-    auto* t = &add<ContactWrenchTask>(name, level, weight);
-    t->slot = slot;
-  }
-  void set_contact_wrench_contacts(int task, const std::vector<int>& contact_tasks) {
-    auto& t = task_as<ContactWrenchTask>(task);
-    t.sites.clear();
-    for (int i : contact_tasks) t.sites.push_back(task_as<PointContactTask>(i).site);
-  }
+  void add_contact_wrench(const std::string& name, int level, double weight, int slot);
+  void set_contact_wrench_contacts(int task, const std::vector<int>& contact_tasks);
 
   // a contact's state after PointContactTask.update_state (a release or touchdown ramp)
-  void set_contact_state(int task, bool active, double fz_min, double fz_max) {
-    task_as<PointContactTask>(task).set_state(contacts_, active, fz_min, fz_max);
-  }
+  void set_contact_state(int task, bool active, double fz_min, double fz_max);
 
   // a constant task's term again (its Python task's, after the contacts' state changed)
-  void set_constant(int task, const Mat& A, const Vec& lower, const Vec& upper) {
-    Term& term = task_as<ConstantTask>(task).term;
-    if (A.rows() != term.A.rows() || A.cols() != term.A.cols() || lower.size() != A.rows() ||
-        upper.size() != A.rows())
-      throw std::invalid_argument("task " + tasks_.at(task)->name + ": the term's shape changed");
-    term.A = A;
-    term.lower = lower;
-    term.upper = upper;
-  }
+  void set_constant(int task, const Mat& A, const Vec& lower, const Vec& upper);
 
   // a swing foot (SwingFootTask): the frame task's rows are zero while a contact is active
-  void set_frame_gate(int task, const std::vector<int>& contact_tasks) {
-    auto& t = task_as<FrameTask>(task);
-    t.gate_sites.clear();
-    for (int i : contact_tasks) t.gate_sites.push_back(task_as<PointContactTask>(i).site);
-  }
+  void set_frame_gate(int task, const std::vector<int>& contact_tasks);
 
   // a frame task's integral action: K_i, ν_max (3 per component; all zero: off)
-  void set_frame_integral(int task, const Vec& ki, const Vec& limit) {
-    auto& t = task_as<FrameTask>(task);
-    t.ki = ki;
-    t.ki_limit = limit;
-    t.integrating = (ki.array() != 0.0).any();
-  }
+  void set_frame_integral(int task, const Vec& ki, const Vec& limit);
 
   // (ν, t of its last advance; NaN: none since the reset), as FrameTask.integral_term
-  py::tuple frame_integral_state(int task) {
-    auto& t = task_as<FrameTask>(task);
-    return py::make_tuple(Vec(t.integral), t.integral_t);
-  }
-  void set_frame_integral_state(int task, const Vec& integral, double t_last) {
-    auto& t = task_as<FrameTask>(task);
-    if (integral.size() != t.integral.size())
-      throw std::invalid_argument("task " + t.name + ": expected " +
-                                  std::to_string(t.integral.size()) + " integral components");
-    t.integral = integral;
-    t.integral_t = t_last;
-  }
+  py::tuple frame_integral_state(int task);
+  void set_frame_integral_state(int task, const Vec& integral, double t_last);
 
   // a force task (ForceTask): the frame_pose gains kp, kd and the force / motion axes; then
   // set_force_law, and set_force_sensor (feedback) and set_force_switching when used
   void add_force_task(const std::string& name, int level, double weight, int slot,
                       const Vec& kp, const Vec& kd, const std::vector<bool>& force_axes,
-                      const std::vector<bool>& motion_axes) {
-    auto* t = &add<ForceTask>(name, level, weight);
-    t->slot = slot;
-    t->kp = kp;
-    t->kd = kd;
-    for (int i = 0; i < 6; ++i) {
-      t->force_axes[i] = force_axes.at(i);
-      t->motion_axes[i] = motion_axes.at(i);
-    }
-    force_tasks_.push_back(t);
-  }
+                      const std::vector<bool>& motion_axes);
 
   void set_force_law(int task, const Vec& force_kp, const Vec& force_ki, const Vec& damping,
                      const Vec& integral_limit, const Vec& force_limit,
-                     double motion_compensation) {
-    auto& t = task_as<ForceTask>(task);
-    t.force_kp = force_kp;
-    t.force_ki = force_ki;
-    t.damping = damping;
-    t.integral_limit = integral_limit;
-    t.force_limit = force_limit;
-    t.motion_compensation = motion_compensation;
-  }
+                     double motion_compensation);
 
   void set_force_sensor(int task, int site_slot, bool torque_sensor, double tool_mass,
-                        const Vec3& tool_com) {
-    auto& t = task_as<ForceTask>(task);
-    t.sensor_slot = site_slot;
-    t.torque_sensor = torque_sensor;
-    t.tool_mass = tool_mass;
-    t.tool_com = tool_com;
-  }
+                        const Vec3& tool_com);
 
   // feedback: observer, gain K_O per joint (the state views come with force_views)
-  void set_force_observer(int task, const Vec& gain) {
-    auto& t = task_as<ForceTask>(task);
-    const int nv = robot_.model.nv;
-    if (gain.size() != nv)
-      throw std::invalid_argument("observer gain: expected " + std::to_string(nv) + " values");
-    t.observer = true;
-    t.observer_gain = gain;
-    t.joint_torques = Vec::Zero(nv);
-    for (Vec* x : {&t.state.obs_integral, &t.state.obs_r, &t.state.obs_p0,
-                   &t.state.obs_state_term})
-      *x = Vec::Zero(nv);
-    t.state.obs_started = Vec::Zero(1);
-  }
+  void set_force_observer(int task, const Vec& gain);
 
   void set_force_switching(int task, double contact_threshold, double release_threshold,
-                           double ramp_time) {
-    auto& t = task_as<ForceTask>(task);
-    t.switching = true;
-    t.contact_threshold = contact_threshold;
-    t.release_threshold = release_threshold;
-    t.ramp_time = ramp_time;
-  }
+                           double ramp_time);
 
   // writable NumPy views of a force task's state (ForceTask.reset's attributes) and inputs
   // (`reference`: the wrench reference's sample; `reading`: the F/T readings (f_s; m_s))
-  py::dict force_views(int task, py::object self) {
-    auto& t = task_as<ForceTask>(task);
-    auto vec = [&](ForceTask::Vec6& x) {
-      return py::array_t<double>({6}, {sizeof(double)}, x.data(), self);
-    };
-    ForceTask::State& s = t.state;
-    py::dict out;
-    out["in_force"] = py::array_t<bool>({6}, {sizeof(bool)}, s.in_force.data(), self);
-    out["integral"] = vec(s.integral);
-    out["switch_time"] = vec(s.switch_time);
-    out["switch_force"] = vec(s.switch_force);
-    out["desired"] = vec(s.desired);
-    out["commanded"] = vec(s.commanded);
-    out["measured"] = vec(s.measured);
-    out["reference"] = vec(t.reference);
-    out["reading"] = vec(t.reading);
-    if (t.observer) {
-      out["joint_torques"] = view(t.joint_torques, self, true);
-      out["obs_started"] = view(s.obs_started, self, true);
-      out["obs_integral"] = view(s.obs_integral, self, true);
-      out["obs_r"] = view(s.obs_r, self, true);
-      out["obs_p0"] = view(s.obs_p0, self, true);
-      out["obs_state_term"] = view(s.obs_state_term, self, true);
-    }
-    return out;
-  }
+  py::dict force_views(int task, py::object self);
 
   // the mode switches of a force task's last evaluation, as ForceTask.switch_log's entries
-  py::list force_switches(int task) {
-    const auto& t = task_as<ForceTask>(task);
-    py::list out;
-    for (int k = 0; k < t.n_switches; ++k) {
-      const auto& s = t.switches[k];
-      out.append(py::make_tuple(s.t, s.axis, s.to_force ? "force" : "motion"));
-    }
-    return out;
-  }
+  py::list force_switches(int task);
 
   void set_formulation(bool dynamic, double threshold, double lam_max, double tolerance,
-                       int max_iter, int max_iter_in) {
-    qp_.dynamic = dynamic;
-    qp_.damping.threshold = threshold;
-    qp_.damping.lam_max = lam_max;
-    qp_.tolerance = tolerance;
-    qp_.max_iter = max_iter;
-    qp_.max_iter_in = max_iter_in;
-  }
+                       int max_iter, int max_iter_in);
 
   // the hard equalities eliminated before the solve (default), or handed to ProxSuite
-  void set_elimination(bool enabled) {
-    qp_.elimination.enabled = enabled;
-    qp_.reset();
-  }
+  void set_elimination(bool enabled);
   void set_active_set_steps(int steps) { qp_.active_set_steps = steps; }
   // the hierarchical formulation (HierarchicalQP) instead of the weighted one
-  void set_hierarchical(bool hierarchical) {
-    qp_.hierarchical = hierarchical;
-    qp_.reset();
-  }
+  void set_hierarchical(bool hierarchical);
   long solver_calls() const { return qp_.solver_calls; }
   int failed_level() const { return qp_.failed_level; }
   int active_bounds() const { return qp_.active_bounds(); }
 
   // ---- after the model and the tasks: sizes, buffers, the level structure
-  void finalize() {
-    robot_.finalize();
-    const int nv = robot_.model.nv;
-    const int n = nv + 3 * int(contacts_.sites.size());  // x = [v̇; f_1; …; f_k]
-    n_ = n;
-    for (FrameSlot& f : robot_.frames) f.J = Mat::Zero(6, nv);
-    contacts_.groups.clear();
-    contacts_.group_of.assign(contacts_.sites.size(), -1);
-    contacts_.n = n;
-    for (std::size_t i = 0; i < contacts_.sites.size(); ++i) {
-      ContactSite& c = contacts_.sites[i];
-      c.force_col = nv + 3 * int(i);
-      auto g = std::find_if(contacts_.groups.begin(), contacts_.groups.end(),
-                            [&](const ContactGroup& grp) {
-                              return contacts_.sites[grp.members.front()].parent == c.parent;
-                            });
-      if (g == contacts_.groups.end()) {
-        contacts_.groups.emplace_back();
-        contacts_.groups.back().members.push_back(int(i));
-        contacts_.group_of[i] = int(contacts_.groups.size()) - 1;
-      } else {
-        g->members.push_back(int(i));
-        contacts_.group_of[i] = int(g - contacts_.groups.begin());
-      }
-    }
-    hard_.clear();
-    levels_.clear();
-    if (!robot_.unactuated.empty()) {
-      base_.setup(int(robot_.unactuated.size()), n);
-      hard_.push_back(&base_.term);
-    }
-    std::vector<int> level_ids;
-    const Layout layout{nv, n, robot_.na(), robot_.model, contacts_};
-    for (auto& t : tasks_) {
-      t->setup(layout);
-      if (t->level == 0) {
-        auto* contact = dynamic_cast<PointContactTask*>(t.get());
-        if (contact == nullptr) {
-          hard_.push_back(&t->term);
-        } else {  // a group of several: its reduced rows, where its first member's would be
-          ContactGroup& g = contacts_.groups[contacts_.group_of[contact->site]];
-          if (g.members.size() == 1) hard_.push_back(&t->term);
-          else if (g.members.front() == contact->site) hard_.push_back(&g.term);
-        }
-        if (Term* second = t->second_term()) hard_.push_back(second);
-      } else if (std::find(level_ids.begin(), level_ids.end(), t->level) == level_ids.end()) {
-        level_ids.push_back(t->level);
-      }
-    }
-    std::sort(level_ids.begin(), level_ids.end());
-    for (int id : level_ids) {
-      std::vector<Task*> level;
-      for (auto& t : tasks_)
-        if (t->level == id) level.push_back(t.get());
-      levels_.push_back(level);
-    }
-    x_ = Vec::Zero(n);
-    q_in_ = q_last_ = pinocchio::neutral(robot_.model);
-    v_in_ = v_last_ = Vec::Zero(nv);
-    tau_ = Vec::Zero(robot_.na());
-    generalized_ = Vec::Zero(nv);
-    info_ = Vec::Zero(5);
-  }
+  void finalize();
 
   // One control step at time t from the state written into the `inputs` arrays (q, v).
   // Returns the Status; the results are in the arrays of `outputs` (τ, x and, in `info`, the
@@ -2413,137 +1982,35 @@ class Kernel {
   // tasks' mode switches), overwritten by the next step. A solved step's state is copied to
   // `last_state`; a step that does not solve leaves the force tasks' state as it was. The name
   // of a task whose term was not finite is in `culprit`.
-  int step(double t, double dt) {
-    const auto t0 = Clock::now();
-    ForceStateGuard force_state(force_tasks_);
-    const int nv = robot_.model.nv;
-    const Eigen::Ref<const Vec> q(q_in_), v(v_in_);
-    int damped = 0;
-    culprit_.clear();
-    int status = kSolved;
-    info_.setZero();
-    if (!(q.allFinite() && v.allFinite())) return kNonFiniteState;
-    robot_.update(q, v);
-    const auto t1 = Clock::now();
-    contacts_.update(robot_, v);
-    StepContext ctx{robot_, q, v, t, dt, contacts_};
-    for (auto& task : tasks_) task->add_generalized_force(ctx);
-    for (auto& task : tasks_) {
-      task->compute(ctx);
-      const Term* second = task->second_term();
-      if (!task->term.finite() || (second && !second->finite())) {
-        culprit_ = task->name;
-        return kNonFiniteTerm;
-      }
-    }
-    for (const ContactGroup& g : contacts_.groups)
-      if (g.members.size() > 1 && !g.term.finite()) {
-        culprit_ = contacts_.sites[g.members.front()].name;
-        return kNonFiniteTerm;
-      }
-    if (!robot_.unactuated.empty()) base_.compute(robot_, contacts_);
-    const auto t2 = Clock::now();
-    try {
-      status = qp_.solve(robot_, q, hard_, levels_, n_, x_, damped);
-    } catch (const std::exception&) {
-      status = kQPFailed;
-      qp_.reset();
-    }
-    if (status == kSolved) {
-      // base.torques_from_solution: τ = S (M v̇ + bias − Σ J_cᵀ f)
-      generalized_.noalias() = robot_.M * x_.head(nv);
-      generalized_ += robot_.bias;
-      for (const ContactSite& c : contacts_.sites)
-        generalized_.noalias() -=
-            robot_.frames[c.slot].J.topRows<3>().transpose() * x_.segment<3>(c.force_col);
-      for (int i = 0; i < robot_.na(); ++i) tau_[i] = generalized_[robot_.actuated[i]];
-      if (!tau_.allFinite()) status = kNonFiniteSolution;
-    }
-    if (status == kSolved) {
-      q_last_ = q_in_;
-      v_last_ = v_in_;
-      force_state.keep = true;
-    }
-    int switches = 0;
-    for (const ForceTask* f : force_tasks_) switches += f->n_switches;
-    const auto t3 = Clock::now();
-    info_ << micros(t0, t1), micros(t1, t2), micros(t2, t3), double(damped), double(switches);
-    return status;
-  }
+  int step(double t, double dt);
 
   // NumPy views of the kernel's own buffers (kept alive by the kernel object `self`):
   // `inputs` (q, v) writable, the state of the next step; `outputs` (τ, x, info) and
   // `last_state` (q, v of the last solved step) read-only: copy what you keep
-  static py::array view(Vec& buffer, py::object self, bool writeable) {
-    py::array_t<double> a({buffer.size()}, {sizeof(double)}, buffer.data(), self);
-    if (!writeable)
-      py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
-    return a;
-  }
-  py::tuple inputs(py::object self) {
-    return py::make_tuple(view(q_in_, self, true), view(v_in_, self, true));
-  }
-  py::tuple outputs(py::object self) {
-    return py::make_tuple(view(tau_, self, false), view(x_, self, false),
-                          view(info_, self, false));
-  }
-  py::tuple last_state(py::object self) {
-    return py::make_tuple(view(q_last_, self, false), view(v_last_, self, false));
-  }
+  static py::array view(Vec& buffer, py::object self, bool writeable);
+  py::tuple inputs(py::object self);
+  py::tuple outputs(py::object self);
+  py::tuple last_state(py::object self);
 
   const std::string& culprit() const { return culprit_; }
 
   // ---- inspection, for the tests
-  py::tuple model_terms(const Eigen::Ref<const Vec>& q, const Eigen::Ref<const Vec>& v) {
-    robot_.update(q, v);
-    return py::make_tuple(robot_.M, robot_.h, Mat(robot_.M_inv(q)));
-  }
+  py::tuple model_terms(const Eigen::Ref<const Vec>& q, const Eigen::Ref<const Vec>& v);
 
   py::tuple frame_terms(int slot, const Eigen::Ref<const Vec>& q,
-                        const Eigen::Ref<const Vec>& v) {
-    robot_.update(q, v);
-    FrameSlot& f = robot_.frame(slot);
-    const auto& oMf = robot_.data->oMf[f.id];
-    return py::make_tuple(Vec3(oMf.translation()), Mat3(oMf.rotation()), f.J,
-                          Vec(f.velocity), Vec(f.drift));
-  }
+                        const Eigen::Ref<const Vec>& v);
 
   // the terms of task i at (t, q, v), as computed inside `step` (which advances the force
   // tasks' state, as a solved step does)
   py::list task_terms(int i, double t, const Eigen::Ref<const Vec>& q,
-                      const Eigen::Ref<const Vec>& v, double dt) {
-    robot_.update(q, v);
-    contacts_.update(robot_, v);
-    StepContext ctx{robot_, q, v, t, dt, contacts_};
-    for (auto& other : tasks_) other->add_generalized_force(ctx);  // as `step` (bias)
-    Task& task = *tasks_.at(i);
-    task.compute(ctx);
-    py::list terms;
-    terms.append(py::make_tuple(task.term.A, task.term.lower, task.term.upper,
-                                task.term.equality));
-    if (const Term* c = task.second_term())
-      terms.append(py::make_tuple(c->A, c->lower, c->upper, c->equality));
-    return terms;
-  }
+                      const Eigen::Ref<const Vec>& v, double dt);
 
   // the base rows at (q, v) (constraints.base_dynamics)
-  py::tuple base_term(const Eigen::Ref<const Vec>& q, const Eigen::Ref<const Vec>& v) {
-    robot_.update(q, v);
-    contacts_.update(robot_, v);
-    base_.compute(robot_, contacts_);
-    return py::make_tuple(base_.term.A, base_.term.lower);
-  }
+  py::tuple base_term(const Eigen::Ref<const Vec>& q, const Eigen::Ref<const Vec>& v);
 
   int nq() const { return robot_.model.nq; }
   int nv() const { return robot_.model.nv; }
-  std::vector<int> joint_offsets() const {
-    std::vector<int> out;
-    for (std::size_t j = 1; j < robot_.model.joints.size(); ++j) {
-      out.push_back(robot_.model.joints[j].idx_q());
-      out.push_back(robot_.model.joints[j].idx_v());
-    }
-    return out;
-  }
+  std::vector<int> joint_offsets() const;
   void reset() { qp_.reset(); }
 
  private:
@@ -2585,72 +2052,3 @@ class Kernel {
 
 }  // namespace wbc
 
-PYBIND11_MODULE(_kernel, m) {
-  using wbc::Kernel;
-  m.doc() = "The compiled control step of wbc (see wbc/compiled/__init__.py).";
-  m.attr("source_sha256") = WBC_KERNEL_SOURCE_SHA256;  // of the kernel.cpp it was built from
-  py::class_<Kernel>(m, "Kernel")
-      .def(py::init<>())
-      .def("add_joint", &Kernel::add_joint)
-      .def("set_dynamics", &Kernel::set_dynamics)
-      .def("add_frame", &Kernel::add_frame)
-      .def("set_actuators", &Kernel::set_actuators)
-      .def("add_frame_task", &Kernel::add_frame_task)
-      .def("set_position_setpoint", &Kernel::set_position_setpoint)
-      .def("set_position_circle", &Kernel::set_position_circle)
-      .def("set_orientation_fixed", &Kernel::set_orientation_fixed)
-      .def("add_posture", &Kernel::add_posture)
-      .def("set_posture_sample", &Kernel::set_posture_sample)
-      .def("set_position_sample", &Kernel::set_position_sample)
-      .def("set_orientation_sample", &Kernel::set_orientation_sample)
-      .def("set_com_sample", &Kernel::set_com_sample)
-      .def("set_position_waypoints", &Kernel::set_position_waypoints)
-      .def("set_orientation_waypoints", &Kernel::set_orientation_waypoints)
-      .def("set_com_waypoints", &Kernel::set_com_waypoints)
-      .def("add_angular_momentum", &Kernel::add_angular_momentum)
-      .def("set_momentum_sample", &Kernel::set_momentum_sample)
-      .def("add_constant", &Kernel::add_constant)
-      .def("add_joint_limits", &Kernel::add_joint_limits)
-      .def("add_torque_limits", &Kernel::add_torque_limits)
-      .def("set_base", &Kernel::set_base)
-      .def("add_point_contact", &Kernel::add_point_contact)
-      .def("add_com", &Kernel::add_com)
-      .def("set_com_reference", &Kernel::set_com_reference)
-      .def("add_contact_wrench", &Kernel::add_contact_wrench)
-      .def("set_contact_wrench_contacts", &Kernel::set_contact_wrench_contacts)
-      .def("set_contact_state", &Kernel::set_contact_state)
-      .def("set_constant", &Kernel::set_constant)
-      .def("set_frame_gate", &Kernel::set_frame_gate)
-      .def("set_frame_integral", &Kernel::set_frame_integral)
-      .def("frame_integral_state", &Kernel::frame_integral_state)
-      .def("set_frame_integral_state", &Kernel::set_frame_integral_state)
-      .def("add_force_task", &Kernel::add_force_task)
-      .def("set_force_law", &Kernel::set_force_law)
-      .def("set_force_sensor", &Kernel::set_force_sensor)
-      .def("set_force_switching", &Kernel::set_force_switching)
-      .def("set_force_observer", &Kernel::set_force_observer)
-      .def("force_views",
-           [](py::object self, int task) { return self.cast<Kernel&>().force_views(task, self); })
-      .def("force_switches", &Kernel::force_switches)
-      .def("set_formulation", &Kernel::set_formulation)
-      .def("set_elimination", &Kernel::set_elimination)
-      .def("set_active_set_steps", &Kernel::set_active_set_steps)
-      .def("set_hierarchical", &Kernel::set_hierarchical)
-      .def_property_readonly("solver_calls", &Kernel::solver_calls)
-      .def_property_readonly("failed_level", &Kernel::failed_level)
-      .def_property_readonly("active_bounds", &Kernel::active_bounds)
-      .def("finalize", &Kernel::finalize)
-      .def("step", &Kernel::step)
-      .def("inputs", [](py::object self) { return self.cast<Kernel&>().inputs(self); })
-      .def("outputs", [](py::object self) { return self.cast<Kernel&>().outputs(self); })
-      .def("last_state", [](py::object self) { return self.cast<Kernel&>().last_state(self); })
-      .def_property_readonly("culprit", &Kernel::culprit)
-      .def("model_terms", &Kernel::model_terms)
-      .def("frame_terms", &Kernel::frame_terms)
-      .def("task_terms", &Kernel::task_terms)
-      .def("base_term", &Kernel::base_term)
-      .def("joint_offsets", &Kernel::joint_offsets)
-      .def("reset", &Kernel::reset)
-      .def_property_readonly("nq", &Kernel::nq)
-      .def_property_readonly("nv", &Kernel::nv);
-}

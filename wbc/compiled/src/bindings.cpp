@@ -1,0 +1,81 @@
+// The Python module wbc.compiled._kernel: the bindings of Kernel (kernel.hpp).
+#include "kernel.hpp"
+
+
+PYBIND11_MODULE(_kernel, m) {
+  using wbc::Kernel;
+  m.doc() = "The compiled control step of wbc (see wbc/compiled/__init__.py).";
+  m.attr("source_sha256") = WBC_KERNEL_SOURCE_SHA256;  // of the sources it was built from
+  m.attr("instruction_set") = WBC_KERNEL_INSTRUCTION_SET;  // "baseline" or "native"
+  m.attr("compiler") = WBC_KERNEL_COMPILER;  // the toolchain family: gnu, clang or zig
+#ifdef PINOCCHIO_ENABLE_TEMPLATE_INSTANTIATION
+  // the algorithms are the pin wheel's libpinocchio_default: that version must be installed
+  m.attr("pinocchio_version") = PINOCCHIO_VERSION;
+#else
+  m.attr("pinocchio_version") = "";  // header-only: Pinocchio's algorithms compiled in
+#endif
+  py::class_<Kernel>(m, "Kernel")
+      .def(py::init<>())
+      .def("add_joint", &Kernel::add_joint)
+      .def("set_dynamics", &Kernel::set_dynamics)
+      .def("add_frame", &Kernel::add_frame)
+      .def("set_actuators", &Kernel::set_actuators)
+      .def("add_frame_task", &Kernel::add_frame_task)
+      .def("set_position_setpoint", &Kernel::set_position_setpoint)
+      .def("set_position_circle", &Kernel::set_position_circle)
+      .def("set_orientation_fixed", &Kernel::set_orientation_fixed)
+      .def("add_posture", &Kernel::add_posture)
+      .def("set_posture_sample", &Kernel::set_posture_sample)
+      .def("set_position_sample", &Kernel::set_position_sample)
+      .def("set_orientation_sample", &Kernel::set_orientation_sample)
+      .def("set_com_sample", &Kernel::set_com_sample)
+      .def("set_position_waypoints", &Kernel::set_position_waypoints)
+      .def("set_orientation_waypoints", &Kernel::set_orientation_waypoints)
+      .def("set_com_waypoints", &Kernel::set_com_waypoints)
+      .def("add_angular_momentum", &Kernel::add_angular_momentum)
+      .def("set_momentum_sample", &Kernel::set_momentum_sample)
+      .def("add_constant", &Kernel::add_constant)
+      .def("add_joint_limits", &Kernel::add_joint_limits)
+      .def("add_torque_limits", &Kernel::add_torque_limits)
+      .def("set_base", &Kernel::set_base)
+      .def("add_point_contact", &Kernel::add_point_contact)
+      .def("add_com", &Kernel::add_com)
+      .def("set_com_reference", &Kernel::set_com_reference)
+      .def("add_contact_wrench", &Kernel::add_contact_wrench)
+      .def("set_contact_wrench_contacts", &Kernel::set_contact_wrench_contacts)
+      .def("set_contact_state", &Kernel::set_contact_state)
+      .def("set_constant", &Kernel::set_constant)
+      .def("set_frame_gate", &Kernel::set_frame_gate)
+      .def("set_frame_integral", &Kernel::set_frame_integral)
+      .def("frame_integral_state", &Kernel::frame_integral_state)
+      .def("set_frame_integral_state", &Kernel::set_frame_integral_state)
+      .def("add_force_task", &Kernel::add_force_task)
+      .def("set_force_law", &Kernel::set_force_law)
+      .def("set_force_sensor", &Kernel::set_force_sensor)
+      .def("set_force_switching", &Kernel::set_force_switching)
+      .def("set_force_observer", &Kernel::set_force_observer)
+      .def("force_views",
+           [](py::object self, int task) { return self.cast<Kernel&>().force_views(task, self); })
+      .def("force_switches", &Kernel::force_switches)
+      .def("set_formulation", &Kernel::set_formulation)
+      .def("set_elimination", &Kernel::set_elimination)
+      .def("set_active_set_steps", &Kernel::set_active_set_steps)
+      .def("set_hierarchical", &Kernel::set_hierarchical)
+      .def_property_readonly("solver_calls", &Kernel::solver_calls)
+      .def_property_readonly("failed_level", &Kernel::failed_level)
+      .def_property_readonly("active_bounds", &Kernel::active_bounds)
+      .def("finalize", &Kernel::finalize)
+      .def("step", &Kernel::step)
+      .def("inputs", [](py::object self) { return self.cast<Kernel&>().inputs(self); })
+      .def("outputs", [](py::object self) { return self.cast<Kernel&>().outputs(self); })
+      .def("last_state", [](py::object self) { return self.cast<Kernel&>().last_state(self); })
+      .def_property_readonly("culprit", &Kernel::culprit)
+      .def("model_terms", &Kernel::model_terms)
+      .def("frame_terms", &Kernel::frame_terms)
+      .def("task_terms", &Kernel::task_terms)
+      .def("base_term", &Kernel::base_term)
+      .def("joint_offsets", &Kernel::joint_offsets)
+      .def("reset", &Kernel::reset)
+      .def_property_readonly("nq", &Kernel::nq)
+      .def_property_readonly("nv", &Kernel::nv);
+}

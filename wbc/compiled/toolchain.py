@@ -1,0 +1,229 @@
+"""How the compiled kernel is built: its sources, the C++ compiler, the flags.
+
+Standard library only: setup.py and the build backend (buildsys/wbc_backend.py) load this file
+by its path, before any of wbc's dependencies is installed, and `wbc.compiled` reads the
+sources' digest from it to refuse a kernel built from other sources.
+
+- **Compiler.** ``$CXX`` when set, else the first of ``c++``, ``g++``, ``clang++`` on PATH,
+  else the C++ toolchain of the ``ziglang`` wheel (clang with its own libc++, linked
+  statically), which the build backend asks pip for when no compiler is found.
+- **Instruction set.** Portable by default: the architecture's baseline (x86-64: SSE2; aarch64:
+  ARMv8-A), so that one wheel runs on every CPU of its architecture. ``WBC_NATIVE=1`` tunes for
+  the building machine (``-march=native``), which makes Eigen use AVX2/FMA where the CPU has
+  them; a kernel built so may die with an illegal instruction on another CPU.
+- **Parallel translation units.** The sources are compiled side by side
+  (``WBC_BUILD_JOBS``, default: every core), then linked.
+- **Pinocchio's compiled algorithms.** With a system compiler (libstdc++, the ABI of the pin
+  wheel) the kernel declares Pinocchio's algorithms as explicitly instantiated
+  (``PINOCCHIO_ENABLE_TEMPLATE_INSTANTIATION``) and links the ``libpinocchio_default`` that the
+  pin wheel ships, instead of instantiating them itself: that is most of the compile time and
+  memory (measured: the algorithms alone, header-only, 150+ s and 3.3 GB with g++ 12 -O2). The
+  kernel then records the Pinocchio version it was built against, and `wbc.compiled` refuses
+  it beside another one. zig's libc++ cannot call into a libstdc++ library, so a zig build
+  compiles the algorithms itself (header-only).
+- **ccache**, when it is on PATH and ``WBC_CCACHE`` is not ``0``, caches the objects of a
+  system compiler across rebuilds.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import platform
+import shlex
+import shutil
+import subprocess
+import sys
+import time
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
+from pathlib import Path
+
+#: the kernel's sources and headers, beside this file
+SOURCE_DIR = Path(__file__).resolve().parent / "src"
+
+#: compilers looked for on PATH, in this order, when $CXX is not set
+SYSTEM_COMPILERS = ("c++", "g++", "clang++")
+
+#: the pip requirement of the fallback toolchain (the build backend installs it on demand)
+ZIG_REQUIREMENT = "ziglang>=0.13,<0.18"
+
+
+class BuildError(RuntimeError):
+    """The kernel cannot be built (no compiler, or a compiler that failed)."""
+
+
+def kernel_sources() -> list[Path]:
+    """The translation units of the kernel, in a fixed order."""
+    return sorted(SOURCE_DIR.glob("*.cpp"))
+
+
+def source_digest() -> str:
+    """SHA-256 over every source and header of the kernel (names and contents)."""
+    digest = hashlib.sha256()
+    for path in sorted([*SOURCE_DIR.glob("*.cpp"), *SOURCE_DIR.glob("*.hpp")]):
+        digest.update(path.name.encode())
+        digest.update(path.read_bytes())
+    return digest.hexdigest()
+
+
+@dataclass(frozen=True)
+class Compiler:
+    """A C++ compiler's command line prefix and its family (``gnu``, ``clang`` or ``zig``)."""
+
+    command: tuple[str, ...]
+    family: str
+
+    def describe(self) -> str:
+        return " ".join(self.command)
+
+
+def _family(command: list[str]) -> str:
+    if "ziglang" in command or Path(command[-1]).name == "zig":
+        return "zig"
+    try:
+        version = subprocess.run([*command, "--version"], capture_output=True, text=True,
+                                 timeout=30).stdout
+    except (OSError, subprocess.TimeoutExpired):
+        return "gnu"
+    return "clang" if "clang" in version else "gnu"
+
+
+def system_compiler(environ: dict[str, str] | None = None) -> Compiler | None:
+    """``$CXX``, else the first of `SYSTEM_COMPILERS` on PATH; None when there is none."""
+    environ = dict(os.environ if environ is None else environ)
+    if environ.get("CXX"):
+        command = shlex.split(environ["CXX"])
+        return Compiler(tuple(command), _family(command))
+    for name in SYSTEM_COMPILERS:
+        found = shutil.which(name, path=environ.get("PATH"))
+        if found:
+            return Compiler((found,), _family([found]))
+    return None
+
+
+def zig_compiler() -> Compiler | None:
+    """The ``ziglang`` wheel's ``zig c++``, when that wheel is importable."""
+    try:
+        import ziglang  # noqa: F401
+    except ImportError:
+        return None
+    return Compiler((sys.executable, "-m", "ziglang", "c++"), "zig")
+
+
+def find_compiler() -> Compiler:
+    """The compiler to build with: a system one, else zig's; BuildError when neither."""
+    compiler = system_compiler() or zig_compiler()
+    if compiler is None:
+        raise BuildError(
+            "building wbc's kernel needs a C++17 compiler: none of $CXX, "
+            f"{', '.join(SYSTEM_COMPILERS)} is on PATH and the ziglang wheel is not installed "
+            f"(`pip install '{ZIG_REQUIREMENT}'`, or install g++)")
+    return compiler
+
+
+def native_requested(environ: dict[str, str] | None = None) -> bool:
+    environ = os.environ if environ is None else environ
+    return environ.get("WBC_NATIVE", "") not in ("", "0")
+
+
+def arch_flags(compiler: Compiler, native: bool, machine: str | None = None) -> list[str]:
+    """The instruction-set flags: the architecture's baseline, or the building CPU's."""
+    machine = (machine or platform.machine()).lower()
+    arm = machine in ("aarch64", "arm64")
+    if compiler.family == "zig":
+        target = ["-target", f"{'aarch64' if arm else 'x86_64'}-linux-gnu"]
+        return [*target, "-mcpu=native" if native else "-mcpu=baseline"]
+    if native:
+        return ["-mcpu=native"] if arm and compiler.family == "clang" else ["-march=native"]
+    return ["-march=armv8-a"] if arm else ["-march=x86-64", "-mtune=generic"]
+
+
+def links_pinocchio(compiler: Compiler) -> bool:
+    """Whether the kernel links the pin wheel's ``libpinocchio_default`` (same C++ library)."""
+    return compiler.family != "zig"
+
+
+def compile_flags(compiler: Compiler, native: bool) -> list[str]:
+    """Every flag of one translation unit's compilation, but the include directories."""
+    linked = []
+    if links_pinocchio(compiler):
+        linked = ["-DPINOCCHIO_ENABLE_TEMPLATE_INSTANTIATION"]
+        if native:
+            # the library is built for the baseline: keep Eigen's alignment (and so the
+            # layout of Pinocchio's Data) the same on both sides of the calls
+            linked += ["-DEIGEN_MAX_ALIGN_BYTES=16", "-DEIGEN_MAX_STATIC_ALIGN_BYTES=16"]
+    # GCC collects its garbage when its heap has grown by min-expand % (100 % on a machine
+    # with 24 GB): collecting at 10 % keeps the largest unit's peak a quarter lower
+    # (1.4 instead of 1.8 GB at the same point, measured) for a few % more time
+    memory = (["--param=ggc-min-expand=10", "--param=ggc-min-heapsize=32768"]
+              if compiler.family == "gnu" else [])
+    return [
+        "-std=c++17", "-O2", "-g0", "-fPIC", "-fvisibility=hidden", "-w", *memory,
+        *arch_flags(compiler, native),
+        "-DNDEBUG",
+        # Pinocchio's Boost configuration (its CMake targets' compile definitions)
+        "-DBOOST_MPL_LIMIT_LIST_SIZE=30", "-DBOOST_MPL_LIMIT_VECTOR_SIZE=30",
+        "-DBOOST_MPL_CFG_NO_PREPROCESSED_HEADERS", "-DBOOST_FUSION_INVOKE_MAX_ARITY=12",
+        f'-DWBC_KERNEL_SOURCE_SHA256="{source_digest()}"',
+        f'-DWBC_KERNEL_INSTRUCTION_SET="{"native" if native else "baseline"}"',
+        f'-DWBC_KERNEL_COMPILER="{compiler.family}"',
+        *linked,
+    ]
+
+
+def _with_ccache(compiler: Compiler) -> list[str]:
+    ccache = shutil.which("ccache")
+    if compiler.family != "zig" and ccache and os.environ.get("WBC_CCACHE", "1") != "0":
+        return [ccache, *compiler.command]
+    return list(compiler.command)
+
+
+def build(output: Path, include_dirs: list[str], library_dir: str, build_dir: Path,
+          log=print) -> None:
+    """Compile every translation unit in parallel into ``build_dir``, link ``output``.
+
+    ``library_dir`` holds ``libpinocchio_default`` (the pin wheel's ``cmeel.prefix/lib``);
+    installed, the kernel (``wbc/compiled/``) finds it two directories up, in site-packages.
+    """
+    compiler = find_compiler()
+    native = native_requested()
+    flags = compile_flags(compiler, native) + [f"-I{d}" for d in include_dirs]
+    build_dir.mkdir(parents=True, exist_ok=True)
+    sources = kernel_sources()
+    jobs = int(os.environ.get("WBC_BUILD_JOBS", "0")) or os.cpu_count() or 1
+    log(f"[wbc] building the kernel with {compiler.describe()} ({compiler.family}; "
+        f"{'native' if native else 'portable'} instruction set; {len(sources)} units, "
+        f"{jobs} at a time)")
+
+    def compile_one(source: Path) -> Path:
+        obj = build_dir / (source.stem + ".o")
+        command = [*_with_ccache(compiler), *flags, "-c", str(source), "-o", str(obj)]
+        start = time.monotonic()
+        result = subprocess.run(command, capture_output=True, text=True)
+        if result.returncode != 0:
+            raise BuildError(f"compiling {source.name} failed:\n{shlex.join(command)}\n"
+                             f"{result.stdout}{result.stderr}")
+        log(f"[wbc]   {source.name}: {time.monotonic() - start:.0f} s")
+        return obj
+
+    # the largest unit first, so that it does not start last
+    sources.sort(key=lambda path: -path.stat().st_size)
+    with ThreadPoolExecutor(max_workers=jobs) as pool:
+        futures = [pool.submit(compile_one, source) for source in sources]
+        try:
+            objects = [future.result() for future in futures]
+        except BuildError:
+            for future in futures:
+                future.cancel()
+            raise
+    output.parent.mkdir(parents=True, exist_ok=True)
+    command = [*compiler.command, "-shared", *arch_flags(compiler, native), "-fPIC",
+               *map(str, objects), "-o", str(output)]
+    if links_pinocchio(compiler):
+        command += [f"-L{library_dir}", "-lpinocchio_default",
+                    "-Wl,-rpath,$ORIGIN/../../cmeel.prefix/lib", "-Wl,--as-needed"]
+    result = subprocess.run(command, capture_output=True, text=True)
+    if result.returncode != 0:
+        raise BuildError(f"linking {output.name} failed:\n{shlex.join(command)}\n"
+                         f"{result.stdout}{result.stderr}")
