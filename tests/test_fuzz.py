@@ -25,9 +25,10 @@ from hypothesis import strategies as st
 
 from wbc.cli import validate_file
 from wbc.config import ConfigError, load_scenario, load_yaml
+from wbc.resources import data_root
 from wbc.scenario import run
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = data_root()  # the shipped robots/, tasks/, scenarios/ (package data)
 SCENARIOS = sorted((ROOT / "scenarios").glob("*.yaml"))
 STACKS = sorted((ROOT / "tasks").glob("*.yaml"))
 #: examples per file
