@@ -1,6 +1,7 @@
-"""The files shipped with wbc: robots (MJCF), task stacks, scenarios and the peer benchmarks.
+"""The files shipped with wbc: robots (MJCF), task stacks, scenarios, sweep specs and the peer
+benchmarks.
 
-They are package data, ``wbc/_data/{robots,tasks,scenarios,benchmarks}``: in an installed
+They are package data, ``wbc/_data/{robots,tasks,scenarios,sweeps,benchmarks}``: in an installed
 wheel real directories, in a source checkout symbolic links to the repository's top-level
 directories, so that one lookup serves both and nothing depends on where a checkout is.
 A scenario names its robot and stack relative to its own directory or a parent
@@ -14,12 +15,12 @@ from pathlib import Path
 from wbc.errors import WbcError
 
 #: the directories shipped as package data
-SHIPPED = ("robots", "tasks", "scenarios", "benchmarks")
+SHIPPED = ("robots", "tasks", "scenarios", "sweeps", "benchmarks")
 
 
 def data_root() -> Path:
-    """The directory that holds the shipped ``robots/``, ``tasks/``, ``scenarios/`` and
-    ``benchmarks/``."""
+    """The directory that holds the shipped ``robots/``, ``tasks/``, ``scenarios/``,
+    ``sweeps/`` and ``benchmarks/``."""
     root = Path(__file__).resolve().parent / "_data"
     if not (root / "scenarios").is_dir():
         raise WbcError(f"{root}: wbc's shipped data are missing (a broken installation: "
