@@ -33,6 +33,7 @@ from wbc import metrics_contact  # noqa: F401  (registers the 'contacts' metric)
 from wbc import references as refs
 from wbc.compiled import NotCompilableError
 from wbc.controller import BACKENDS, Controller
+from wbc.errors import WbcError
 from wbc.formulations import (
     FORMULATIONS,
     SINGULARITY_THRESHOLD,
@@ -47,7 +48,7 @@ from wbc.tasks import TASK_TYPES, Task
 from wbc.tasks.frame import FrameTask, PoseReference
 
 
-class ConfigError(ValueError):
+class ConfigError(WbcError, ValueError):
     """A user mistake in a YAML file: the message says where and what."""
 
     def __init__(self, file: Path | str | None, line: int | None, path: str, message: str):

@@ -35,6 +35,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from wbc.errors import WbcError
 from wbc.faults import FaultSet
 from wbc.model import RobotModel
 
@@ -74,7 +75,7 @@ class Payload:
 FRICTION_IMPEDANCE = 0.99
 
 
-class PlantError(ValueError):
+class PlantError(WbcError, ValueError):
     pass
 
 

@@ -74,6 +74,7 @@ from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 
+from wbc.errors import WbcError
 from wbc.model import RobotModel
 from wbc.references import Circle, FixedOrientation, OrientationWaypoints, SetPoint, Waypoints
 from wbc.tasks.base import Task, VariableLayout
@@ -86,7 +87,7 @@ STATUS = {0: "solved", 1: "non-finite state (q or v)", 2: "non-finite task term"
           3: "QP not solved by the compiled ProxSuite", 4: "non-finite solution"}
 
 
-class NotCompilableError(ValueError):
+class NotCompilableError(WbcError, ValueError):
     """The controller uses something the compiled kernel does not implement (the message
     lists every such thing)."""
 
