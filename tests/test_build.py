@@ -149,7 +149,9 @@ _WITHOUT_EXTRAS = textwrap.dedent('''
     controller = Controller(model, tasks, make_formulation(sys.argv[1]))
     controller.initialize(q)
     for k in range(5):
-        tau = controller.step(k * 1e-3, q, v)
+        out = controller.step(k * 1e-3, q, v)
+        assert out.ok and out.fallback is None, out.status
+    tau = out.tau
     model.update(q, v)
     assert np.all(np.isfinite(tau)) and np.allclose(tau, model.g, atol=1e-6), tau - model.g
     try:

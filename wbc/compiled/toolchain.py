@@ -79,7 +79,7 @@ class Compiler:
 
 
 def _family(command: list[str]) -> str:
-    if "ziglang" in command or Path(command[-1]).name == "zig":
+    if "ziglang" in command or any(Path(part).name == "zig" for part in command):
         return "zig"
     try:
         version = subprocess.run([*command, "--version"], capture_output=True, text=True,

@@ -1,0 +1,611 @@
+// The weighted and hierarchical QPs of the compiled step: the methods of QPFormulation
+// (kernel.hpp), in a translation unit of their own.
+#include "kernel.hpp"
+
+namespace wbc {
+
+int QPFormulation::solve(Robot& robot, const Eigen::Ref<const Vec>& q,
+            const std::vector<Term*>& hard, const std::vector<std::vector<Task*>>& levels,
+            int n, Vec& x, int& damped) {
+  if (hierarchical) return solve_hierarchy(robot, q, hard, levels, n, x, damped);
+  // the costs from the last level up (each level's damping reference x_ref is the
+  // unconstrained minimiser of the levels below)
+  const int L = static_cast<int>(levels.size());
+  H_below_.setZero(n, n);
+  g_below_.setZero(n);
+  damped = 0;
+  for (int k = L - 1; k >= 0; --k) {
+    bool have_ref = false;
+    for (Task* task : levels[k]) {
+      if (!task->term.equality) continue;
+      compute_cost(robot, q, *task, have_ref);
+      damped += task->cost.damped;
+    }
+    for (Task* task : levels[k])
+      if (task->term.equality) add_cost(task->cost, H_below_, g_below_);
+  }
+  // summed again from the first level down, in the stack's order
+  H_.setZero(n, n);
+  g_.setZero(n);
+  for (int k = 0; k < L; ++k)
+    for (Task* task : levels[k])
+      if (task->term.equality) add_cost(task->cost, H_, g_);
+  const int n_eq = stack_constraints(hard, levels, n);
+  regularize(H_);
+  // QPSolver.solve: scale the objective so that max |H_ii| = 1
+  const double scale = H_.size() ? H_.diagonal().cwiseAbs().maxCoeff() : 1.0;
+  if (!std::isfinite(scale)) return kQPFailed;
+  if (scale > 0.0) {
+    H_ /= scale;
+    g_ /= scale;
+  }
+  // the equalities eliminated (y: the free columns), or handed to the solver (y = x)
+  const bool reduced = n_eq > 0 && elimination.enabled &&
+                       elimination.reduce(H_, g_, A_, b_, C_, l_, u_);
+  const EqualityElimination& e = elimination;
+  if (reduced && e.split_changed) reset();
+  const Mat &H = reduced ? e.Hr : H_, &A = reduced ? e.A0 : A_, &C = reduced ? e.Cr : C_;
+  const Vec &g = reduced ? e.gr : g_, &b = reduced ? e.b0 : b_, &l = reduced ? e.lr : l_,
+            &u = reduced ? e.ur : u_;
+  Vec& y = reduced ? y_ : x;
+  const int status = solve_qp(main_, H, g, A, b, C, l, u, y);
+  if (status != kSolved) return status;
+  if (reduced) e.recover(y_, x);
+  if (!x.allFinite()) {
+    reset();
+    return kNonFiniteSolution;
+  }
+  return kSolved;
+}
+
+int QPFormulation::solve_hierarchy(Robot& robot, const Eigen::Ref<const Vec>& q,
+                      const std::vector<Term*>& hard,
+                      const std::vector<std::vector<Task*>>& levels, int n, Vec& x,
+                      int& damped) {
+  damped = 0;
+  failed_level = 0;
+  const int n_eq = stack_constraints(hard, levels, n), n_in = int(C_.rows());
+  if (n_eq > 0) {  // x₀ = A⁺ b by the QR of Aᵀ P = Q R; Z = the last n − rank columns of Q
+    qr_null_.compute(A_.transpose());
+    const int rank = pivoted_qr_rank(qr_null_);
+    Q_ = qr_null_.householderQ();
+    const auto R = qr_null_.matrixQR().topLeftCorner(rank, rank)
+                       .triangularView<Eigen::Upper>();
+    Vec pb = qr_null_.colsPermutation().transpose() * b_;  // Pᵀ b
+    Vec w = pb.head(rank);
+    R.transpose().solveInPlace(w);
+    x = Q_.leftCols(rank) * w;
+    const double violation = (A_ * x - b_).cwiseAbs().maxCoeff();
+    if (!(violation <= kEqualityTolerance * std::max(1.0, b_.cwiseAbs().maxCoeff())))
+      return kQPFailed;  // inconsistent: the Python path's diagnosis names the rows
+    Z_ = Q_.rightCols(n - rank);
+  } else {
+    x.setZero(n);
+    Z_.setIdentity(n, n);
+  }
+  if (int(level_solvers_.size()) < int(levels.size())) level_solvers_.resize(levels.size());
+  // the damped rows of the level above (in x), their targets t and μ²:
+  //   w̄ ½ Σ_i (R_i x − t_i)² / μ_i²  joins the level's cost, w̄ its largest task weight
+  R_.resize(0, n);
+  t_down_.resize(0);
+  mu_down_.resize(0);
+  for (std::size_t k = 0; k < levels.size(); ++k) {
+    const int r = int(Z_.cols());
+    if (r == 0) break;  // fully determined: the lower levels cannot act
+    Hz_.setZero(r, r);
+    gz_.setZero(r);
+    frozen_.resize(0, r);
+    level_x0_ = &x;
+    bool have_ref = false;
+    double top_weight = 0.0;
+    bool any_cost = false;
+    for (Task* task : levels[k]) {
+      if (!task->term.equality) return kQPFailed;  // refused by wbc.compiled; be sure
+      compute_cost(robot, q, *task, have_ref);
+      top_weight = any_cost ? std::max(top_weight, task->weight) : task->weight;
+      any_cost = true;
+      const Cost& c = task->cost;
+      if (c.support.empty()) continue;
+      const auto Zs = Z_(c.support, Eigen::all);
+      AZ_ = c.As * Zs;
+      res_ = c.b;
+      res_.noalias() -= c.As * x(c.support);
+      if (c.W.size()) WAZ_.noalias() = c.W * AZ_;
+      else WAZ_ = AZ_;
+      Hz_.noalias() += task->weight * (AZ_.transpose() * WAZ_);
+      gz_.noalias() -= task->weight * (WAZ_.transpose() * res_);
+      if (c.damped > 0) AZ_ = c.kept * Zs;  // the undamped directions are frozen
+      frozen_.conservativeResize(frozen_.rows() + AZ_.rows(), r);
+      frozen_.bottomRows(AZ_.rows()) = AZ_;
+    }
+    if (R_.rows() > 0) {
+      RZ_.noalias() = R_ * Z_;
+      const Vec w = (any_cost ? top_weight : 1.0) * mu_down_.cwiseInverse();
+      res_ = t_down_;
+      res_.noalias() -= R_ * x;
+      Hz_.noalias() += RZ_.transpose() * w.asDiagonal() * RZ_;
+      gz_.noalias() -= RZ_.transpose() * w.cwiseProduct(res_);
+      frozen_.conservativeResize(frozen_.rows() + RZ_.rows(), r);
+      frozen_.bottomRows(RZ_.rows()) = RZ_;
+    }
+    // this level's damped rows, for the level below
+    int n_down = 0;
+    for (Task* task : levels[k]) n_down += task->cost.damped;
+    damped += n_down;
+    R_.setZero(n_down, n);
+    t_down_.resize(n_down);
+    mu_down_.resize(n_down);
+    n_down = 0;
+    for (Task* task : levels[k]) {
+      const Cost& c = task->cost;
+      if (c.damped == 0) continue;
+      for (int i = 0; i < c.damped; ++i) R_.row(n_down + i)(c.support) = c.damped_rows.row(i);
+      t_down_.segment(n_down, c.damped) = c.damped_b;
+      mu_down_.segment(n_down, c.damped) = c.damped_mu_sq;
+      n_down += c.damped;
+    }
+    regularize(Hz_);
+    // the inequalities in z, without the rows z cannot move
+    Cz_.noalias() = C_ * Z_;
+    offset_.noalias() = C_ * x;
+    movable_.clear();
+    for (int i = 0; i < n_in; ++i)
+      if (Cz_.row(i).norm() > kFrozenRowTolerance * C_.row(i).norm()) movable_.push_back(i);
+    Czm_ = Cz_(movable_, Eigen::all);
+    lz_ = l_(movable_) - offset_(movable_);
+    uz_ = u_(movable_) - offset_(movable_);
+    // the unconstrained minimiser, when feasible (as Python, 1e-9); else the level's QP
+    llt_qp_.compute(Hz_);
+    bool done = false;
+    if (llt_qp_.info() == Eigen::Success) {
+      z_ = -gz_;
+      llt_qp_.solveInPlace(z_);
+      if (z_.allFinite()) {
+        Cy_.noalias() = Czm_ * z_;
+        done = Czm_.rows() == 0 || ((Cy_ - lz_).minCoeff() >= -kFeasibilityTolerance &&
+                                    (uz_ - Cy_).minCoeff() >= -kFeasibilityTolerance);
+      }
+    }
+    if (!done) {
+      const double scale = Hz_.diagonal().cwiseAbs().maxCoeff();
+      if (!(std::isfinite(scale) && scale > 0.0)) return kQPFailed;
+      Hz_ /= scale;
+      gz_ /= scale;
+      A0_.resize(0, r);
+      b0_.resize(0);
+      const int status = solve_qp(level_solvers_[k], Hz_, gz_, A0_, b0_, Czm_, lz_, uz_, z_);
+      if (status != kSolved) {
+        failed_level = int(k) + 1;
+        return status;
+      }
+    }
+    x.noalias() += Z_ * z_;
+    if (frozen_.rows() > 0) {  // Z ← Z null(frozen), by the QR of frozenᵀ
+      qr_null_.compute(frozen_.transpose());
+      const int rank = pivoted_qr_rank(qr_null_);
+      Q_ = qr_null_.householderQ();
+      Zn_.noalias() = Z_ * Q_.rightCols(r - rank);
+      Z_.swap(Zn_);
+    }
+    reached_.noalias() = C_ * x;
+    l_ = l_.cwiseMin(reached_);
+    u_ = u_.cwiseMax(reached_);
+  }
+  return kSolved;
+}
+
+int QPFormulation::stack_constraints(const std::vector<Term*>& hard,
+                        const std::vector<std::vector<Task*>>& levels, int n) {
+  int n_eq = 0, n_in = 0;
+  for (Term* t : hard) (t->equality ? n_eq : n_in) += int(t->A.rows());
+  for (const auto& level : levels)
+    for (Task* t : level)
+      if (!t->term.equality) n_in += int(t->term.A.rows());
+  A_.resize(n_eq, n);
+  b_.resize(n_eq);
+  C_.resize(n_in, n);
+  l_.resize(n_in);
+  u_.resize(n_in);
+  int ie = 0, ii = 0;
+  auto put_ineq = [&](const Term& term) {
+    const int m = int(term.A.rows());
+    C_.middleRows(ii, m) = term.A;
+    l_.segment(ii, m) = term.lower.cwiseMax(-1e20);  // ProxSuite wants finite bounds
+    u_.segment(ii, m) = term.upper.cwiseMin(1e20);
+    ii += m;
+  };
+  for (Term* t : hard) {
+    const int m = int(t->A.rows());
+    if (t->equality) {
+      A_.middleRows(ie, m) = t->A;
+      b_.segment(ie, m) = t->lower;
+      ie += m;
+    } else {
+      put_ineq(*t);
+    }
+  }
+  for (const auto& level : levels)
+    for (Task* t : level)
+      if (!t->term.equality) put_ineq(t->term);
+  return n_eq;
+}
+
+void QPFormulation::reset() {
+  main_.proxqp.reset();
+  for (SolverState& state : level_solvers_) state.proxqp.reset();
+}
+
+void QPFormulation::regularize(Mat& H) {  // base.regularize
+  const double diag = H.size() ? H.diagonal().cwiseAbs().maxCoeff() : 1.0;
+  H.diagonal().array() += kHessianRegularization * std::max(diag, 1.0);
+}
+
+const Vec* QPFormulation::reference(bool& have_ref) {
+  if (!have_ref) {
+    have_ref = true;
+    if ((H_below_.array() != 0.0).any()) {
+      Mat Hr = H_below_;
+      regularize(Hr);
+      Eigen::LLT<Mat> llt(Hr);
+      if (llt.info() != Eigen::Success)
+        throw std::runtime_error("matrix is not positive definite");
+      x_ref_ = llt.solve(-g_below_);
+    } else {
+      x_ref_.resize(0);
+    }
+  }
+  return x_ref_.size() ? &x_ref_ : nullptr;
+}
+
+void QPFormulation::add_cost(const Cost& c, Mat& H, Vec& g) {
+  H(c.support, c.support) += c.H;
+  g(c.support) += c.g;
+}
+
+void QPFormulation::compute_cost(Robot& robot, const Eigen::Ref<const Vec>& q, Task& task, bool& have_ref) {
+  const Term& term = task.term;
+  const Mat& A = term.A;
+  const Vec& b = term.lower;
+  const int m = int(A.rows()), nv = robot.model.nv;
+  Cost& out = task.cost;
+  out.damped = 0;
+  out.support.clear();
+  for (Eigen::Index j = 0; j < A.cols(); ++j)
+    if ((A.col(j).array() != 0.0).any()) out.support.push_back(int(j));
+  As_ = A(Eigen::all, out.support);
+  const bool any = !out.support.empty();  // a task switched off has A = 0
+  const bool forces = any && out.support.back() >= nv;
+  if (forces) {  // base.residual_weight and task_cost: identity metric, no damping
+    least_squares(b, nullptr, task.weight, out);
+    return;
+  }
+  if (any && damping.threshold != 0.0 && !clear_of_damping(m)) {
+    // base.spectrum: A_v A_vᵀ − ε² I positive definite → every g_i > ε, nothing damped
+    K_.noalias() = As_ * As_.transpose();
+    K_.diagonal().array() -= damping.threshold * damping.threshold;
+    llt_.compute(K_);
+    if (llt_.info() != Eigen::Success) {
+      K_.diagonal().array() += damping.threshold * damping.threshold;
+      const Mat K = K_;
+      Vec kappa, sigma_sq;
+      Mat Wk, U;
+      sym_eig(K, kappa, Wk);
+      if (dynamic) {
+        const Mat Minv_s = robot.M_inv(q)(out.support, out.support);
+        sym_eig(As_ * Minv_s * As_.transpose(), sigma_sq, U);
+      } else {
+        sigma_sq = kappa;
+        U = Wk;
+      }
+      const double tiny = 1e-12 * kappa.sum() / m + 1e-300;
+      const Mat WU = Wk.transpose() * U;
+      Vec inv_g_sq(m);
+      for (int j = 0; j < m; ++j) {
+        double s = 0.0;
+        for (int i = 0; i < m; ++i) s += WU(i, j) * WU(i, j) / std::max(kappa[i], tiny);
+        inv_g_sq[j] = s;
+      }
+      // np.argsort(inv_g_sq, kind="stable")[::-1]
+      std::vector<int> order(m);
+      std::iota(order.begin(), order.end(), 0);
+      std::stable_sort(order.begin(), order.end(),
+                       [&](int a, int c) { return inv_g_sq[a] < inv_g_sq[c]; });
+      std::reverse(order.begin(), order.end());
+      Vec ig(m), ss(m), lam_sq(m), g_sq(m);
+      Mat Uo(m, m);
+      for (int i = 0; i < m; ++i) {
+        ig[i] = inv_g_sq[order[i]];
+        ss[i] = sigma_sq[order[i]];
+        Uo.col(i) = U.col(order[i]);
+        g_sq[i] = 1.0 / ig[i];
+        lam_sq[i] = damping.damping_sq(std::sqrt(g_sq[i]));
+      }
+      int d = 0;
+      for (int i = 0; i < m; ++i) d += (lam_sq[i] * kMaxPriorityRatio > g_sq[i]);
+      if (d > 0) {
+        Vec phi = Vec::Ones(m);
+        for (int i = 0; i < d; ++i) phi[i] = g_sq[i] / (g_sq[i] + lam_sq[i]);
+        // about the level's starting point in the hierarchy, the levels' below here
+        const Vec* x0 = hierarchical ? level_x0_ : reference(have_ref);
+        const Vec residual = x0 ? Vec(b - A * (*x0)) : b;
+        const Vec b_hat =
+            b - Uo * ((Vec::Ones(m) - phi).cwiseProduct(Uo.transpose() * residual));
+        Mat W;
+        if (dynamic) {  // Spectrum.damped_inertia
+          const double delta = floor_of(ss);
+          W = Uo * (phi.array() / (ss.array() + delta)).matrix().asDiagonal() *
+              Uo.transpose();
+          W = 0.5 * (W + W.transpose()).eval();
+        } else {
+          W = Uo * phi.asDiagonal() * Uo.transpose();
+        }
+        if (hierarchical) {  // base.task_cost's kept and damped rows
+          const Mat rows = Uo.transpose() * As_;
+          out.kept = rows.bottomRows(m - d);
+          out.damped_rows = rows.topRows(d);
+          out.damped_b = Uo.leftCols(d).transpose() * b_hat;
+          out.damped_mu_sq.resize(d);
+          const double floor = 1.0 / robot.M.trace();
+          for (int i = 0; i < d; ++i)
+            out.damped_mu_sq[i] =
+                dynamic ? lam_sq[i] * std::max(ss[i] * ig[i], floor) : lam_sq[i];
+        }
+        least_squares(b_hat, &W, task.weight, out);
+        out.damped = d;
+        return;
+      }
+    }
+  }
+  if (dynamic && any) {
+    // base.residual_weight: Λ = (A M⁻¹ Aᵀ + δ I)⁻¹
+    Minv_s_ = robot.M_inv(q)(out.support, out.support);
+    K_.noalias() = As_ * Minv_s_ * As_.transpose();
+    const double delta = floor_of(K_.diagonal());
+    K_.diagonal().array() += delta;
+    llt_.compute(K_);
+    if (llt_.info() != Eigen::Success)
+      throw std::runtime_error("matrix is not positive definite");
+    W_.setIdentity(m, m);
+    llt_.solveInPlace(W_);
+    W_ = 0.5 * (W_ + W_.transpose()).eval();
+    least_squares(b, &W_, task.weight, out);
+  } else {
+    // A = 0 (no support): a zero cost whatever the metric
+    least_squares(b, nullptr, task.weight, out);
+  }
+}
+
+bool QPFormulation::clear_of_damping(int m) const {
+  if (int(As_.cols()) != m) return false;
+  const double eps_sq = damping.threshold * damping.threshold;
+  for (int i = 0; i < m; ++i) {
+    int nonzero = 0;
+    double a = 0.0;
+    for (Eigen::Index j = 0; j < As_.cols(); ++j)
+      if (As_(i, j) != 0.0) {
+        ++nonzero;
+        a = As_(i, j);
+      }
+    if (nonzero != 1 || !(a * a > eps_sq)) return false;
+  }
+  return true;  // m rows, m columns, one entry each: the columns are distinct
+}
+
+void QPFormulation::least_squares(const Vec& b, const Mat* W, double weight, Cost& out) {
+  if (hierarchical) {  // the level's QP forms (A Z)ᵀ W (A Z) itself
+    out.As = As_;
+    out.b = b;
+    if (W) out.W = *W;
+    else out.W.resize(0, 0);
+    return;
+  }
+  if (W) {
+    WA_.noalias() = (*W) * As_;
+    out.H.noalias() = As_.transpose() * WA_;
+    out.H *= weight;
+    out.g.noalias() = WA_.transpose() * b;
+    out.g *= -weight;
+  } else {
+    out.H.noalias() = As_.transpose() * As_;
+    out.H *= weight;
+    out.g.noalias() = As_.transpose() * b;
+    out.g *= -weight;
+  }
+}
+
+bool QPFormulation::active_set_solution(SolverState& state, const Mat& H, const Vec& g, const Mat& C,
+                           const Vec& l, const Vec& u, Vec& y) {
+  if (active_set_steps <= 0) return false;
+  llt_qp_.compute(H);
+  if (llt_qp_.info() != Eigen::Success) return false;
+  yu_ = -g;
+  llt_qp_.solveInPlace(yu_);
+  if (!yu_.allFinite()) return false;
+  const int n_in = int(C.rows()), k = int(C.cols());
+  candidates_.clear();
+  for (const Bound& b : state.active)  // the last rows at a bound, if still bounded there
+    if (b.row < n_in && std::abs(b.upper ? u[b.row] : l[b.row]) < 1e19)
+      candidates_.push_back(b);
+  in_w_.assign(n_in, 0);
+  for (int step = 0; step < active_set_steps; ++step) {
+    // W: the candidates in order, each kept if independent of those before it. Columns of
+    // V are L⁻¹ c_iᵀ, and Ls is the Cholesky factor of S = Vᵀ V = C_W H⁻¹ C_Wᵀ, grown a row
+    // at a time: t = Ls⁻¹ Vᵀ v, pivot² = vᵀ v − tᵀ t
+    held_.clear();
+    V_.resize(k, int(candidates_.size()));
+    Ls_.setZero(int(candidates_.size()), int(candidates_.size()));
+    for (const Bound& b : candidates_) {
+      const int w = int(held_.size());
+      v_ = C.row(b.row).transpose();
+      llt_qp_.matrixL().solveInPlace(v_);
+      const double vv = v_.squaredNorm();
+      t_.noalias() = V_.leftCols(w).transpose() * v_;
+      Ls_.topLeftCorner(w, w).triangularView<Eigen::Lower>().solveInPlace(t_);
+      const double pivot_sq = vv - t_.squaredNorm();
+      if (!(pivot_sq > 1e-10 * vv)) continue;  // dependent on W (or a zero row)
+      V_.col(w) = v_;
+      Ls_.row(w).head(w) = t_.transpose();
+      Ls_(w, w) = std::sqrt(pivot_sq);
+      held_.push_back(b);
+    }
+    const int w = int(held_.size());
+    if (w == 0) {
+      y = yu_;
+    } else {
+      lam_.resize(w);
+      for (int i = 0; i < w; ++i)
+        lam_[i] = C.row(held_[i].row).dot(yu_) - (held_[i].upper ? u[held_[i].row] : l[held_[i].row]);
+      const auto Lw = Ls_.topLeftCorner(w, w).triangularView<Eigen::Lower>();
+      Lw.solveInPlace(lam_);
+      Lw.transpose().solveInPlace(lam_);
+      dy_.noalias() = V_.leftCols(w) * lam_;  // L⁻¹ C_Wᵀ λ
+      llt_qp_.matrixU().solveInPlace(dy_);    // H⁻¹ C_Wᵀ λ
+      y = yu_ - dy_;
+    }
+    if (!y.allFinite()) return false;
+    Cy_.noalias() = C * y;
+    candidates_.clear();
+    bool optimal = true;
+    for (int i = 0; i < w; ++i) {
+      const bool sign_ok = held_[i].upper ? lam_[i] >= -tolerance : lam_[i] <= tolerance;
+      if (sign_ok) candidates_.push_back(held_[i]);
+      else optimal = false;
+      in_w_[held_[i].row] = 1;
+    }
+    for (int r = 0; r < n_in; ++r) {
+      if (in_w_[r]) continue;
+      if (Cy_[r] > u[r] + tolerance) candidates_.push_back({r, true});
+      else if (Cy_[r] < l[r] - tolerance) candidates_.push_back({r, false});
+      else continue;
+      optimal = false;
+    }
+    for (const Bound& b : held_) in_w_[b.row] = 0;
+    if (optimal) {
+      state.active = held_;
+      return true;
+    }
+  }
+  return false;
+}
+
+int QPFormulation::solve_qp(SolverState& state, const Mat& H, const Vec& g, const Mat& A, const Vec& b,
+               const Mat& C, const Vec& l, const Vec& u, Vec& y) {
+  if (A.rows() == 0 && active_set_solution(state, H, g, C, l, u, y)) return kSolved;
+  if (A.rows() == 0 && primal_active_set(state, H, g, C, l, u, y)) return kSolved;
+  ++solver_calls;
+  const int status = qp_solve(state, H, g, A, b, C, l, u, y);
+  if (status != kSolved) return status;
+  state.active.clear();
+  const Vec& z = state.proxqp.inequality_duals();
+  for (int r = 0; r < int(C.rows()) && r < z.size(); ++r)
+    if (z[r] != 0.0) state.active.push_back({r, z[r] > 0.0});
+  return kSolved;
+}
+
+bool QPFormulation::primal_active_set(SolverState& state, const Mat& H, const Vec& g, const Mat& C,
+                         const Vec& l, const Vec& u, Vec& y) {
+  if (active_set_steps <= 0) return false;
+  const int n_in = int(C.rows()), k = int(C.cols());
+  if (n_in > 0 && ((l.array() > tolerance).any() || (u.array() < -tolerance).any()))
+    return false;  // y = 0 is not feasible
+  llt_qp_.compute(H);
+  if (llt_qp_.info() != Eigen::Success) return false;
+  const auto L = llt_qp_.matrixL();
+  row_norm_ = C.rowwise().norm();
+  y.setZero(k);
+  held_.clear();
+  in_w_.assign(n_in, 0);
+  const int max_iterations = 4 * (n_in + k) + 10;
+  bool full_step = false;  // the last step reached the minimiser on W: p = 0 now
+  for (int it = 0; it < max_iterations; ++it) {
+    const int w = int(held_.size());
+    gamma_ = g;
+    gamma_.noalias() += H * y;
+    L.solveInPlace(gamma_);
+    V_.resize(k, w);
+    for (int i = 0; i < w; ++i) V_.col(i) = C.row(held_[i].row).transpose();
+    L.solveInPlace(V_);
+    lam_.resize(w);
+    dy_ = gamma_;
+    if (w > 0) {
+      lam_.noalias() = -V_.transpose() * gamma_;
+      llt_s_.compute(V_.transpose() * V_);
+      if (llt_s_.info() != Eigen::Success) return false;
+      llt_s_.solveInPlace(lam_);
+      dy_.noalias() += V_ * lam_;
+    }
+    llt_qp_.matrixU().solveInPlace(dy_);
+    dy_ = -dy_;  // p
+    if (!dy_.allFinite() || !lam_.allFinite()) return false;
+    // p = 0 in exact arithmetic after a full step, or with W spanning the space (what is
+    // computed is rounding, which must not pick a blocking row)
+    const bool stationary =
+        full_step || w >= k ||
+        dy_.cwiseAbs().maxCoeff() <= 1e-12 * std::max(1.0, y.cwiseAbs().maxCoeff());
+    full_step = false;
+    if (stationary) {
+      int worst = -1;
+      double most = -tolerance;
+      for (int i = 0; i < w; ++i) {
+        const double signed_lam = held_[i].upper ? lam_[i] : -lam_[i];
+        if (signed_lam < most) {
+          most = signed_lam;
+          worst = i;
+        }
+      }
+      if (worst < 0) {  // optimal on W; y must still be feasible (rounding checked)
+        Cy_.noalias() = C * y;
+        for (int r = 0; r < n_in; ++r) {
+          const double slack = tolerance * std::max(1.0, row_norm_[r]);
+          if (Cy_[r] > u[r] + slack || Cy_[r] < l[r] - slack) return false;
+        }
+        state.active = held_;
+        return true;
+      }
+      in_w_[held_[worst].row] = 0;
+      held_.erase(held_.begin() + worst);
+      continue;
+    }
+    double alpha = 1.0;
+    Bound blocking{-1, false};
+    Cy_.noalias() = C * y;
+    Cp_.noalias() = C * dy_;
+    const double p_norm = dy_.norm();
+    for (int r = 0; r < n_in; ++r) {
+      if (in_w_[r]) continue;
+      const double cp = Cp_[r];
+      // a row along which p moves by more than rounding (a row dependent on W has c p = 0
+      // in exact arithmetic: it must not join W)
+      if (std::abs(cp) <= 1e-12 * row_norm_[r] * p_norm) continue;
+      if (cp > 0.0 && u[r] < 1e19) {
+        const double a = std::max(0.0, (u[r] - Cy_[r]) / cp);
+        if (a < alpha) {
+          alpha = a;
+          blocking = {r, true};
+        }
+      } else if (cp < 0.0 && l[r] > -1e19) {
+        const double a = std::max(0.0, (l[r] - Cy_[r]) / cp);
+        if (a < alpha) {
+          alpha = a;
+          blocking = {r, false};
+        }
+      }
+    }
+    y.noalias() += alpha * dy_;
+    if (blocking.row >= 0) {
+      held_.push_back(blocking);
+      in_w_[blocking.row] = 1;
+    } else {
+      full_step = true;
+    }
+  }
+  return false;
+}
+
+int QPFormulation::qp_solve(SolverState& state, const Mat& H, const Vec& g, const Mat& A, const Vec& b,
+               const Mat& C, const Vec& l, const Vec& u, Vec& x) {
+  const ProxQP::Settings settings{tolerance, max_iter, max_iter_in};
+  return state.proxqp.solve(settings, H, g, A, b, C, l, u, x) ? kSolved : kQPFailed;
+}
+
+}  // namespace wbc
