@@ -3,8 +3,8 @@ description: >
   (variant); the biped must stay in place: no fall, no step (no foot off the floor; rocking on toes or heels
   is allowed), slip <= 5 mm,
   CoM back within 5 mm of the middle of the feet 3 s after the push. The impulse here is the
-  largest survived in the sweep (python -m wbc.push_sweep scenarios/biped_push.yaml) minus
-  a margin; the LIP in-place bound is m·ω·d = 14.225·3.218·0.115 = 5.26 N·s each way.
+  largest survived in a push sweep (measured with the former push-sweep script; the search
+  is now sweeps/biped_push_limit.yaml, `wbc sweep`) minus a margin; the LIP in-place bound is m·ω·d = 14.225·3.218·0.115 = 5.26 N·s each way.
   Measured (sweep, bisection to 0.2-0.4 N·s): forward hierarchical 2.8 N·s (53 %), weighted
   3.2 N·s (61 %); backward weighted 4.2 N·s (80 %), hierarchical 2.4 N·s survived but with
   13 failed solver steps (level 1 max_iter), 1.6 N·s clean. Set here: forward 2.6 / 3.0,

@@ -2,23 +2,24 @@ description: >
   biped_push under model mismatch (link masses ±20 %), encoder noise (1e-4 rad or m, 1e-2 per
   s) and one period of measurement delay: survival of biped_push's pushes (0.1 s on the torso
   at t = 0.5 s: forward 2.6 N·s, backward 1.6 N·s) and CoM tracking error
-# Survival, as in biped_push and wbc/push_sweep.py: no fall, no step (no foot entirely off the
-# floor), slip <= 5 mm, CoM back within 5 mm of its reference (here 2 s after the push, so
-# that the regression run can check it). Largest survived impulse per condition, both ways
-# (bisection to 0.2 N·s; "back" judged against the same run without the push, so that a
-# steady offset from mismatch does not count as a failed recovery):
-#   python -m wbc.push_sweep scenarios/biped_push_robustness.yaml [--variant V] \
-#       --recover-from unpushed --low 0 --high 6.4 --tolerance 0.2 --out sweep.json
-# Measured (hierarchical QP; N·s; in brackets the LIP in-place bound m ω d with the plant's
-# mass):
-#   condition            forward  backward
-#   exact model          3.0      2.3       (5.26)
-#   noise                2.8      2.3       (5.26)
-#   delay_1              3.2      2.3       (5.26)
-#   links_1.2            4.3      3.8       (6.32; heavier: the same impulse is a smaller ẋ)
-#   combined             4.1      3.8       (6.32; links_1.2 + noise + delay_1)
-#   links_0.8            0        0         (4.21; a foot lifts at t ≈ 0.23 s before any
-#                                            push, see the variant; 3.2 N·s forward falls)
+# Survival, as in biped_push: no fall, no step (no foot entirely off the floor), slip <= 5 mm,
+# CoM back within 5 mm of its reference (here 2 s after the push, so that the regression run
+# can check it). The largest survived impulse (bisection on [0, 6.4] N·s to 0.2 N·s; survival
+# there: no fall, no step, slip <= 5 mm, no solver failure; the CoM recovery is not judged,
+# since under mass mismatch the CoM settles at an offset that is not the push's) is the sweep
+#   wbc sweep sweeps/biped_push_limit.yaml      (direction × plant mass scale × push duration)
+# Measured (compiled backend = the hierarchical QP; N·s; in brackets the LIP in-place bound
+# m ω d with the plant's mass, wbc.push_sweep.lip_bound):
+#   mass scale   0.1 s push: forward  backward   0.2 s push: forward  backward
+#   0.9                      2.6      1.8                    3.4      2.6       (4.74)
+#   1.0 (exact)              3.0      2.3                    3.6      2.8       (5.26)
+#   1.1                      3.6      3.0                    4.2      3.6       (5.79)
+#   1.2                      4.3      3.8                    4.9      4.5       (6.32)
+# (heavier: the same impulse is a smaller ẋ = I/m; a longer push of the same impulse is a
+# smaller force). Encoder noise and one period of delay, measured with the former push-sweep
+# script (recovery judged against the unpushed run), 0.1 s push, forward/backward: noise
+# 2.8/2.3, delay_1 3.2/2.3, combined (links_1.2 + noise + delay_1) 4.1/3.8; links_0.8: 0/0
+# (4.21; a foot lifts at t ≈ 0.23 s before any push, see the variant; 3.2 N·s forward falls).
 # Just beyond each limit the biped steps (a foot leaves the floor); it does not fall.
 # The fixed pushes below keep 0.2 N·s (forward) and 0.7 N·s (backward) of margin to the
 # worst of the surviving conditions (noise, forward 2.8).
