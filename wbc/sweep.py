@@ -477,7 +477,10 @@ def run_sweep(spec: SweepSpec, out_dir: Path, *, address: str | None = None,
             todo.clear()
             last_write = 0.0
             while pending:
-                ready, _ = ray.wait(list(pending), num_returns=1)
+                # a timeout, so that Ctrl-C (KeyboardInterrupt) is seen within a second
+                ready, _ = ray.wait(list(pending), num_returns=1, timeout=1.0)
+                if not ready:
+                    continue
                 key, values, search = pending.pop(ready[0])
                 record = ray.get(ready[0])
                 if "error" in record:
