@@ -50,8 +50,9 @@ def test_parallel_check_equals_sequential():
         (fields_a, metrics_a), (fields_b, metrics_b) = _split(a), _split(b)
         assert fields_a == fields_b, a["name"]
         assert metrics_a.keys() == metrics_b.keys()
-        for key, value in metrics_a.items():
-            assert value == pytest.approx(metrics_b[key], rel=1e-4, abs=1e-9), (a["name"], key)
+        for key, value in metrics_a.items():  # None: a metric with no samples, in both
+            assert (value is None and metrics_b[key] is None) or value == pytest.approx(
+                metrics_b[key], rel=1e-4, abs=1e-9), (a["name"], key)
 
 
 def test_check_progress_without_a_terminal():
