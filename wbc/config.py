@@ -396,6 +396,9 @@ def build_task(entry: Node, model: RobotModel, override: Node | None = None) -> 
     entry.mapping(allowed)
     values: dict[str, Any] = {}
     sources = [entry] + ([override] if override is not None else [])
+    if override is not None and override.has("name"):
+        raise override.child("name").error("a task's name is fixed by its stack (overrides and "
+                                           "references name the task by it)")
     for source in sources:
         for key, node in source.items():
             if key == "type":

@@ -106,3 +106,4 @@ delete_missing_threshold: ':11: expect.tool.position_max_mm: !delete removes a k
 delete_with_value: ':8: !delete takes no value (write `key: !delete`)'
 near_miss_formulation: ':5: controller.formulation: found ''hierarchichal''; expected one of weighted, hierarchical, osc; did you mean ''hierarchical''?'
 near_miss_override_task: ':7: overrides.tol: no task ''tol'' in the stack; it has: limits, posture, tool, torques; did you mean ''tool''?'
+override_task_name: ':7: overrides.tool.name: a task''s name is fixed by its stack'
