@@ -232,7 +232,8 @@ def test_sweep_on_a_two_node_cluster_and_resume(ray_cluster, tmp_path):
         assert all(v > s["limit"] for v, ok in s["trials"] if not ok)
     # a case passes iff its threshold holds and no solver failure
     for c in doc["cases"]:
-        (e,) = c["record"]["expectations"]
+        # the spec's threshold (the runner adds events.total <= 0 to a run without faults)
+        (e,) = [e for e in c["record"]["expectations"] if e["metric"] == "tool.position_max_mm"]
         assert c["passed"] == (e["value"] <= 6.0 and c["record"]["solver_failures"] == 0)
     rows = (out / "results.csv").read_text().splitlines()
     assert rows[0].startswith("mass_scale,frequency_hz,passed") and len(rows) == 21

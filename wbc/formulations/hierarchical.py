@@ -22,10 +22,13 @@ feasible set that is a point, or a face, of lower dimension. These implicit equa
 are found exactly: a row i active at z = 0 (sense σ_i, σ_i c_i z ≥ 0 near 0) holds with
 equality on the whole feasible set iff some λ ≥ 0 gives σ_i c_i + Σ_{j≠i} λ_j σ_j c_j = 0
 (Stiemke's alternative over the tangent cone at 0; a non-negative least-squares residual
-of zero). When the level needs the solver, those rows are eliminated like equalities
-(Z ← Z null(C_pinned Z)) before it is called. Nothing changes in exact arithmetic (every
-feasible z already has C_pinned Z z = 0); without it, an active-set solver is handed a
-degenerate vertex, and quadprog declared such a problem inconsistent whenever its rounding
+of zero). When the solver refuses a level, those rows are eliminated like equalities
+(Z ← Z null(C_pinned Z)) and the level is solved again (counted in ``pinned_retries``).
+Nothing changes in exact arithmetic (every feasible z already has C_pinned Z z = 0), but the
+rows' activity is decided to a tolerance, so this is a retry and not every solve's first
+step: done before every solve, pinning rows that were only nearly active made
+biped_foot_lift's hierarchy jump by 61 N·m. Without it, an active-set solver handed a
+degenerate vertex can fail: quadprog declared such a problem inconsistent whenever its rounding
 put its iterate 1e-15 outside one of the rows: on AMD EPYC it did at 2 of the 3 states of
 tests/test_formulations.py (level 2 "not found"), on Intel it did not.
 
@@ -106,6 +109,8 @@ class HierarchicalQP(Formulation):
         super().__init__(metric, singularity)
         self._solver_factory = solver_factory
         self._solvers: list[QPSolver] = []
+        #: levels solved again without their pinned rows after the solver refused them
+        self.pinned_retries = 0
 
     def _solver(self, k: int) -> QPSolver:
         while len(self._solvers) <= k:
@@ -196,10 +201,15 @@ class HierarchicalQP(Formulation):
                 reach <= uz + FEASIBILITY_TOLERANCE):
             z = z_free[:r]
         else:
-            if k > 0 and not restricted and C.shape[0]:
+            result = self._solver(k).solve(H, g, np.zeros((0, nz)), np.zeros(0),
+                                           Cz, lz, uz)
+            if not result.ok and k > 0 and not restricted and C.shape[0]:
+                # a solver that refused a degenerate vertex: the level again without the rows
+                # pinned at z = 0 (the same QP in exact arithmetic; module docstring)
                 offset = C @ x0
                 pinned = pinned_rows(C @ Z, l - offset, u - offset)
-                if pinned.size:  # eliminate them, then pose the level again
+                if pinned.size:
+                    self.pinned_retries += 1
                     P = C[pinned] @ Z  # (may have more rows than columns: by the SVD)
                     sv, Vt = np.linalg.svd(P)[1:]
                     rank = int(np.sum(sv > RANK_TOLERANCE * max(sv[0], 1.0)))
@@ -208,8 +218,6 @@ class HierarchicalQP(Formulation):
                         return x0, Z, C, l, u, _handed_down(costs, layout.n)
                     return self._solve_level(k, model, layout, level, x0, Z, C, l, u,
                                              handed_down, restricted=True)
-            result = self._solver(k).solve(H, g, np.zeros((0, nz)), np.zeros(0),
-                                           Cz, lz, uz)
             if not result.ok:
                 self._last_status = result.status
                 return None
