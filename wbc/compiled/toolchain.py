@@ -17,7 +17,7 @@ sources' digest from it to refuse a kernel built from other sources.
   wheel) the kernel declares Pinocchio's algorithms as explicitly instantiated
   (``PINOCCHIO_ENABLE_TEMPLATE_INSTANTIATION``) and links the ``libpinocchio_default`` that the
   pin wheel ships, instead of instantiating them itself: that is most of the compile time and
-  memory (measured: the algorithms alone, header-only, 150+ s and 3.3 GB with g++ 12 -O2). The
+  memory (measured: the algorithms alone, header-only, 146 s and 3.6 GB with g++ 12 -O2). The
   kernel then records the Pinocchio version it was built against, and `wbc.compiled` refuses
   it beside another one. zig's libc++ cannot call into a libstdc++ library, so a zig build
   compiles the algorithms itself (header-only).
