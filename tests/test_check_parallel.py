@@ -9,11 +9,11 @@ from pathlib import Path
 
 import pytest
 
-import wbc
 from wbc.cli import TIMING_METRICS, cases, check_cases
+from wbc.resources import data_root
 
 HERE = Path(__file__).parent
-ROOT = Path(wbc.__file__).resolve().parents[1]
+ROOT = data_root()  # the shipped files (package data)
 SUPPORT = HERE / "config_errors" / "_support" / "scenario.yaml"
 #: record fields measured in wall time
 WALL_FIELDS = ("wall_time_s", "real_time_factor", "total_wall_s", "controller_time_us")

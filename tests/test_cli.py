@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 from wbc.cli import TIMING_METRICS, build_parser, main, run_case
+from wbc.resources import data_root
 from wbc.results import PACKAGES, SCHEMA
 
 SCENARIO = Path(__file__).parent / "config_errors" / "_support" / "scenario.yaml"
@@ -166,7 +167,7 @@ def test_repeated_set_into_a_new_mapping(tmp_path):
 
 def test_set_into_a_variant_definition_is_refused():
     """--set variants.V.… would be silently lost (the variant is merged first): exit 2."""
-    push = Path(__file__).parents[1] / "scenarios" / "biped_push.yaml"
+    push = data_root() / "scenarios" / "biped_push.yaml"
     proc = _wbc("run", str(push), "--variant", "backward",
                 "--set", "variants.backward.duration=0.1")
     assert proc.returncode == 2

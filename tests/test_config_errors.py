@@ -19,6 +19,7 @@ import yaml
 
 from wbc.cli import main, validate_file
 from wbc.config import ConfigError
+from wbc.resources import data_root
 
 CORPUS = Path(__file__).parent / "config_errors"
 EXPECTED: dict[str, str] = yaml.safe_load((CORPUS / "expected.yaml").read_text())
@@ -120,7 +121,7 @@ def _write(tmp_path: Path, name: str, text: str) -> Path:
     for f in ("stack.yaml", "stack_wrist.yaml"):
         (tmp_path / "_support" / f).write_text((SUPPORT / f).read_text())
     path = tmp_path / name
-    path.write_text(text.replace("ROBOTS", str(CORPUS.parents[1] / "robots")))
+    path.write_text(text.replace("ROBOTS", str(data_root() / "robots")))
     return path
 
 

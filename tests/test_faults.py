@@ -16,12 +16,13 @@ from wbc.estimation import MomentumObserver
 from wbc.faults import Fault, FaultSet
 from wbc.formulations import make_formulation
 from wbc.monitor import MonitorSettings, SensorMonitor
+from wbc.resources import data_root
 from wbc.scenario import FaultRecoveryMetric, compute_metrics
 from wbc.sim import Plant
 from wbc.tasks.posture import PostureTask
 from wbc.tasks.torque_limits import TorqueLimitsTask
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = data_root()  # the shipped files (package data)
 SUPPORT = Path(__file__).parent / "config_errors" / "_support" / "scenario.yaml"
 DT = 1e-3
 

@@ -2,15 +2,14 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 
 from wbc.config import load_scenario
 from wbc.plot import _force_errors, _running_rms, plot_result
+from wbc.resources import data_root
 from wbc.scenario import run
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = data_root()  # the shipped files (package data)
 
 
 def test_plotted_force_error_is_the_metrics(tmp_path):

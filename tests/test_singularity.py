@@ -8,7 +8,6 @@ just outside the band the results equal the undamped ones; in closed loop the da
 recovers its tracking and the undamped one's torque rate is over ten times larger.
 """
 
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -19,6 +18,7 @@ from wbc.controller import Controller
 from wbc.formulations import SINGULARITY_THRESHOLD, SingularityDamping, make_formulation
 from wbc.formulations.base import spectrum
 from wbc.references import FixedOrientation, SetPoint
+from wbc.resources import data_root
 from wbc.tasks.base import TaskContext
 from wbc.tasks.frame import PoseReference
 from wbc.tasks.frame_pose import FramePoseTask
@@ -26,7 +26,7 @@ from wbc.tasks.joint_limits import JointLimitsTask
 from wbc.tasks.posture import PostureTask
 from wbc.tasks.torque_limits import TorqueLimitsTask
 
-SCENARIO = Path(__file__).resolve().parent.parent / "scenarios/wam_singularity.yaml"
+SCENARIO = data_root() / "scenarios/wam_singularity.yaml"
 #: the elbow angle at which the WAM's elbow offsets (0.045 m, link lengths 0.55 m and 0.3 m)
 #: line up: the wrist centre is as far from the shoulder as it gets
 Q4_STRETCHED = float(np.arctan(0.045 / 0.55) + np.arctan(0.045 / 0.3))

@@ -22,15 +22,15 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import wbc
 from wbc.cli import run_case
 from wbc.config import ConfigError
+from wbc.resources import data_root
 from wbc.sweep import Axis, Search, evaluate, load_spec, substitute
 
 HERE = Path(__file__).parent
 SHORT = HERE / "sweep_specs" / "short.yaml"
 SUPPORT = HERE / "config_errors" / "_support" / "scenario.yaml"
-ROOT = Path(wbc.__file__).resolve().parents[1]
+ROOT = data_root()  # the shipped files (package data)
 
 
 def _wbc(*args: str, timeout: float = 300) -> subprocess.CompletedProcess:

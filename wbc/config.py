@@ -42,6 +42,7 @@ from wbc.formulations import (
 )
 from wbc.model import ModelError, RobotModel
 from wbc.qp import available_solvers
+from wbc.resources import data_root
 from wbc.scenario import METRIC_TYPES, Expectation, MetricProvider, Scenario
 from wbc.sim import Disturbance, Payload, Plant, PlantError, SensorNoise
 from wbc.tasks import TASK_TYPES, Task
@@ -331,7 +332,9 @@ def root(path: Path) -> Node:
 
 
 def resolve_path(node: Node) -> Path:
-    """A path relative to the naming file's directory or one of its parents."""
+    """A path relative to the naming file's directory or one of its parents, else to the files
+    shipped with wbc (`wbc.resources.data_root`: ``robots/wam/wam.xml`` is the shipped WAM
+    wherever the naming file is)."""
     text = node.string()
     candidate = Path(text)
     if candidate.is_absolute():
@@ -339,10 +342,11 @@ def resolve_path(node: Node) -> Path:
             return candidate
         raise node.error(f"file not found: {text}")
     base = node.file.parent.resolve() if node.file else Path.cwd()
-    for directory in [base, *base.parents]:
+    shipped = data_root()
+    for directory in [base, *base.parents, shipped]:
         if (directory / candidate).exists():
             return directory / candidate
-    raise node.error(f"file not found: {text} (looked in {base} and its parents)")
+    raise node.error(f"file not found: {text} (looked in {base}, its parents and {shipped})")
 
 
 # ---------------------------------------------------------------------------- task stacks
