@@ -287,11 +287,13 @@ def test_active_bounds_as_exact_as_python(active_set_steps):
         assert kernel.solver_calls < 20
     else:
         assert kernel.solver_calls == 1500
-    # the compiled backend leaves the Python model behind; updated_model catches it up
+    # the controller's model is at the state of the last step (its terms computed on use)
     q, v = plant.joint_state()
     compiled.step(1.5, q, v)
-    assert compiled.updated_model().q is not None
     np.testing.assert_array_equal(compiled.model.q, q)
+    reference = compiled.model.copy()
+    reference.update(q, v)
+    np.testing.assert_allclose(compiled.model.M, reference.M, rtol=0, atol=1e-12)
 
 
 @pytest.mark.parametrize("name", ["biped_sway", "biped_push"])

@@ -16,6 +16,7 @@ names them, then from each parent directory in turn; the first match wins.
 from __future__ import annotations
 
 import difflib
+import hashlib
 import inspect
 import itertools
 import math
@@ -350,7 +351,32 @@ def resolve_path(node: Node) -> Path:
 
 
 # ---------------------------------------------------------------------------- task stacks
-STACK_KEYS = {"description", "tasks"}
+STACK_KEYS = {"description", "task_types", "tasks"}
+
+
+def load_task_types(node: Node) -> None:
+    """Import each Python file a stack's ``task_types:`` lists (paths as for robots: relative
+    to the stack file, its parents, then the shipped files), so that the task types they
+    register (`wbc.tasks.register_task`) can be used in its ``tasks:``. A file is imported
+    once per process (by its resolved path); an error while importing it names the file."""
+    import importlib.util
+    import sys
+
+    for entry in node.sequence():
+        path = resolve_path(entry).resolve()
+        if path.suffix != ".py":
+            raise entry.error(f"a Python file (.py) defining task types, got {path.name}")
+        module_name = "wbc_task_types_" + hashlib.sha1(str(path).encode()).hexdigest()[:12]
+        if module_name in sys.modules:
+            continue
+        spec = importlib.util.spec_from_file_location(module_name, path)
+        module = importlib.util.module_from_spec(spec)
+        sys.modules[module_name] = module
+        try:
+            spec.loader.exec_module(module)
+        except Exception as exc:  # a user's file: its error, named, is the message
+            del sys.modules[module_name]
+            raise entry.error(f"importing {path} failed: {type(exc).__name__}: {exc}") from None
 
 
 def _kind_of(path: Path) -> str:
@@ -368,6 +394,8 @@ def load_stack(path: Path) -> tuple[str, list[Node]]:
                                        "of tasks/ (with 'tasks:') here")
     doc.mapping(STACK_KEYS, {"tasks"})
     _no_delete_left(doc)
+    if doc.has("task_types"):
+        load_task_types(doc.child("task_types"))
     description = doc.child("description").string() if doc.has("description") else ""
     entries = doc.child("tasks").sequence()
     if not entries:
@@ -975,7 +1003,7 @@ def _build_scenario(doc: Node, name: str, quick: bool = False,
     singularity = SingularityDamping(
         _opt(ctrl, "singularity_threshold", lambda n: n.number(0.0), SINGULARITY_THRESHOLD),
         _opt(ctrl, "singularity_damping", lambda n: n.number(0.0, strict_min=True), None))
-    backend = _opt(ctrl, "backend", lambda n: n.string(BACKENDS), "python")
+    backend = _opt(ctrl, "backend", lambda n: n.string(BACKENDS), "auto")
     duration = doc.child("duration").number(0.0, strict_min=True)
     full_duration, short = duration, None
     if doc.has("regression"):

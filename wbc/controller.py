@@ -25,11 +25,13 @@ runs on the repaired readings (a rejected sample is held). A hold that lasts too
 readings unusable: the step is not solved (guard 1 above, the safe torque); missed deadlines on
 ``safe_mode_after`` consecutive steps latch safe mode.
 
-Backends (``backend``): ``"python"`` runs the step above in Python; ``"compiled"`` runs it in one
-C++ call (`wbc.compiled`: the same terms and torques in 15–20 µs instead of 250–500 µs on a
-7-DOF arm) for the stacks it covers, and refuses the others at `initialize` with the reason. A
-step the compiled kernel does not solve is run again by the Python path, so the guards above
-are the same.
+Backends (``backend``): by default (``"auto"``) the step runs in one C++ call (`wbc.compiled`:
+the same terms and torques in 15–30 µs instead of 250–500 µs on a 7-DOF arm), task types
+defined in Python computing their terms inside it, for every stack the kernel covers; a stack
+it does not cover (`wbc.compiled`'s list) runs in Python, the reason kept in `not_compiled`
+and `path` saying which ran. ``"compiled"`` refuses such a stack at `initialize`;
+``"python"`` always runs the Python step. A step the compiled kernel does not solve is run again
+by the Python path (counted), so the guards above are the same.
 """
 
 from __future__ import annotations
@@ -48,8 +50,11 @@ from wbc.tasks.base import Contact, LinearTerm, Task, TaskContext, VariableLayou
 
 log = logging.getLogger("wbc.controller")
 
-#: how a step is computed: in Python, or in one C++ call (`wbc.compiled`)
-BACKENDS = ("python", "compiled")
+#: how a step is computed: ``auto`` (the default) in one C++ call (`wbc.compiled`) where the
+#: kernel covers the stack, else in Python (the reason logged and kept in
+#: `Controller.not_compiled`); ``compiled`` refuses a stack the kernel does not cover;
+#: ``python`` always runs the Python path (the reference the kernel is tested against)
+BACKENDS = ("auto", "compiled", "python")
 
 
 @dataclass
@@ -71,7 +76,7 @@ class Controller:
 
     def __init__(self, model: RobotModel, tasks: list[Task], formulation: Formulation,
                  dt: float = 1e-3, safe_damping: float | np.ndarray = 1.0,
-                 safe_mode_after: int | None = 200, backend: str = "python",
+                 safe_mode_after: int | None = 200, backend: str = "auto",
                  monitor: bool | MonitorSettings = False) -> None:
         if backend not in BACKENDS:
             raise ValueError(f"backend must be one of {', '.join(BACKENDS)}, got {backend!r}")
@@ -101,8 +106,9 @@ class Controller:
         self.backend = backend
         #: the compiled step (`wbc.compiled.CompiledStep`), built by `initialize`
         self.compiled = None
-        #: the state of the last compiled step, when self.model was not updated at it
-        self._model_behind: tuple[np.ndarray, np.ndarray] | None = None
+        #: why `initialize` ran the stack on the Python path under ``backend="auto"`` (what the
+        #: kernel does not cover), else None
+        self.not_compiled: str | None = None
         #: steps at which each sensor-monitor event was raised, by name
         self.events: dict[str, int] = {}
         self.monitor: SensorMonitor | None = None
@@ -122,8 +128,10 @@ class Controller:
         raise KeyError(f"no task {name!r}; the stack has: {', '.join(t.name for t in self.tasks)}")
 
     def initialize(self, q0: np.ndarray) -> None:
-        """Give every task the initial configuration (targets 'initial', held poses)."""
+        """Give every task the initial configuration (targets 'initial', held poses), then
+        build the compiled step (see `backend`)."""
         for task in self.tasks:
+            object.__setattr__(task, "_live", {})  # unbound from an earlier kernel
             task.initialize(self.model, q0)
         self._last_finite = (np.asarray(q0, float).copy(), np.zeros(self.model.nv))
         self.events = {}
@@ -131,19 +139,23 @@ class Controller:
         if self.monitor is not None:
             self.monitor.reset(q0)
         self.model.update(q0, np.zeros(self.model.nv))
-        self._model_behind = None
-        if self.backend == "compiled":
-            from wbc.compiled import CompiledStep
+        self.compiled, self.not_compiled = None, None
+        if self.backend != "python":
+            from wbc.compiled import CompiledStep, NotCompilableError
 
-            self.compiled = CompiledStep(self)  # NotCompilableError (a ValueError) says why not
+            try:
+                self.compiled = CompiledStep(self)
+            except NotCompilableError as exc:
+                if self.backend == "compiled":
+                    raise
+                self.not_compiled = str(exc)
+                log.info("the stack runs on the Python path: %s", exc)
 
-    def updated_model(self) -> RobotModel:
-        """`model`, updated at the state of the last step (the compiled backend leaves it
-        behind: its model lives in C++)."""
-        if self._model_behind is not None:
-            self.model.update(*(np.array(a, dtype=float) for a in self._model_behind))
-            self._model_behind = None
-        return self.model
+    @property
+    def path(self) -> str:
+        """Which implementation runs the steps: ``"compiled"`` or ``"python"`` (after
+        `initialize`)."""
+        return "compiled" if self.compiled is not None else "python"
 
     # ------------------------------------------------------------------ one step
     @property
@@ -201,7 +213,6 @@ class Controller:
                 return out
         if not (all_finite(q) and all_finite(v)):
             return self._safe(t_start, "non-finite state (q or v)")
-        self._model_behind = None
         model = self.model
         model.update(q, v)
         self._last_finite = (model.q.copy(), model.v.copy())
@@ -244,11 +255,12 @@ class Controller:
         compiled = self.compiled
         if compiled.syncs:
             compiled.follow_references(t)
+        self.model.update(q, v)  # its terms are computed only if a Python-defined task reads them
         status = compiled.step(t, q, v, self.dt, sensors)
         if status:
             return self._hand_over(compiled.describe(status))
         # the kernel's copy of the solved state (read-only views, copied when used)
-        self._last_finite = self._model_behind = compiled.last_state
+        self._last_finite = compiled.last_state
         self.consecutive_failures = 0
         t_model, t_tasks, t_solve, damped, switched = compiled.info.tolist()
         if switched:  # a force task switched an axis between motion and force control

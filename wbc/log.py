@@ -85,7 +85,7 @@ class RerunLogger:
                 d_orig.append(d.xipos[plant.body_id(dist.body)].copy())
                 d_vec.append(np.array(dist.force, float))
         self.disturbances.append((np.array(d_orig).reshape(-1, 3), np.array(d_vec).reshape(-1, 3)))
-        model = controller.updated_model()  # at the measured state of this step
+        model = controller.model  # at the measured state of this step
         for task in controller.tasks:
             target = self._target(task, model, t)
             if target is None:

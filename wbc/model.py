@@ -84,7 +84,7 @@ class RobotModel:
         keyframes: dict[str, np.ndarray] | None = None,
     ) -> None:
         self.pin_model = pin_model
-        self.pin_data = pin_model.createData()
+        self._pin_data = pin_model.createData()
         self.source = source
         self.nq = pin_model.nq
         self.nv = pin_model.nv
@@ -116,10 +116,12 @@ class RobotModel:
         self._frame_cache: dict[tuple[str, int, str], np.ndarray] = {}
         self.q = pin.neutral(pin_model)
         self.v = np.zeros(self.nv)
-        self.M = np.zeros((self.nv, self.nv))
-        self.h = np.zeros(self.nv)
+        self._M = np.zeros((self.nv, self.nv))
+        self._h = np.zeros(self.nv)
         self._g: np.ndarray | None = None
         self._minv: np.ndarray | None = None
+        #: the terms are those of an earlier state than (q, v): computed on first use
+        self._stale = True
         self.update(self.q, self.v)
 
     # ---------------------------------------------------------------- loading
@@ -273,28 +275,57 @@ class RobotModel:
 
     # ---------------------------------------------------------------- per-step update
     def update(self, q: np.ndarray, v: np.ndarray) -> None:
-        """Compute every term used in one control step at state (q, v).
+        """Make (q, v) the model's state; the terms of one control step follow on first use.
 
-        One pass of Pinocchio's `computeAllTerms` (M, h, joint Jacobians, CoM and its Jacobian,
-        and in ``data.a`` each joint's acceleration at v̇ = 0, from which the frames' drifts
-        J̇ v come), then the CoM drift J̇_com v from those accelerations (no second pass).
-        Afterwards the accessors below are cheap lookups; the gravity vector `g` and `M_inv`
-        are computed on first use after each update, and each frame's Jacobian, velocity and
-        drift once per update (the accessors return the same read-only array until the next
-        update).
+        ``q`` and ``v`` are copied (a caller may reuse its buffers, e.g. MuJoCo's
+        ``data.qpos``). The first accessor that needs a term after the update (M, h, a frame,
+        the CoM, `pin_data`) runs one pass of Pinocchio's `computeAllTerms` (M, h, joint
+        Jacobians, CoM and its Jacobian, and in ``data.a`` each joint's acceleration at v̇ = 0,
+        from which the frames' drifts J̇ v come), then the CoM drift J̇_com v from those
+        accelerations (no second pass). Afterwards the accessors are cheap lookups; the gravity
+        vector `g` and `M_inv` are computed on first use after each update, and each frame's
+        Jacobian, velocity and drift once per update (the accessors return the same read-only
+        array until the next update). A step that reads only q and v (a joint-space task on the
+        compiled path) pays for none of it.
         """
-        model, data = self.pin_model, self.pin_data
-        self.q = np.asarray(q, dtype=float)
-        self.v = np.asarray(v, dtype=float)
+        self.q = np.array(q, dtype=float)
+        self.v = np.array(v, dtype=float)
+        self._stale = True
+        self._g = None
+        self._minv = None
+        self._frame_cache.clear()
+
+    def _compute_terms(self) -> None:
+        """`update`'s deferred pass at (q, v)."""
+        model, data = self.pin_model, self._pin_data
         pin.computeAllTerms(model, data, self.q, self.v)  # also data.a: J̇ v of every joint
         pin.centerOfMass(model, data, pin.ACCELERATION, True)  # from data.v, data.a: J̇_com v
         pin.updateFramePlacements(model, data)
         M = data.M
-        self.M = np.where(self._lower, M.T, M)  # the upper triangle mirrored
-        self.h = data.nle.copy()
-        self._g = None
-        self._minv = None
-        self._frame_cache.clear()
+        self._M = np.where(self._lower, M.T, M)  # the upper triangle mirrored
+        self._h = data.nle.copy()
+        self._stale = False
+
+    @property
+    def pin_data(self) -> pin.Data:
+        """Pinocchio's data at (q, v), with every term of `update`."""
+        if self._stale:
+            self._compute_terms()
+        return self._pin_data
+
+    @property
+    def M(self) -> np.ndarray:
+        """M(q), n_v × n_v, symmetric [kg, kg·m, kg·m²]."""
+        if self._stale:
+            self._compute_terms()
+        return self._M
+
+    @property
+    def h(self) -> np.ndarray:
+        """h(q, v) = C(q, v) v + g(q) [N·m or N]."""
+        if self._stale:
+            self._compute_terms()
+        return self._h
 
     # ---------------------------------------------------------------- joint space
     @property

@@ -77,7 +77,7 @@ import numpy as np
 from wbc.errors import WbcError
 from wbc.model import RobotModel
 from wbc.references import Circle, FixedOrientation, OrientationWaypoints, SetPoint, Waypoints
-from wbc.tasks.base import Task, VariableLayout
+from wbc.tasks.base import LinearTerm, Task, TaskContext, VariableLayout
 
 if TYPE_CHECKING:
     from wbc.controller import Controller
@@ -234,6 +234,7 @@ def _register_frame_tasks() -> None:
         linear, angular = "linear" in task.components, "angular" in task.components
         kernel.add_frame_task(task.name, task.level, task.weight, slot, linear, angular,
                               np.flatnonzero(task.mask).tolist(), task.kp, task.kd)
+        make_live(task, live_gains(kernel, index, task))
         integral = _IntegralExchange(kernel, index, task) if np.any(task.ki) else None
         if integral is not None:
             kernel.set_frame_integral(index, task.ki, task.ki_limit)
@@ -364,6 +365,7 @@ def _register_joint_tasks() -> None:
         kernel.add_posture(task.name, task.level, task.weight, task._q_idx.tolist(),
                            model.actuated.tolist(), task.kp, task.kd,
                            np.zeros(len(task._q_idx)))
+        make_live(task, live_gains(kernel, index, task))
         return _trajectory_sync(task, lambda value, velocity, acceleration:
                                 kernel.set_posture_sample(index, value, velocity, acceleration))
 
@@ -419,6 +421,7 @@ def _register_contact_tasks() -> None:
         kernel = build.kernel
         kernel.add_com(task.name, task.level, task.weight, np.flatnonzero(task.mask).tolist(),
                        task.kp, task.kd)
+        make_live(task, live_gains(kernel, index, task))
         zero = np.zeros(3)
 
         def native(ref) -> bool:
@@ -457,6 +460,7 @@ def _register_other_tasks() -> None:
         kernel = build.kernel
         kernel.add_angular_momentum(task.name, task.level, task.weight,
                                     np.flatnonzero(task.mask).tolist(), task.kp)
+        make_live(task, live_gains(kernel, index, task, ("kp",)))
         return _trajectory_sync(task, lambda value, velocity, acceleration:
                                 kernel.set_momentum_sample(index, value, velocity))
 
@@ -469,10 +473,11 @@ def _register_other_tasks() -> None:
         (term,) = task.compute_terms(ctx)
         build.kernel.add_constant(task.name, task.level, task.weight, term.A, term.lower,
                                   term.upper, term.equality)
+        make_live(task, live_gains(build.kernel, index, task, ()))
 
         def contacts_changed() -> None:
             (term,) = task.compute_terms(ctx)
-            build.kernel.set_constant(index, term.A, term.lower, term.upper)
+            build.kernel.set_constant(index, term.A, term.lower, term.upper, term.equality)
 
         return StepCheck(contacts_changed=contacts_changed)
 
@@ -497,8 +502,26 @@ def _register_force_task() -> None:
         kernel.add_force_task(task.name, task.level, task.weight, build.frame_slot(task.frame),
                               task.kp, task.kd, task.force_axes.tolist(),
                               task.motion_axes.tolist())
-        kernel.set_force_law(index, task.force_kp, task.force_ki, task.force_damping,
-                             task.integral_limit, task.force_limit, task.motion_compensation)
+        law = ("force_kp", "force_ki", "force_damping", "integral_limit", "force_limit")
+
+        def write_law() -> None:
+            kernel.set_force_law(index, task.force_kp, task.force_ki, task.force_damping,
+                                 task.integral_limit, task.force_limit,
+                                 task.motion_compensation)
+
+        def motion_compensation(value: Any) -> None:
+            value = float(value)
+            if not 0.0 <= value <= 1.0:
+                raise ValueError(f"{task.name}.motion_compensation: must be in [0, 1], got "
+                                 f"{value!r}")
+            object.__setattr__(task, "motion_compensation", value)
+            write_law()
+
+        write_law()
+        make_live(task, {**live_gains(kernel, index, task),
+                         **{k: w for k, w in live_gains(kernel, index, task, law,
+                                                        write_law).items() if k != "weight"},
+                         "motion_compensation": motion_compensation})
         if task.force_sensor is not None:
             kernel.set_force_sensor(index, build.frame_slot(task._sensor_site),
                                     task.torque_sensor is not None, task.tool_mass,
@@ -578,6 +601,110 @@ _register_other_tasks()
 _register_force_task()
 
 
+def make_live(task: Task, writers: dict[str, Callable[[Any], None]]) -> None:
+    """Make assigning ``task.<name>`` write the value into the kernel (`Task._live`)."""
+    object.__setattr__(task, "_live", dict(writers))
+
+
+def _frozen(value: np.ndarray) -> np.ndarray:
+    value = np.array(value, dtype=float)
+    value.flags.writeable = False  # in place it would not reach the kernel: assign instead
+    return value
+
+
+def live_gains(kernel: Any, index: int, task: Task, names: tuple[str, ...] = ("kp", "kd"),
+               writer: Callable[[], None] | None = None) -> dict[str, Callable[[Any], None]]:
+    """Writers of a task's gain vectors ``names`` (each a number or one value per row, the
+    size it has) and of its ``weight``; ``writer()`` sends the task's current gains to the
+    kernel (default: ``set_gains(kp, kd)``, an empty k_d for a task with k_p only)."""
+    from wbc.tasks.base import as_gain
+
+    sizes = {name: int(np.size(getattr(task, name))) for name in names}
+    for name in names:
+        object.__setattr__(task, name, _frozen(getattr(task, name)))
+    if writer is None:
+        def writer() -> None:
+            kernel.set_gains(index, task.kp, task.kd if "kd" in names else np.zeros(0))
+
+    def gain(name: str) -> Callable[[Any], None]:
+        def write(value: Any) -> None:
+            object.__setattr__(task, name, _frozen(as_gain(value, sizes[name],
+                                                            f"{task.name}.{name}")))
+            writer()
+        return write
+
+    def weight(value: Any) -> None:
+        value = float(value)
+        if not (np.isfinite(value) and value >= 0.0):
+            raise ValueError(f"{task.name}.weight: must be finite and >= 0, got {value!r}")
+        object.__setattr__(task, "weight", value)
+        kernel.set_weight(index, value)
+
+    return {**{name: gain(name) for name in names}, "weight": weight}
+
+
+class PythonTerms:
+    """The tasks whose term is computed in Python inside the compiled step: task types defined
+    in Python only (a `Task` subclass without a kernel counterpart, e.g. a user's own file).
+
+    Each is one kernel `ConstantTask` at the task's level and weight, its term written before
+    every kernel step: ``begin_step`` of every such task, then ``compute_terms`` (its terms,
+    all equalities or all inequalities, stacked), on a `TaskContext` whose model is the
+    controller's, at the step's (q, v) (its dynamic terms computed on first use: a task that
+    reads only q and v pays for no Pinocchio pass), ``bias`` = h(q, v) (the commanded wrenches
+    of force tasks are not in it) and the step's sensor readings. The number of rows may change
+    from one step to the next; a non-finite term is the kernel's status 2 naming the task.
+    """
+
+    def __init__(self, model: RobotModel, layout: VariableLayout, hierarchical: bool) -> None:
+        self.model, self.layout, self.hierarchical = model, layout, hierarchical
+        self.tasks: list[tuple[int, Task]] = []
+        self._zero = np.zeros((0, layout.n))
+
+    def add(self, build: Build, index: int, task: Task) -> None:
+        problems = []
+        if type(task).generalized_force is not Task.generalized_force:
+            problems.append("it commands a wrench (generalized_force)")
+        if getattr(task, "contact", None) is not None:
+            problems.append("it adds contact forces to x")
+        if problems:
+            raise NotCompilableError(f"task {task.name!r} ({type(task).__qualname__}): "
+                                     + ", ".join(problems))
+        empty = np.zeros(0)
+        build.kernel.add_constant(task.name, task.level, task.weight, self._zero, empty, empty,
+                                  True)
+        make_live(task, live_gains(build.kernel, index, task, ()))
+        self.tasks.append((index, task))
+
+    def write(self, kernel: Any, t: float, dt: float,
+              sensors: Mapping[str, np.ndarray] | None) -> None:
+        """Every Python task's term at time t into the kernel (the model at this step's state)."""
+        ctx = TaskContext(self.model, self.layout, t, dt, None,
+                          dict(sensors) if sensors else {})
+        for _, task in self.tasks:
+            task.begin_step(ctx)
+        set_term = kernel.set_constant
+        for index, task in self.tasks:
+            terms = task.compute_terms(ctx)
+            term = terms[0] if len(terms) == 1 else _stacked(task, terms)
+            if self.hierarchical and task.level > 0 and not term.equality:
+                raise NotCompilableError(
+                    f"task {task.name!r} returned an inequality at level {task.level} (the "
+                    "compiled hierarchy keeps inequalities at level 0)")
+            set_term(index, term.A, term.lower, term.upper, term.equality)
+
+
+def _stacked(task: Task, terms: list[LinearTerm]) -> LinearTerm:
+    if not terms:
+        raise NotCompilableError(f"task {task.name!r}: compute_terms returned no term")
+    if len({term.equality for term in terms}) > 1:
+        raise NotCompilableError(f"task {task.name!r}: its terms mix equalities and "
+                                 "inequalities (return one kind, or split the task in two)")
+    return LinearTerm(np.vstack([term.A for term in terms]),
+                      np.concatenate([term.lower for term in terms]),
+                      np.concatenate([term.upper for term in terms]), terms[0].equality)
+
+
 # --------------------------------------------------------------------------- the step
 class CompiledStep:
     """The kernel built from an initialised `Controller`. `step` runs one kernel step; the
@@ -611,6 +738,8 @@ class CompiledStep:
         if model.base_kind != "fixed":
             kernel.set_base(model.unactuated.tolist())
         build = Build(kernel, model, controller.tasks, controller.layout)
+        #: the Python-defined tasks, their terms written before every step
+        self.python_terms = PythonTerms(model, controller.layout, hierarchical)
         self._syncs: list[Callable[[float], None]] = []
         self._contacts: list[Callable[[float], bool]] = []
         self._on_contacts: list[Callable[[], None]] = []
@@ -619,11 +748,12 @@ class CompiledStep:
         self._switched: list[Callable[[], None]] = []
         for task in controller.tasks:  # every problem, not the first one
             compiler = _COMPILERS.get(type(task))
-            if compiler is None:
-                problems.append(f"task {task.name!r} of type {task.type_name!r}")
-                continue
             try:
-                check = compiler(build, len(build.indices), task)
+                if compiler is None:
+                    self.python_terms.add(build, len(build.indices), task)
+                    check = None
+                else:
+                    check = compiler(build, len(build.indices), task)
             except NotCompilableError as exc:
                 problems.append(str(exc))
                 continue
@@ -636,6 +766,8 @@ class CompiledStep:
                     if hook is not None:
                         hooks.append(hook)
         if problems:
+            for task in controller.tasks:  # no kernel: assignments are the Python path's again
+                object.__setattr__(task, "_live", {})
             raise NotCompilableError("the compiled backend does not implement: "
                                      + "; ".join(problems))
         for link in build.deferred:
@@ -710,7 +842,8 @@ class CompiledStep:
              sensors: Mapping[str, np.ndarray] | None = None) -> int:
         """One kernel step at time t [s] from the state (q, v), period dt [s] and the sensor
         readings (by name; KeyError for one a task needs): its status (0 solved, else a key
-        of `STATUS`)."""
+        of `STATUS`). The controller's model must be at (q, v) (`RobotModel.update`): the
+        Python-defined tasks read it."""
         if len(q) != len(self._q) or len(v) != len(self._v):
             raise ValueError(f"q must have {len(self._q)} and v {len(self._v)} entries, got "
                              f"{len(q)} and {len(v)}")
@@ -718,4 +851,6 @@ class CompiledStep:
             self.read_sensors(sensors if sensors is not None else {})
         self._q[:] = q
         self._v[:] = v
+        if self.python_terms.tasks:
+            self.python_terms.write(self.kernel, t, dt, sensors)
         return self._kernel_step(t, dt)

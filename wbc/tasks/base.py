@@ -117,26 +117,42 @@ class VariableLayout:
         return np.zeros((rows, self.n))
 
 
-@dataclass
 class TaskContext:
     """Everything a task may read in one control step (the model is already updated).
 
     ``bias`` is the generalised force the torques must cover besides M v̇ and the contact
     forces: h(q, v) plus Jᵀ F for every wrench F the robot is commanded to apply on its
-    environment (force tasks), so that τ = S (M v̇ + bias − J_cᵀ f).
+    environment (force tasks), so that τ = S (M v̇ + bias − J_cᵀ f). Given as None it is
+    h(q, v), computed when a task first reads it.
 
     ``sensors`` holds the readings of the MJCF sensors that tasks declare in their ``sensors``
     attribute (name → array, in the sensor's own frame and units), e.g. a wrist F/T sensor.
+    ``cache`` holds results shared by tasks within this step (e.g. a foot's projected contact
+    rows).
     """
 
-    model: RobotModel
-    layout: VariableLayout
-    t: float
-    dt: float
-    bias: np.ndarray
-    sensors: dict[str, np.ndarray] = field(default_factory=dict)
-    #: results shared by tasks within this step (e.g. a foot's projected contact rows)
-    cache: dict = field(default_factory=dict)
+    __slots__ = ("model", "layout", "t", "dt", "_bias", "sensors", "cache")
+
+    def __init__(self, model: RobotModel, layout: VariableLayout, t: float, dt: float,
+                 bias: np.ndarray | None = None, sensors: dict[str, np.ndarray] | None = None,
+                 cache: dict | None = None) -> None:
+        self.model = model
+        self.layout = layout
+        self.t = t
+        self.dt = dt
+        self._bias = bias
+        self.sensors = {} if sensors is None else sensors
+        self.cache = {} if cache is None else cache
+
+    @property
+    def bias(self) -> np.ndarray:
+        if self._bias is None:
+            self._bias = self.model.h.copy()
+        return self._bias
+
+    @bias.setter
+    def bias(self, value: np.ndarray) -> None:
+        self._bias = value
 
 
 class Task(ABC):
@@ -151,6 +167,17 @@ class Task(ABC):
     is_constraint: ClassVar[bool] = False
     #: names of the MJCF sensors whose readings this task reads from ``TaskContext.sensors``
     sensors: tuple[str, ...] = ()
+    #: while a compiled step runs the task: the writers of its live parameters (name →
+    #: function of the assigned value, which checks it, stores it and writes it into the
+    #: kernel), so that ``task.kp = 100.0`` takes effect at the next step (`wbc.compiled`)
+    _live: dict[str, Callable[[Any], None]] = {}
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        writer = self._live.get(name) if self._live else None
+        if writer is None:
+            object.__setattr__(self, name, value)
+        else:
+            writer(value)
 
     def __init__(self, name: str, level: int = 1, weight: float | None = None) -> None:
         self.name = name

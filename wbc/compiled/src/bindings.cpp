@@ -45,6 +45,8 @@ PYBIND11_MODULE(_kernel, m) {
       .def("set_contact_wrench_contacts", &Kernel::set_contact_wrench_contacts)
       .def("set_contact_state", &Kernel::set_contact_state)
       .def("set_constant", &Kernel::set_constant)
+      .def("set_gains", &Kernel::set_gains)
+      .def("set_weight", &Kernel::set_weight)
       .def("set_frame_gate", &Kernel::set_frame_gate)
       .def("set_frame_integral", &Kernel::set_frame_integral)
       .def("frame_integral_state", &Kernel::frame_integral_state)

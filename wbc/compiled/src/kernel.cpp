@@ -284,14 +284,30 @@ void Kernel::set_contact_state(int task, bool active, double fz_min, double fz_m
   task_as<PointContactTask>(task).set_state(contacts_, active, fz_min, fz_max);
 }
 
-void Kernel::set_constant(int task, const Mat& A, const Vec& lower, const Vec& upper) {
+void Kernel::set_constant(int task, const Mat& A, const Vec& lower, const Vec& upper,
+                          bool equality) {
   Term& term = task_as<ConstantTask>(task).term;
-  if (A.rows() != term.A.rows() || A.cols() != term.A.cols() || lower.size() != A.rows() ||
-      upper.size() != A.rows())
-    throw std::invalid_argument("task " + tasks_.at(task)->name + ": the term's shape changed");
+  if (A.cols() != term.A.cols() || lower.size() != A.rows() || upper.size() != A.rows())
+    throw std::invalid_argument("task " + tasks_.at(task)->name + ": a term of " +
+                                std::to_string(A.rows()) + " x " + std::to_string(A.cols()) +
+                                " with " + std::to_string(lower.size()) + " and " +
+                                std::to_string(upper.size()) + " bounds; x has " +
+                                std::to_string(term.A.cols()) + " entries");
   term.A = A;
   term.lower = lower;
   term.upper = upper;
+  term.equality = equality;
+}
+
+void Kernel::set_gains(int task, const Vec& kp, const Vec& kd) {
+  tasks_.at(task)->set_gains(kp, kd);
+}
+
+void Kernel::set_weight(int task, double weight) {
+  if (!(weight >= 0.0) || !std::isfinite(weight))
+    throw std::invalid_argument("task " + tasks_.at(task)->name + ": weight must be finite and "
+                                ">= 0, got " + std::to_string(weight));
+  tasks_.at(task)->weight = weight;
 }
 
 void Kernel::set_frame_gate(int task, const std::vector<int>& contact_tasks) {

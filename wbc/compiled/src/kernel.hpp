@@ -196,7 +196,21 @@ struct Task {
   virtual Term* second_term() { return nullptr; }  // a contact's friction cone
   // Task.generalized_force: add the task's τ_F = Jᵀ F to robot.bias, before any task computes
   virtual void add_generalized_force(StepContext&) {}
+  // the task's gains (k_p, k_d per row of its reference) changed from Python; a task without
+  // gains refuses
+  virtual void set_gains(const Vec& kp, const Vec& kd) {
+    throw std::invalid_argument("task " + name + " has no gains");
+  }
 };
+
+// a gain vector of the size of the one it replaces (the task's own message otherwise)
+inline void check_gain(const std::string& task, const char* what, const Vec& now,
+                       Eigen::Index size) {
+  if (now.size() != size)
+    throw std::invalid_argument("task " + task + ": " + what + " needs " +
+                                std::to_string(size) + " values, got " +
+                                std::to_string(now.size()));
+}
 
 // rank of a column-pivoted QR: |R_ii| > 1e-9 max(|R_00|, 1) (wbc.linalg.null_space)
 inline int pivoted_qr_rank(const Eigen::ColPivHouseholderQR<Mat>& qr) {
@@ -453,6 +467,13 @@ struct FrameTask : Task {
   bool linear = true, angular = true;  // the components, in this order
   std::vector<int> rows;               // selected rows of the stacked components (mask)
   Vec kp, kd;                          // 3 per component
+
+  void set_gains(const Vec& kp_new, const Vec& kd_new) override {
+    check_gain(name, "kp", kp_new, kp.size());
+    check_gain(name, "kd", kd_new, kd.size());
+    kp = kp_new;
+    kd = kd_new;
+  }
   // position reference: 0 set point (p_set), 1 circle (wbc.references.Circle), 2 a sample
   // (p_set, dp_set, ddp_set) that Python writes before each step, 3 waypoints (position_wp)
   int position_kind = 0;
@@ -796,6 +817,13 @@ struct PostureTask : Task {
   std::vector<int> q_idx, v_idx;
   Vec kp, kd, target, velocity, acceleration;  // the reference's sample
 
+  void set_gains(const Vec& kp_new, const Vec& kd_new) override {
+    check_gain(name, "kp", kp_new, kp.size());
+    check_gain(name, "kd", kd_new, kd.size());
+    kp = kp_new;
+    kd = kd_new;
+  }
+
   void setup(const Layout& layout) override { select_velocities(term, v_idx, layout.n, true); }
 
   void compute(StepContext& ctx) override {
@@ -863,6 +891,13 @@ struct TorqueLimitsTask : Task {
 struct CoMTask : Task {
   std::vector<int> rows;
   Vec3 kp, kd;
+
+  void set_gains(const Vec& kp_new, const Vec& kd_new) override {
+    check_gain(name, "kp", kp_new, 3);
+    check_gain(name, "kd", kd_new, 3);
+    kp = kp_new;
+    kd = kd_new;
+  }
   // reference: 0 set point (offset), 1 Sinusoid (offset + amplitude sin(ω t + phase)), 2 a
   // sample (offset, d_offset, dd_offset) written before each step, 3 waypoints (waypoints)
   int kind = 0;
@@ -936,6 +971,12 @@ struct ContactWrenchTask : Task {
 struct AngularMomentumTask : Task {
   std::vector<int> rows;
   Vec3 kp, value = Vec3::Zero(), rate = Vec3::Zero();  // reference k_d and k̇_d
+
+  void set_gains(const Vec& kp_new, const Vec& kd_new) override {  // k_p only
+    check_gain(name, "kp", kp_new, 3);
+    check_gain(name, "kd", kd_new, 0);
+    kp = kp_new;
+  }
   std::unique_ptr<pinocchio::Data> data;
 
   void setup(const Layout& layout) override {
@@ -960,8 +1001,9 @@ struct AngularMomentumTask : Task {
   }
 };
 
-// a term that depends on the contacts' state only (the Python task's own term, written again by
-// Python when a contact's state changes: contact_force_share, regularization)
+// a term computed in Python: one that depends on the contacts' state only (contact_force_share,
+// regularization: written again when a contact's state changes), or a Python-defined task's
+// (written before every step)
 struct ConstantTask : Task {
   void setup(const Layout& layout) override {
     if (term.A.cols() != layout.n)
@@ -1356,8 +1398,12 @@ class Kernel {
   // a contact's state after PointContactTask.update_state (a release or touchdown ramp)
   void set_contact_state(int task, bool active, double fz_min, double fz_max);
 
-  // a constant task's term again (its Python task's, after the contacts' state changed)
-  void set_constant(int task, const Mat& A, const Vec& lower, const Vec& upper);
+  // a constant task's term again: its Python task's, after the contacts' state changed, or a
+  // Python-defined task's at every step (whose number of rows may change)
+  void set_constant(int task, const Mat& A, const Vec& lower, const Vec& upper, bool equality);
+  // a task's gains or weight, set from Python (effective at the next step)
+  void set_gains(int task, const Vec& kp, const Vec& kd);
+  void set_weight(int task, double weight);
 
   // a swing foot (SwingFootTask): the frame task's rows are zero while a contact is active
   void set_frame_gate(int task, const std::vector<int>& contact_tasks);
