@@ -70,9 +70,9 @@ def test_gains_of_the_biped_com_task():
 def test_bad_or_in_place_assignments_are_refused(wam):
     controller = _wam(wam, make_formulation("hierarchical"))
     tool = controller.task("tool")
-    with pytest.raises(ValueError, match="tool.kp"):
+    with pytest.raises(ValueError, match=r"tool\.kp"):
         tool.kp = [1.0, 2.0]
-    with pytest.raises(ValueError, match="tool.kd"):
+    with pytest.raises(ValueError, match=r"tool\.kd"):
         tool.kd = -1.0
     with pytest.raises(ValueError, match="read-only"):
         tool.kp[0] = 5.0  # would not reach the kernel

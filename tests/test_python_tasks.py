@@ -187,7 +187,8 @@ def test_python_posture_equals_the_builtin_posture(wam):
                     PythonPosture("posture", q_ready, 25.0, 10.0, level=2)):
         tasks = [JointLimitsTask("limits", level=0, max_acceleration=20.0),
                  FramePoseTask("tool", frame="ee", level=1, kp=400.0, kd=40.0), posture]
-        controller = Controller(wam.copy(), tasks, make_formulation("hierarchical"), backend="compiled")
+        controller = Controller(wam.copy(), tasks, make_formulation("hierarchical"),
+                                backend="compiled")
         controller.initialize(q_ready)
         out = []
         for k in range(5):
@@ -256,7 +257,7 @@ def test_a_python_task_commanding_a_wrench_is_refused_by_name(wam):
                             backend="compiled")
     from wbc.compiled import NotCompilableError
 
-    with pytest.raises(NotCompilableError, match="pushes.*generalized_force"):
+    with pytest.raises(NotCompilableError, match=r"pushes.*generalized_force"):
         controller.initialize(wam.keyframe("ready"))
     auto = Controller(wam.copy(), [Pushes("pushes", level=1)], make_formulation("weighted"))
     auto.initialize(wam.keyframe("ready"))

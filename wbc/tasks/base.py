@@ -131,7 +131,7 @@ class TaskContext:
     rows).
     """
 
-    __slots__ = ("model", "layout", "t", "dt", "_bias", "sensors", "cache")
+    __slots__ = ("_bias", "cache", "dt", "layout", "model", "sensors", "t")
 
     def __init__(self, model: RobotModel, layout: VariableLayout, t: float, dt: float,
                  bias: np.ndarray | None = None, sensors: dict[str, np.ndarray] | None = None,
@@ -170,7 +170,7 @@ class Task(ABC):
     #: while a compiled step runs the task: the writers of its live parameters (name →
     #: function of the assigned value, which checks it, stores it and writes it into the
     #: kernel), so that ``task.kp = 100.0`` takes effect at the next step (`wbc.compiled`)
-    _live: dict[str, Callable[[Any], None]] = {}
+    _live: ClassVar[dict[str, Callable[[Any], None]]] = {}
 
     def __setattr__(self, name: str, value: Any) -> None:
         writer = self._live.get(name) if self._live else None
