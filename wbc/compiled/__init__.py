@@ -705,6 +705,19 @@ def _stacked(task: Task, terms: list[LinearTerm]) -> LinearTerm:
                       np.concatenate([term.upper for term in terms]), terms[0].equality)
 
 
+def _named_solver(formulation: Any, hierarchical: bool) -> Callable[..., np.ndarray | None]:
+    """The kernel's external solver: each QP it poses, (level, H, g, A, b, C, l, u) with
+    l ≤ C y ≤ u and A y = b, solved by the formulation's `wbc.qp.QPSolver` (one per level of
+    the hierarchy, as on the Python path); None when that solver reports a failure."""
+
+    def solve(level: int, H, g, A, b, C, l, u) -> np.ndarray | None:
+        solver = formulation._solver(level) if hierarchical else formulation.solver
+        result = solver.solve(H, g, A, b, C, l, u)
+        return result.x if result.ok else None
+
+    return solve
+
+
 # --------------------------------------------------------------------------- the step
 class CompiledStep:
     """The kernel built from an initialised `Controller`. `step` runs one kernel step; the
@@ -730,8 +743,10 @@ class CompiledStep:
         else:
             problems.append(f"formulation {formulation.name!r} (only 'weighted' and "
                             "'hierarchical' are compiled)")
-        if solver is not None and not isinstance(solver, ProxSuiteSolver):
-            problems.append(f"solver {solver.name!r} (only 'proxsuite' is compiled)")
+        #: the solver named in Python that solves the QPs the kernel poses (None: the kernel's
+        #: own exact path, ProxSuite's C++ solver taking what its active-set steps leave)
+        self.external_solver = (None if solver is None or isinstance(solver, ProxSuiteSolver)
+                                else solver.name)
         kernel = kernel_module().Kernel()
         build_model(kernel, model.pin_model)
         kernel.set_actuators(model.actuated.tolist(), model.tau_min, model.tau_max)
@@ -774,11 +789,14 @@ class CompiledStep:
             link()
         damping = formulation.singularity
         kernel.set_hierarchical(hierarchical)
+        own = solver if isinstance(solver, ProxSuiteSolver) else ProxSuiteSolver()
         kernel.set_formulation(formulation.metric == "dynamic", damping.threshold,
                                damping.threshold if damping.max_damping is None
                                else damping.max_damping,
-                               solver.tolerance, solver.max_iter, solver.max_iter_inner)
+                               own.tolerance, own.max_iter, own.max_iter_inner)
         kernel.finalize()
+        if self.external_solver is not None:
+            kernel.set_external_solver(_named_solver(formulation, hierarchical))
         offsets = np.array(kernel.joint_offsets()).reshape(-1, 2)
         expected = [(j.idx_q, j.idx_v) for j in list(model.pin_model.joints)[1:]]
         if kernel.nq != model.nq or kernel.nv != model.nv or \

@@ -1,5 +1,7 @@
 // The Python module wbc.compiled._kernel: the bindings of Kernel (kernel.hpp).
 #include "kernel.hpp"
+#include <pybind11/stl.h>
+#include <pybind11/functional.h>
 
 
 PYBIND11_MODULE(_kernel, m) {
@@ -64,6 +66,25 @@ PYBIND11_MODULE(_kernel, m) {
       .def("set_active_set_steps", &Kernel::set_active_set_steps)
       .def("set_hierarchical", &Kernel::set_hierarchical)
       .def_property_readonly("solver_calls", &Kernel::solver_calls)
+      .def("set_external_solver", &Kernel::set_external_solver)
+      .def("set_record", &Kernel::set_record)
+      .def("recorded", [](const Kernel& k) {
+        py::list out;
+        for (const auto& p : k.recorded()) {
+          py::dict d;
+          d["level"] = p.level;
+          d["H"] = p.H;
+          d["g"] = p.g;
+          d["A"] = p.A;
+          d["b"] = p.b;
+          d["C"] = p.C;
+          d["l"] = p.l;
+          d["u"] = p.u;
+          d["y"] = p.y;
+          out.append(d);
+        }
+        return out;
+      })
       .def_property_readonly("failed_level", &Kernel::failed_level)
       .def_property_readonly("active_bounds", &Kernel::active_bounds)
       .def("finalize", &Kernel::finalize)

@@ -42,6 +42,8 @@
 #include <numeric>
 #include <stdexcept>
 #include <string>
+#include <functional>
+#include <optional>
 #include <vector>
 
 namespace py = pybind11;
@@ -1293,7 +1295,29 @@ class QPFormulation {
   // the QP: the active-set steps when it has no equalities, else (or when they do not end)
   // ProxSuite, whose active rows (its z: > 0 upper, < 0 lower) start the next step's W
   int solve_qp(SolverState& state, const Mat& H, const Vec& g, const Mat& A, const Vec& b,
-               const Mat& C, const Vec& l, const Vec& u, Vec& y);
+               const Mat& C, const Vec& l, const Vec& u, Vec& y, int level = 0);
+  int solve_own_or_external(SolverState& state, const Mat& H, const Vec& g, const Mat& A,
+                            const Vec& b, const Mat& C, const Vec& l, const Vec& u, Vec& y,
+                            int level);
+
+ public:
+  // A solver named in Python (a `wbc.qp.QPSolver`: DAQP, any of qpsolvers'), called for every
+  // QP the formulation poses instead of the kernel's own path: (level, H, g, A, b, C, l, u) ->
+  // y, or None when it found no solution. Empty: the kernel's own path.
+  using ExternalSolver = std::function<std::optional<Vec>(int, const Mat&, const Vec&,
+                                                          const Mat&, const Vec&, const Mat&,
+                                                          const Vec&, const Vec&)>;
+  ExternalSolver external;
+  // every QP of the last step and its solution, kept while `record` (the tests' KKT checks)
+  struct PosedQP {
+    int level;
+    Mat H, A, C;
+    Vec g, b, l, u, y;
+  };
+  bool record = false;
+  std::vector<PosedQP> recorded;
+
+ private:
 
   // The primal active-set method (Nocedal & Wright 2006, Algorithm 16.3) from y = 0 when y = 0
   // is feasible, as it is at every level of the hierarchy after the first (the bounds were
@@ -1450,6 +1474,12 @@ class Kernel {
   // the hierarchical formulation (HierarchicalQP) instead of the weighted one
   void set_hierarchical(bool hierarchical);
   long solver_calls() const { return qp_.solver_calls; }
+  void set_external_solver(QPFormulation::ExternalSolver solver) { qp_.external = solver; }
+  void set_record(bool on) {
+    qp_.record = on;
+    qp_.recorded.clear();
+  }
+  const std::vector<QPFormulation::PosedQP>& recorded() const { return qp_.recorded; }
   int failed_level() const { return qp_.failed_level; }
   int active_bounds() const { return qp_.active_bounds(); }
 

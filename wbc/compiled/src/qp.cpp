@@ -7,6 +7,7 @@ namespace wbc {
 int QPFormulation::solve(Robot& robot, const Eigen::Ref<const Vec>& q,
             const std::vector<Term*>& hard, const std::vector<std::vector<Task*>>& levels,
             int n, Vec& x, int& damped) {
+  recorded.clear();
   if (hierarchical) return solve_hierarchy(robot, q, hard, levels, n, x, damped);
   // the costs from the last level up (each level's damping reference x_ref is the
   // unconstrained minimiser of the levels below)
@@ -173,7 +174,7 @@ int QPFormulation::solve_hierarchy(Robot& robot, const Eigen::Ref<const Vec>& q,
       gz_ /= scale;
       A0_.resize(0, r);
       b0_.resize(0);
-      const int status = solve_qp(level_solvers_[k], Hz_, gz_, A0_, b0_, Czm_, lz_, uz_, z_);
+      const int status = solve_qp(level_solvers_[k], Hz_, gz_, A0_, b0_, Czm_, lz_, uz_, z_, k);
       if (status != kSolved) {
         failed_level = int(k) + 1;
         return status;
@@ -489,7 +490,23 @@ bool QPFormulation::active_set_solution(SolverState& state, const Mat& H, const 
 }
 
 int QPFormulation::solve_qp(SolverState& state, const Mat& H, const Vec& g, const Mat& A, const Vec& b,
-               const Mat& C, const Vec& l, const Vec& u, Vec& y) {
+               const Mat& C, const Vec& l, const Vec& u, Vec& y, int level) {
+  const int status = solve_own_or_external(state, H, g, A, b, C, l, u, y, level);
+  if (record && status == kSolved) recorded.push_back({level, H, A, C, g, b, l, u, y});
+  return status;
+}
+
+int QPFormulation::solve_own_or_external(SolverState& state, const Mat& H, const Vec& g,
+                                         const Mat& A, const Vec& b, const Mat& C,
+                                         const Vec& l, const Vec& u, Vec& y, int level) {
+  if (external) {
+    ++solver_calls;
+    state.active.clear();
+    std::optional<Vec> solution = external(level, H, g, A, b, C, l, u);
+    if (!solution || solution->size() != H.rows()) return kQPFailed;
+    y = *solution;
+    return kSolved;
+  }
   if (A.rows() == 0 && active_set_solution(state, H, g, C, l, u, y)) return kSolved;
   if (A.rows() == 0 && primal_active_set(state, H, g, C, l, u, y)) return kSolved;
   ++solver_calls;
