@@ -891,12 +891,13 @@ def test_force_task_missing_reading_raises_as_python():
 def test_uncompilable_stacks_say_why(wam):
     q0 = wam.keyframe("ready")
     tasks = wam_stack(wam, q0)
-    for formulation, expected in ((make_formulation("osc"), "'osc'"),
-                                  (make_formulation("weighted", "daqp"), "solver 'daqp'"),
-                                  (make_formulation("hierarchical", "daqp"), "solver 'daqp'")):
+    for formulation, expected in ((make_formulation("osc"), "'osc'"),):
         c = Controller(wam, tasks, formulation, backend="compiled")
         with pytest.raises(NotCompilableError, match=expected):
             c.initialize(q0)
+        auto = Controller(wam, tasks, formulation)  # the default: the Python path, saying why
+        auto.initialize(q0)
+        assert auto.path == "python" and expected in auto.not_compiled
     lowered = wam_stack(wam, q0)
     lowered[0] = JointLimitsTask("limits", max_acceleration=20.0, level=1)
     c = Controller(wam, lowered, make_formulation("hierarchical"), backend="compiled")

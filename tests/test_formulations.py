@@ -26,8 +26,9 @@ def wam_stack(limits: bool = True, posture_target: str | list = "ready", posture
 
 
 def controller(wam, tasks, formulation: str, solver: str = "proxsuite", metric="dynamic",
-               q0=None):
-    c = Controller(wam, tasks, make_formulation(formulation, solver, metric), dt=1e-3)
+               q0=None, backend: str = "auto"):
+    c = Controller(wam, tasks, make_formulation(formulation, solver, metric), dt=1e-3,
+                   backend=backend)
     c.initialize(wam.keyframe("ready") if q0 is None else q0)
     return c
 
@@ -118,19 +119,25 @@ def test_weighted_qp_approaches_osc_as_the_weight_ratio_grows(wam) -> None:
     assert errors[2] < 1e-3 * np.linalg.norm(tau_osc)
 
 
+@pytest.mark.parametrize("backend", ["auto", "python"])
 @pytest.mark.parametrize("formulation", ["weighted", "hierarchical"])
-def test_every_solver_gives_the_same_torques(wam, formulation) -> None:
-    """The wam_circle stack, at states where a joint-acceleration bound is active."""
+def test_every_solver_gives_the_same_torques(wam, formulation, backend) -> None:
+    """The wam_circle stack, at states where a joint-acceleration bound is active. On the
+    default path the named solvers solve the QPs the kernel poses (a level of the hierarchy in
+    the null-space coordinates of the levels above, scaled to max |H_ii| = 1), where their
+    absolute tolerance of 1e-7 reaches the torques as about 1e-6 of their size; the kernel's
+    own path ("proxsuite") is exact."""
+    atol = 1e-5 if backend == "python" else 1e-4
     solvers = available_solvers()
     assert {"proxsuite", "daqp", "osqp", "quadprog"} <= set(solvers)
     for q, v in states(wam, 3, seed=9):
         taus = {}
         for solver in ("proxsuite", "daqp", "osqp", "quadprog"):
-            c = controller(wam, wam_stack(), formulation, solver)
+            c = controller(wam, wam_stack(), formulation, solver, backend=backend)
             far_target(c.task("tool"), wam, [0.3, 0.0, -0.2])
             out = c.step(0.0, q, v)
             assert out.ok, f"{solver}: {out.status}"
             taus[solver] = out.tau
         for solver, tau in taus.items():
-            np.testing.assert_allclose(tau, taus["proxsuite"], atol=1e-5, rtol=0,
+            np.testing.assert_allclose(tau, taus["proxsuite"], atol=atol, rtol=0,
                                        err_msg=solver)
