@@ -914,7 +914,7 @@ def test_uncompilable_stacks_say_why(wam):
     with pytest.raises(NotCompilableError) as err:
         c.initialize(q0)
     assert "task 'local': task_frame 'local' (only 'world' is compiled)" in str(err.value)
-    with pytest.raises(ValueError, match="backend must be one of python, compiled"):
+    with pytest.raises(ValueError, match="backend must be one of auto, compiled, python"):
         Controller(wam, tasks, make_formulation("weighted"), backend="cuda")
 
 
