@@ -75,7 +75,7 @@ def one_term(task: Task, model: RobotModel, layout: VariableLayout, q: np.ndarra
     """The task's one equality (or inequality) term at (q, v)."""
     terms = [term for term in evaluate(task, model, layout, q, v, t, cache)[0]
              if term.equality == equality]
-    assert len(terms) == 1, f"{task.type_name}: expected one such term, got {len(terms)}"
+    assert len(terms) == 1, f"{task.name}: expected one such term, got {len(terms)}"
     return terms[0]
 
 
@@ -459,12 +459,12 @@ def check_contact_pair(biped: RobotModel, rng: np.random.Generator) -> None:
         layout = VariableLayout(biped.nv, [task.contact for task in tasks])
         x = random_x(layout, dv, rng)
         cache: dict = {}
-        for task in tasks:
+        for site, task in zip(("left_heel", "left_toe"), tasks, strict=True):
             term = equality(task, biped, layout, q, v, cache=cache)
-            acc = time_derivative(biped, q, v, dv, frame_velocity_of(biped, task.frame))[:3]
-            f = x[layout.force(task.frame)]
+            acc = time_derivative(biped, q, v, dv, frame_velocity_of(biped, site))[:3]
+            f = x[layout.force(site)]
             assert_close(residual(term, x), np.array([acc[0], acc[2], f[1]]),
-                         f"point_contact pair: {task.frame}")
+                         f"point_contact pair: {site}")
 
 
 @pytest.mark.xfail(strict=True, reason=(
@@ -529,20 +529,30 @@ def check_friction_cone(biped: RobotModel, rng: np.random.Generator) -> None:
 
 def check_release(biped: RobotModel, rng: np.random.Generator) -> None:
     """Release ramp: fz_max(t) = fz_max (1 − (t − t0)/T) on the normal row; after it the
-    contact is inactive: its only term reads A x − b = f (the force pinned to 0)."""
+    contact is inactive: its only term reads A x − b = f (the force pinned to 0); touchdown at
+    t_c: both bounds grow, fz_max(t) = fz_max s, fz_min(t) = min(fz_min s, fz_max(t)),
+    s = (t − t_c)/T, and the site's acceleration rows are back at once."""
     q, v, dv = random_state(biped, rng)
-    task = make("point_contact", name="left_toe", frame="left_toe", fz_max=100.0,
-                release_at=0.1, release_duration=0.2)
+    task = make("point_contact", name="left_toe", frame="left_toe", fz_min=4.0, fz_max=100.0,
+                release_at=0.1, release_duration=0.2, contact_at=0.5)
     task.initialize(biped, q)
     layout = VariableLayout(biped.nv, [task.contact])
     for t in (0.0, 0.1, 0.15, 0.25):
         cone = inequality(task, biped, layout, q, v, t=t)
-        expected = 100.0 * (1.0 - max(t - 0.1, 0.0) / 0.2)
-        assert cone.upper[0] == pytest.approx(expected, rel=1e-12)
-    terms, _ = evaluate(task, biped, layout, q, v, t=0.3)
-    assert len(terms) == 1 and terms[0].equality
+        fz_max = 100.0 * (1.0 - max(t - 0.1, 0.0) / 0.2)
+        assert cone.upper[0] == pytest.approx(fz_max, rel=1e-12)
+        assert cone.lower[0] == pytest.approx(min(4.0, fz_max), rel=1e-12)
     x = random_x(layout, dv, rng)
-    assert_close(residual(terms[0], x), x[layout.force("left_toe")], "released contact")
+    for t in (0.3, 0.45):
+        terms, _ = evaluate(task, biped, layout, q, v, t=t)
+        assert len(terms) == 1 and terms[0].equality
+        assert_close(residual(terms[0], x), x[layout.force("left_toe")], f"released at t={t}")
+    for t in (0.5, 0.55, 0.65, 0.8):
+        s = min((t - 0.5) / 0.2, 1.0)
+        cone = inequality(task, biped, layout, q, v, t=t)
+        assert cone.upper[0] == pytest.approx(100.0 * s, rel=1e-12, abs=1e-12)
+        assert cone.lower[0] == pytest.approx(min(4.0 * s, 100.0 * s), rel=1e-12, abs=1e-12)
+        assert equality(task, biped, layout, q, v, t=t).A[:2, layout.dv].any()
 
 
 # ---------------------------------------------------------------------------- inequalities
