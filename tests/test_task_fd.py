@@ -148,12 +148,11 @@ def task_axes(model: RobotModel, frame: str, task_frame: str) -> np.ndarray:
 BIPED_CONTACTS = ("left_heel", "left_toe", "right_heel", "right_toe")
 
 
-def biped_layout(model: RobotModel, active: dict[str, bool] | None = None,
-                 **contact) -> VariableLayout:
+def biped_layout(model: RobotModel, active: dict[str, bool] | None = None) -> VariableLayout:
     """x = [v̇; f_left_heel; f_left_toe; f_right_heel; f_right_toe] (sites of the same name)."""
     active = active or {}
-    return VariableLayout(model.nv, [Contact(name=c, frame=c, active=active.get(c, True),
-                                             **contact) for c in BIPED_CONTACTS])
+    return VariableLayout(model.nv, [Contact(name=c, frame=c, active=active.get(c, True))
+                                     for c in BIPED_CONTACTS])
 
 
 # ---------------------------------------------------------------------------- frame motion
