@@ -30,7 +30,7 @@ import pytest
 
 import wbc.config  # noqa: F401  (the registry as the YAML loader sees it)
 from wbc.model import RobotModel
-from wbc.references import FixedOrientation, SetPoint
+from wbc.references import FixedOrientation, SetPoint, Sinusoid
 from wbc.tasks import TASK_TYPES
 from wbc.tasks.base import Contact, LinearTerm, Task, TaskContext, VariableLayout
 
@@ -248,6 +248,42 @@ def check_integral(model: RobotModel, rng: np.random.Generator) -> None:
                      f"frame_position integral at t={t}", rtol=1e-9)
 
 
+def sinusoid(t: float, offset: np.ndarray, amplitude: np.ndarray, hz: np.ndarray
+             ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """x_d, ẋ_d, ẍ_d of x_d = o + a sin(2π f t), written out (the reference's closed form)."""
+    w = 2.0 * np.pi * hz
+    return (offset + amplitude * np.sin(w * t), amplitude * w * np.cos(w * t),
+            -amplitude * w**2 * np.sin(w * t))
+
+
+def check_frame_feedforward(type_name: str, model: RobotModel, rng: np.random.Generator,
+                            task_frame: str) -> None:
+    """Moving position target at time t: b(K) − b(0, stationary) = R_tᵀ ẍ_d + K_d R_tᵀ (ẋ_d − ẋ)
+    + K_p R_tᵀ (x_d − x) on the position rows."""
+    q, v, _ = random_state(model, rng)
+    t, hz, amplitude = 0.37, np.array([0.5, 1.0, 1.5]), np.array([0.05, 0.1, 0.02])
+    pose = type_name == "frame_pose"  # 6 gains; the orientation rows masked out
+    kp, kd = rng.uniform(10.0, 400.0, 6 if pose else 3), rng.uniform(1.0, 40.0, 6 if pose else 3)
+    mask = {"mask": [True] * 3 + [False] * 3} if pose else {}
+    layout = VariableLayout(model.nv)
+    still = make(type_name, frame="ee", task_frame=task_frame, kp=0.0, kd=0.0, **mask)
+    moving = make(type_name, frame="ee", task_frame=task_frame, kp=kp.tolist(),
+                  kd=kd.tolist(), **mask)
+    kp, kd = kp[:3], kd[:3]
+    for task in (still, moving):
+        task.initialize(model, q)
+    model.update(q, v)
+    offset = model.frame_position("ee").copy()
+    moving.set_reference(Sinusoid(offset, amplitude, hz))
+    b0 = equality(still, model, layout, q, v, t=t).b
+    b = equality(moving, model, layout, q, v, t=t).b
+    x_d, dx_d, ddx_d = sinusoid(t, offset, amplitude, hz)
+    R_t = task_axes(model, "ee", task_frame)
+    expected = (R_t.T @ ddx_d + kd * (R_t.T @ (dx_d - model.frame_velocity("ee")[:3]))
+                + kp * (R_t.T @ (x_d - model.frame_position("ee"))))
+    assert_close(b - b0, expected, f"{type_name} feedforward ({task_frame})", rtol=1e-9)
+
+
 def frame_case(type_name: str, components: tuple[str, ...]) -> Callable:
     def check(robots: dict[str, RobotModel], rng: np.random.Generator) -> None:
         wam = robots["wam"]
@@ -261,8 +297,13 @@ def frame_case(type_name: str, components: tuple[str, ...]) -> Callable:
         ])
         for task_frame in ("world", "local", "wam_link4"):
             check_frame_feedback(type_name, wam, layout, rng, "ee", components, task_frame)
+            if "linear" in components:
+                check_frame_feedforward(type_name, wam, rng, task_frame)
         if type_name == "frame_position":
             check_integral(wam, rng)
+        biped = robots["planar_biped"]  # a frame on the planar base (slides and a hinge)
+        check_frame_kinematics(type_name, biped, biped_layout(biped), rng, "torso", components,
+                               [{"task_frame": "world"}, {"task_frame": "local"}])
     return check
 
 
@@ -316,6 +357,13 @@ def check_com(robots: dict[str, RobotModel], rng: np.random.Generator) -> None:
         task.set_reference(SetPoint(c + offset))
         b.append(equality(task, biped, layout, q, v).b)
     assert_close(b[1] - b[0], kp * offset - kd * dc, "com feedback", rtol=1e-9)
+    t, hz, amplitude = 0.8, np.array([0.3, 0.0, 0.7]), np.array([0.04, 0.0, 0.01])
+    task = make("com", kp=kp.tolist(), kd=kd.tolist())
+    task.initialize(biped, q)
+    task.set_reference(Sinusoid(c, amplitude, hz))
+    c_d, dc_d, ddc_d = sinusoid(t, c, amplitude, hz)
+    assert_close(equality(task, biped, layout, q, v, t=t).b - b[0],
+                 ddc_d + kd * (dc_d - dc) + kp * (c_d - c), "com feedforward", rtol=1e-9)
 
 
 def check_angular_momentum(robots: dict[str, RobotModel], rng: np.random.Generator) -> None:
@@ -557,16 +605,18 @@ def check_release(biped: RobotModel, rng: np.random.Generator) -> None:
 # ---------------------------------------------------------------------------- inequalities
 def contact_torques(model: RobotModel, q: np.ndarray, v: np.ndarray, dv: np.ndarray,
                     forces: dict[str, np.ndarray]) -> np.ndarray:
-    """τ = M v̇ + h − Σ J_cᵀ f by Pinocchio's RNEA with each site force f (world axes, applied
-    at the site) as an external force on the site's joint, in that joint's frame."""
+    """τ = M v̇ + h − Σ J_cᵀ w by Pinocchio's RNEA with each wrench w (f, or (f; m), world axes,
+    about the frame's origin) on the robot as an external force on the frame's joint, in that
+    joint's frame."""
     pm = model.pin_model
     data = pm.createData()
     pin.framesForwardKinematics(pm, data, q)
     fext = [pin.Force.Zero() for _ in range(pm.njoints)]
-    for site, f in forces.items():
+    for site, w in forces.items():
+        f, m = (w, np.zeros(3)) if len(w) == 3 else (w[:3], w[3:])
         frame = pm.frames[pm.getFrameId(site)]
         p = data.oMf[pm.getFrameId(site)].translation
-        world = pin.Force(f, np.cross(p, f))  # the wrench about the world origin
+        world = pin.Force(f, m + np.cross(p, f))  # the wrench about the world origin
         fext[frame.parentJoint] = fext[frame.parentJoint] + data.oMi[frame.parentJoint].actInv(
             world)
     return pin.rnea(pm, data, q, v, dv, pin.StdVec_Force(fext)).copy()
@@ -592,6 +642,20 @@ def check_torque_limits(robots: dict[str, RobotModel], rng: np.random.Generator)
             Ax = term.A @ x
             assert_close(Ax - term.lower, tau - scale * model.tau_min, f"{robot} lower")
             assert_close(term.upper - Ax, scale * model.tau_max - tau, f"{robot} upper")
+    # a wrench F the robot is commanded to apply at the WAM's tool (a force task's Jᵀ F in the
+    # bias): τ covers it as if the environment pushed back with −F
+    wam = robots["wam"]
+    q, v, dv = random_state(wam, rng)
+    wrench = rng.normal(scale=10.0, size=6)
+    task = make("torque_limits")
+    task.initialize(wam, q)
+    layout = VariableLayout(wam.nv)
+    wam.update(q, v)
+    ctx = TaskContext(model=wam, layout=layout, t=0.0, dt=DT,
+                      bias=wam.h + wam.frame_jacobian("ee").T @ wrench)
+    term = task.compute_terms(ctx)[0]
+    tau = contact_torques(wam, q, v, dv, {"ee": -wrench})
+    assert_close(term.A @ dv - term.lower, tau - wam.tau_min, "wam with a commanded wrench")
 
 
 def check_joint_limits(robots: dict[str, RobotModel], rng: np.random.Generator) -> None:
