@@ -663,7 +663,7 @@ def check_joint_limits(robots: dict[str, RobotModel], rng: np.random.Generator) 
     a limit moving outward the bound forbids outward acceleration; and one step of
     q̈ ∈ {l, u} keeps q in range, |q̇| ≤ q̇_max, |q̈| ≤ ā, and the joint able to stop with ā."""
     biped = robots["planar_biped"]
-    task = make("joint_limits")
+    task = make("joint_limits", max_acceleration=10.0)
     q, v, dv = random_state(biped, rng)
     task.initialize(biped, q)
     layout = biped_layout(biped)
@@ -671,6 +671,10 @@ def check_joint_limits(robots: dict[str, RobotModel], rng: np.random.Generator) 
     x = random_x(layout, dv, rng)
     actuated = [biped.joint_index(j)[1] for j in biped.actuated_names()]
     assert_close(term.A @ x, dv[actuated], "joint_limits rows (biped)", rtol=1e-12)
+    hips = [i for i, j in enumerate(biped.actuated_names()) if j.endswith("_hip")]
+    assert len(hips) == 2  # no range, no velocity limit: only the braking bound |q̈| ≤ ā
+    np.testing.assert_array_equal(term.lower[hips], -10.0)
+    np.testing.assert_array_equal(term.upper[hips], 10.0)
 
     wam = robots["wam"]
     a_max = 10.0
