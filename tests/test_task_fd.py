@@ -514,9 +514,6 @@ def check_contact_pair(biped: RobotModel, rng: np.random.Generator) -> None:
                          f"point_contact pair: {site}")
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "point_contact.consistent_rhs builds the whole foot's b_g with the K_c of whichever contact "
-    "computes first and caches it for its siblings: a toe with its own kc gets the heel's"))
 def test_point_contact_pair_uses_each_contacts_own_kc(robots) -> None:
     """b_g = P [−J̇_h v − K_h J_h v; −J̇_t v − K_t J_t v], P the projector onto range(J_g)."""
     biped = robots["planar_biped"]

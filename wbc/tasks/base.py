@@ -95,6 +95,8 @@ class Contact:
     fz_min: float = 0.0
     fz_max: float = np.inf
     active: bool = True
+    #: K_c [1/s] of the contact's acceleration rows, a_c = −J̇_c v − K_c J_c v
+    kc: float = 10.0
 
 
 class VariableLayout:

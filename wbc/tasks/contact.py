@@ -123,9 +123,8 @@ class PointContactTask(Task):
                              f"({release_at})")
         self.frame = frame
         self.contact = Contact(name=name, frame=frame, friction=float(friction),
-                               fz_min=float(fz_min), fz_max=float(fz_max))
+                               fz_min=float(fz_min), fz_max=float(fz_max), kc=float(kc))
         self.fz_min_nominal, self.fz_max_nominal = float(fz_min), float(fz_max)
-        self.kc = float(kc)
         self.inscribed = bool(inscribed)
         self._release: tuple[float, float] | None = None
         self._made_at: float | None = None
@@ -136,6 +135,11 @@ class PointContactTask(Task):
             release_at, float(release_duration), contact_at)
         self._scheduled_release_done = False
         self._scheduled_contact_done = False
+
+    @property
+    def kc(self) -> float:
+        """K_c [1/s] of the acceleration rows (the contact's, `Contact.kc`)."""
+        return self.contact.kc
 
     def initialize(self, model: RobotModel, q0: np.ndarray) -> None:
         model.frame_id(self.frame)
@@ -253,7 +257,7 @@ class PointContactTask(Task):
             task_J = model.frame_jacobian(c.frame)[:3]
             zero = _cached_zero_rows(cache, c.frame, task_J)
             drift = model.frame_drift(c.frame)[:3]
-            rhs = -drift - self.kc * (task_J @ model.v)
+            rhs = -drift - c.kc * (task_J @ model.v)  # each contact's own K_c
             if zero.any():
                 task_J, rhs = task_J[~zero], rhs[~zero]
             spans[c.name] = slice(start, start + rhs.shape[0])

@@ -266,12 +266,6 @@ struct Contacts {
   void update(Robot& robot, const Eigen::Ref<const Vec>& v) {
     const int nv = robot.model.nv;
     for (ContactGroup& g : groups) {
-      double kc = 0.0;  // the group's first active contact computes it (consistent_rhs)
-      for (int i : g.members)
-        if (sites[i].active) {
-          kc = sites[i].kc;
-          break;
-        }
       int rows = 0, pinned = 0;
       for (int i : g.members) {
         ContactSite& c = sites[i];
@@ -295,7 +289,7 @@ struct Contacts {
         ContactSite& c = sites[i];
         if (!c.active) continue;
         FrameSlot& f = robot.frame(c.slot);
-        const Eigen::Vector3d rhs = -f.drift.head<3>() - kc * (f.J.topRows<3>() * v);
+        const Eigen::Vector3d rhs = -f.drift.head<3>() - c.kc * (f.J.topRows<3>() * v);
         for (int a = 0; a < 3; ++a)
           if (!c.zero[a]) {
             g.Jg.row(r) = f.J.row(a);
