@@ -170,15 +170,18 @@ def table(rows: list[list[str]], header: list[str]) -> str:
 
 
 def metrics_table(result: RunResult) -> str:
-    """Expectations first (metric | value | threshold | PASS/FAIL), then every other metric."""
+    """Expectations first (metric | value | threshold | PASS/FAIL), then every other metric
+    (of the fallbacks by kind, those taken)."""
     rows = []
     for c in result.checks:
         rows.append([c.expectation.metric, fmt(c.value), c.expectation.describe(),
                      "PASS" if c.passed else "FAIL"])
     checked = {c.expectation.metric for c in result.checks}
     for name, value in result.metrics.items():
-        if name not in checked:
-            rows.append([name, fmt(value), "", ""])
+        if name in checked or (name.startswith("fallbacks.") and name != "fallbacks.total"
+                               and value == 0):
+            continue
+        rows.append([name, fmt(value), "", ""])
     return table(rows, ["metric", "value", "threshold", "result"])
 
 

@@ -25,6 +25,15 @@ runs on the repaired readings (a rejected sample is held). A hold that lasts too
 readings unusable: the step is not solved (guard 1 above, the safe torque); missed deadlines on
 ``safe_mode_after`` consecutive steps latch safe mode.
 
+**Fallbacks**, counted per run in `Controller.fallbacks` (reset by `initialize`) and listed per
+step in `ControlOutput.fallbacks`, by kind (`FALLBACKS`): ``handed_over`` (a compiled step run
+again by the Python path), ``pinned_retry`` (a hierarchy level solved again without its pinned
+rows), ``solver_retry`` (ProxSuite again, cold, with tightened infeasibility tests),
+``solver_fallback`` (a QP handed to DAQP), ``partial`` (a hierarchy's failed level: the levels
+above it kept), ``safe`` (the safe torque of a failed step), ``safe_mode_steps`` (the safe torque
+of latched safe mode). A fault-free run has none: a scenario checks ``fallbacks.total`` ≤ 0
+unless it bounds it itself (`wbc.scenario`).
+
 Backends (``backend``): ``"python"`` runs the step above in Python; ``"compiled"`` runs it in one
 C++ call (`wbc.compiled`: the same terms and torques in 15–20 µs instead of 250–500 µs on a
 7-DOF arm) for the stacks it covers, and refuses the others at `initialize` with the reason. A
@@ -50,6 +59,9 @@ log = logging.getLogger("wbc.controller")
 
 #: how a step is computed: in Python, or in one C++ call (`wbc.compiled`)
 BACKENDS = ("python", "compiled")
+#: the kinds of fallback a step can take (module docstring), the keys of `Controller.fallbacks`
+FALLBACKS = ("handed_over", "pinned_retry", "solver_retry", "solver_fallback", "partial", "safe",
+             "safe_mode_steps")
 
 
 @dataclass
@@ -64,6 +76,8 @@ class ControlOutput:
     timing_us: dict[str, float] = field(default_factory=dict)
     #: the sensor monitor's events at this step (`wbc.monitor.EVENTS`)
     events: tuple[str, ...] = ()
+    #: the fallbacks taken at this step, in order (`FALLBACKS`; empty on a normal step)
+    fallbacks: tuple[str, ...] = ()
 
 
 class Controller:
@@ -105,6 +119,9 @@ class Controller:
         self._model_behind: tuple[np.ndarray, np.ndarray] | None = None
         #: steps at which each sensor-monitor event was raised, by name
         self.events: dict[str, int] = {}
+        #: fallbacks taken since `initialize`, by kind (every key of `FALLBACKS`)
+        self.fallbacks: dict[str, int] = dict.fromkeys(FALLBACKS, 0)
+        self._step_fallbacks: list[str] = []  # those of the step in progress
         self.monitor: SensorMonitor | None = None
         self._late_streak = 0
         if monitor:
@@ -127,6 +144,7 @@ class Controller:
             task.initialize(self.model, q0)
         self._last_finite = (np.asarray(q0, float).copy(), np.zeros(self.model.nv))
         self.events = {}
+        self.fallbacks = dict.fromkeys(FALLBACKS, 0)
         self._late_streak = 0
         if self.monitor is not None:
             self.monitor.reset(q0)
@@ -163,9 +181,11 @@ class Controller:
         """One control step at time t (the sample's timestamp [s]) from the measured state and
         sensor readings (by name); ``clock``: when the step started (default t), for the
         deadline test of the sensor monitor."""
+        if self._step_fallbacks:
+            self._step_fallbacks = []
         monitor = self.monitor
         if monitor is None:
-            return self._step(t, q, v, sensors)
+            return self._with_fallbacks(self._step(t, q, v, sensors))
         seen = monitor.inspect(t, q, v, sensors or {}, clock)
         for name in seen.events:
             self.events[name] = self.events.get(name, 0) + 1
@@ -183,6 +203,16 @@ class Controller:
         x = out.solution.x if out.solution is not None else None
         monitor.sent(out.tau, x[self.layout.dv] if x is not None else None)
         out.events = seen.events
+        return self._with_fallbacks(out)
+
+    def _fallback(self, kind: str) -> None:
+        """Count a fallback of the step in progress (a key of `FALLBACKS`)."""
+        self.fallbacks[kind] += 1
+        self._step_fallbacks.append(kind)
+
+    def _with_fallbacks(self, out: ControlOutput) -> ControlOutput:
+        if self._step_fallbacks:
+            out.fallbacks = tuple(self._step_fallbacks)
         return out
 
     def _step(self, t: float, q: np.ndarray, v: np.ndarray,
@@ -218,6 +248,8 @@ class Controller:
 
         solution = self.formulation.solve(model, self.layout, terms)
         t_solve = time.perf_counter()
+        for kind in solution.fallbacks:
+            self._fallback(kind)
         for note in solution.notes:
             log.warning("step %d: %s", self.step_count, note)
 
@@ -227,6 +259,7 @@ class Controller:
         fallback = None
         if not solution.ok:
             fallback = "partial"
+            self._fallback(fallback)
             self._count_failure(f"{solution.status} (kept {solution.levels_solved} levels)")
         else:
             self.consecutive_failures = 0
@@ -267,6 +300,7 @@ class Controller:
         """Count a step the kernel gives to the Python path, by cause, and give the Python
         tasks the state the kernel advanced."""
         self.compiled.sync_tasks()
+        self._fallback("handed_over")
         handed_over = self.compiled.handed_over
         handed_over[cause] = handed_over.get(cause, 0) + 1
 
@@ -305,6 +339,7 @@ class Controller:
 
     def _safe(self, t_start: float, cause: str, *marks: float,
               solution: Solution | None = None) -> ControlOutput:
+        self._fallback("safe_mode_steps" if self.safe_mode else "safe")
         self._count_failure(cause)
         tau = self.safe_torque()
         if not np.all(np.isfinite(tau)):  # cannot happen with a finite last state; be sure

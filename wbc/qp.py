@@ -7,7 +7,9 @@ created once per problem shape, then updated and warm-started from the previous 
 while the shape is unchanged. ``daqp`` calls DAQP's own API too. Any other name is a solver of
 `qpsolvers` (``osqp``, ``quadprog``, …), called through `qpsolvers.solve_problem`. Every
 solve's status is checked; a failure is returned, never raised, so that the controller can fall
-back.
+back. A solve that needed a second attempt says so in `QPResult.fallbacks` (``solver_retry``:
+ProxSuite again, cold, with tightened infeasibility tests; ``solver_fallback``: handed to
+DAQP), whether or not it then succeeded; the controller counts them (`wbc.controller`).
 """
 
 from __future__ import annotations
@@ -26,10 +28,12 @@ class QPResult:
     ok: bool
     status: str
     iterations: int = 0
+    #: the second attempts this solve made, in order (``solver_retry``, ``solver_fallback``)
+    fallbacks: tuple[str, ...] = ()
 
     @classmethod
-    def failure(cls, status: str) -> QPResult:
-        return cls(x=None, ok=False, status=status)
+    def failure(cls, status: str, fallbacks: tuple[str, ...] = ()) -> QPResult:
+        return cls(x=None, ok=False, status=status, fallbacks=fallbacks)
 
 
 class QPSolver:
@@ -109,9 +113,11 @@ class ProxSuiteSolver(QPSolver):
             self._qp.update(H, g, A, b, C, l, u)
         self._qp.solve()
         status = self._qp.results.info.status
+        fallbacks: tuple[str, ...] = ()
         if status != proxqp.QPSolverOutput.PROXQP_SOLVED:
             self._shape = None  # start cold next time
             if status != proxqp.QPSolverOutput.PROXQP_MAX_ITER_REACHED:
+                fallbacks = ("solver_retry",)
                 # ProxSuite's infeasibility tests (thresholds 1e-4) misfire on feasible
                 # problems with nearly degenerate rows; retry once, cold, with them tightened
                 # (a solve out of iterations goes straight to the exact fallback instead)
@@ -125,15 +131,20 @@ class ProxSuiteSolver(QPSolver):
         if status != proxqp.QPSolverOutput.PROXQP_SOLVED:
             failure = str(status).split(".")[-1]
             if self._fallback is None:
-                return QPResult.failure(failure)
+                return QPResult.failure(failure, fallbacks)
+            fallbacks += ("solver_fallback",)
             result = self._fallback._solve(H, g, A, b, C, l, u)
-            return result if result.ok else QPResult.failure(f"{failure}; DAQP: {result.status}")
+            if not result.ok:
+                return QPResult.failure(f"{failure}; DAQP: {result.status}", fallbacks)
+            result.fallbacks = fallbacks
+            return result
         info = self._qp.results.info
         x = self._qp.results.x.copy()
         if not np.all(np.isfinite(x)):
             self._shape = None
-            return QPResult.failure("non-finite solution")
-        return QPResult(x=x, ok=True, status="solved", iterations=int(info.iter))
+            return QPResult.failure("non-finite solution", fallbacks)
+        return QPResult(x=x, ok=True, status="solved", iterations=int(info.iter),
+                        fallbacks=fallbacks)
 
 
 class DaqpSolver(QPSolver):

@@ -19,15 +19,42 @@ SCHEMA = "wbc.results/1"
 PACKAGES = ("wbc", "numpy", "pin", "proxsuite", "qpsolvers", "mujoco", "rerun-sdk", "ray")
 
 
+def _version(name: str) -> str | None:
+    try:
+        return metadata.version(name)
+    except metadata.PackageNotFoundError:
+        return None
+
+
 def versions() -> dict[str, str | None]:
     """Installed versions of wbc and of the packages it runs on (None: not installed)."""
     out: dict[str, str | None] = {"python": platform.python_version()}
     for name in PACKAGES:
-        try:
-            out[name] = metadata.version(name)
-        except metadata.PackageNotFoundError:
-            out[name] = None
+        out[name] = _version(name)
     return out
+
+
+def solver_path(controller: Any, formulation: str, solver: str) -> dict[str, Any]:
+    """How a run's steps were computed: the backend its controller ran (``compiled`` when the
+    kernel was built, else ``python``; a compiled step the kernel did not solve is counted in
+    ``fallbacks.handed_over``), the formulation and QP solver, the versions of the packages on
+    that path, and for the compiled backend the kernel's build (instruction set, compiler)."""
+    packages = ["wbc", "pin", "proxsuite", "daqp"]
+    if solver not in ("proxsuite", "daqp"):
+        packages.append("qpsolvers")
+    path: dict[str, Any] = {
+        "backend": "compiled" if controller.compiled is not None else "python",
+        "formulation": formulation,
+        "solver": solver,
+        "versions": {name: _version(name) for name in packages},
+    }
+    if controller.compiled is not None:
+        from wbc.compiled import kernel_module
+
+        kernel = kernel_module()
+        path["kernel"] = {"instruction_set": getattr(kernel, "instruction_set", None),
+                          "compiler": getattr(kernel, "compiler", None)}
+    return path
 
 
 def _num(x: Any) -> float | None:
@@ -63,6 +90,10 @@ def run_record(outcome: Any) -> dict[str, Any]:
             for c in r.checks
         ],
         "solver_failures": int(m.get("solver.failures", 0)),
+        "solver_path": solver_path(sc.controller, r.formulation, r.solver),
+        # the fallbacks the controller took, by kind (`wbc.controller.FALLBACKS`), and their sum
+        "fallbacks": {k.removeprefix("fallbacks."): int(v) for k, v in m.items()
+                      if k.startswith("fallbacks.") and math.isfinite(v)},
         # the sensor monitor's events (steps raising each), and the faults' detection
         "events": {k.removeprefix("events."): int(v) for k, v in m.items()
                    if k.startswith("events.") and math.isfinite(v)},

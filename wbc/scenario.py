@@ -21,6 +21,11 @@ Metrics (names as used under ``expect:`` in a scenario file):
 - ``events.<name>``, ``events.total``: steps at which the sensor monitor raised each event
   (`wbc.monitor.EVENTS`), and steps with any; a run without faults is checked for
   ``events.total`` ≤ 0 unless its file bounds it itself (zero false positives);
+- ``fallbacks.<kind>``, ``fallbacks.total``: the fallbacks the controller took, by kind
+  (`wbc.controller.FALLBACKS`: ``handed_over``, ``pinned_retry``, ``solver_retry``,
+  ``solver_fallback``, ``partial``, ``safe``, ``safe_mode_steps``), and their sum; a run without
+  faults is checked for ``fallbacks.total`` ≤ 0 unless its file bounds it itself (nothing
+  handed to a second attempt unseen);
 - with faults (`wbc.faults`): ``faults.detection_latency_ms`` (the largest over the faults of the
   time from a fault's first sample to the first event in [start, end + 0.1 s]; NaN if a fault
   raised none), ``faults.undetected`` (faults with no event there), ``faults.false_positives``
@@ -42,7 +47,7 @@ from typing import Any
 
 import numpy as np
 
-from wbc.controller import Controller
+from wbc.controller import FALLBACKS, Controller
 from wbc.model import RobotModel
 from wbc.monitor import EVENTS
 from wbc.sim import Disturbance, Plant
@@ -262,12 +267,13 @@ def simulate(scenario: Scenario, rec: Recorder, on_step: StepHook | None = None,
         readings = plant.sensor_readings(sensor_names, t)
         timing = plant.faults.timing(t) if faults else None
         events: tuple[str, ...] = ()
+        fallbacks: tuple[str, ...] = ()
         if timing == "step_skipped" and out is not None:
             tau = sent  # no step: the plant holds the last torque
         else:
             late = timing == "step_late"
             out = controller.step(t, q, v, readings, clock=t + dt if late else t)
-            events = out.events
+            events, fallbacks = out.events, out.fallbacks
             if late and sent is not None:  # its torque reaches the plant one period later
                 tau, pending = (sent if pending is None else pending), out.tau
             else:
@@ -287,6 +293,7 @@ def simulate(scenario: Scenario, rec: Recorder, on_step: StepHook | None = None,
         rec.put("events", float(len(events)))
         for name in EVENTS:
             rec.put(f"event.{name}", 1.0 if name in events else 0.0)
+        rec.put("fallbacks", _fallback_counts(fallbacks))
         for task in tracked:
             for component, value in task.tracking_errors(truth, t).items():
                 rec.put(f"{task.name}.{component}", value)
@@ -312,8 +319,10 @@ def run(scenario: Scenario, on_step: StepHook | None = None,
     metrics = compute_metrics(series, model, 0.0, scenario.metric_providers)
     checks = []
     expectations = list(scenario.expectations)
-    if not scenario.plant.faults and not any(e.metric == "events.total" for e in expectations):
-        expectations.append(Expectation("events.total", max=0.0))  # no false positive
+    if not scenario.plant.faults:
+        for default in ("events.total", "fallbacks.total"):  # no false positive, no fallback
+            if not any(e.metric == default for e in expectations):
+                expectations.append(Expectation(default, max=0.0))
     for e in expectations:
         value = compute_metrics(series, model, e.after_s,
                                 scenario.metric_providers).get(e.metric, math.nan)
@@ -357,6 +366,11 @@ def compute_metrics(series: dict[str, np.ndarray], model: RobotModel, after_s: f
             out[f"events.{name}"] = float(np.sum(series[f"event.{name}"][sel]))
     if "events" in series:
         out["events.total"] = float(np.sum(series["events"][sel] > 0))
+    if "fallbacks" in series:
+        taken = np.sum(series["fallbacks"][sel], axis=0)
+        for kind, count in zip(FALLBACKS, taken, strict=True):
+            out[f"fallbacks.{kind}"] = float(count)
+        out["fallbacks.total"] = float(np.sum(taken))
     out.update(_fault_metrics(series))
     out["controller.safe_mode"] = float(np.max(series["safe_mode"][sel], initial=0.0))
     out["osc.clipped_steps"] = float(np.sum(series["clipped"][sel] > 0))
@@ -403,6 +417,16 @@ def _fault_metrics(series: dict[str, np.ndarray]) -> dict[str, float]:
     return {"faults.detection_latency_ms": max(latencies) if not undetected else math.nan,
             "faults.undetected": float(undetected),
             "faults.false_positives": float(np.sum(flagged & ~inside))}
+
+
+_NO_FALLBACK = np.zeros(len(FALLBACKS))
+
+
+def _fallback_counts(fallbacks: tuple[str, ...]) -> np.ndarray:
+    """How many of each kind of `FALLBACKS` a step's list holds."""
+    if not fallbacks:
+        return _NO_FALLBACK
+    return np.array([fallbacks.count(kind) for kind in FALLBACKS], dtype=float)
 
 
 def _rms(v: np.ndarray) -> float:

@@ -215,15 +215,20 @@ class Solution:
     conflicts: list = field(default_factory=list)
     #: task-space directions damped at this step (`SingularityDamping`), over all tasks
     damped: int = 0
+    #: the second attempts made inside the solve, in order: ``solver_retry`` and
+    #: ``solver_fallback`` (`wbc.qp.QPResult.fallbacks`), ``pinned_retry`` (a hierarchy level
+    #: solved again without its pinned rows, `wbc.formulations.hierarchical`)
+    fallbacks: list[str] = field(default_factory=list)
 
 
-def infeasible(status: str, terms: StackTerms, layout: VariableLayout) -> Solution:
+def infeasible(status: str, terms: StackTerms, layout: VariableLayout,
+               fallbacks: list[str] | tuple[str, ...] = ()) -> Solution:
     """A failed Solution whose status names the conflicting hard constraints."""
     from wbc.formulations.diagnosis import describe, diagnose
 
     conflicts = diagnose([(task.name, term) for task, term in terms.hard], layout.n)
     return Solution(tau=None, x=None, ok=False, status=f"{status}; {describe(conflicts)}",
-                    conflicts=conflicts)
+                    conflicts=conflicts, fallbacks=list(fallbacks))
 
 
 class Formulation:

@@ -23,7 +23,8 @@ are found exactly: a row i active at z = 0 (sense σ_i, σ_i c_i z ≥ 0 near 0)
 equality on the whole feasible set iff some λ ≥ 0 gives σ_i c_i + Σ_{j≠i} λ_j σ_j c_j = 0
 (Stiemke's alternative over the tangent cone at 0; a non-negative least-squares residual
 of zero). When the solver refuses a level, those rows are eliminated like equalities
-(Z ← Z null(C_pinned Z)) and the level is solved again (counted in ``pinned_retries``).
+(Z ← Z null(C_pinned Z)) and the level is solved again (reported as ``pinned_retry`` in
+`Solution.fallbacks`, with the solvers' own second attempts).
 Nothing changes in exact arithmetic (every feasible z already has C_pinned Z z = 0), but the
 rows' activity is decided to a tolerance, so this is a retry and not every solve's first
 step: done before every solve, pinning rows that were only nearly active made
@@ -109,8 +110,8 @@ class HierarchicalQP(Formulation):
         super().__init__(metric, singularity)
         self._solver_factory = solver_factory
         self._solvers: list[QPSolver] = []
-        #: levels solved again without their pinned rows after the solver refused them
-        self.pinned_retries = 0
+        #: the second attempts of the solve in progress (`Solution.fallbacks`)
+        self._fallbacks: list[str] = []
 
     def _solver(self, k: int) -> QPSolver:
         while len(self._solvers) <= k:
@@ -119,6 +120,7 @@ class HierarchicalQP(Formulation):
 
     def solve(self, model: RobotModel, layout: VariableLayout, terms: StackTerms) -> Solution:
         n = layout.n
+        self._fallbacks = fallbacks = []
         A0, b0, _ = stack_rows([t for _, t in terms.hard if t.equality], n)
         C, l, u = stack_rows([t for _, t in terms.hard if not t.equality], n)
         if A0.shape[0]:
@@ -143,14 +145,14 @@ class HierarchicalQP(Formulation):
             if result is None:
                 status = f"level {k + 1} failed: {self._last_status}"
                 if solved == 0:
-                    return infeasible(status, terms, layout)
+                    return infeasible(status, terms, layout, fallbacks)
                 break
             x0, Z, C, l, u, handed_down = result
             damped += handed_down[0].shape[0]
             solved += 1
         tau = torques_from_solution(model, layout, x0, terms.bias)
         return Solution(tau=tau, x=x0, ok=solved == len(terms.levels), status=status,
-                        levels_solved=solved, damped=damped)
+                        levels_solved=solved, damped=damped, fallbacks=fallbacks)
 
     def _solve_level(self, k, model, layout, level, x0, Z, C, l, u, handed_down,
                      restricted: bool = False):
@@ -203,13 +205,14 @@ class HierarchicalQP(Formulation):
         else:
             result = self._solver(k).solve(H, g, np.zeros((0, nz)), np.zeros(0),
                                            Cz, lz, uz)
+            self._fallbacks += result.fallbacks
             if not result.ok and k > 0 and not restricted and C.shape[0]:
                 # a solver that refused a degenerate vertex: the level again without the rows
                 # pinned at z = 0 (the same QP in exact arithmetic; module docstring)
                 offset = C @ x0
                 pinned = pinned_rows(C @ Z, l - offset, u - offset)
                 if pinned.size:
-                    self.pinned_retries += 1
+                    self._fallbacks.append("pinned_retry")
                     P = C[pinned] @ Z  # (may have more rows than columns: by the SVD)
                     sv, Vt = np.linalg.svd(P)[1:]
                     rank = int(np.sum(sv > RANK_TOLERANCE * max(sv[0], 1.0)))

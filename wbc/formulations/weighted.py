@@ -80,7 +80,8 @@ class WeightedQP(Formulation):
         H = regularize(H)
         result = self.solver.solve(H, g, A, b, C, l, u)
         if not result.ok:
-            return infeasible(f"QP failed ({result.status})", terms, layout)
+            return infeasible(f"QP failed ({result.status})", terms, layout, result.fallbacks)
         tau = torques_from_solution(model, layout, result.x, terms.bias)
         return Solution(tau=tau, x=result.x, ok=True, status="solved",
-                        levels_solved=len(terms.levels), damped=damped)
+                        levels_solved=len(terms.levels), damped=damped,
+                        fallbacks=list(result.fallbacks))
