@@ -35,6 +35,7 @@ from wbc.compiled import NotCompilableError
 from wbc.controller import BACKENDS, Controller
 from wbc.errors import WbcError
 from wbc.formulations import (
+    DEFAULT_FORMULATION,
     FORMULATIONS,
     SINGULARITY_THRESHOLD,
     SingularityDamping,
@@ -966,7 +967,8 @@ def _build_scenario(doc: Node, name: str, quick: bool = False,
         raise doc.child("robot").error(str(exc)) from None
 
     ctrl = doc.child("controller").mapping(CONTROLLER_KEYS) if doc.has("controller") else None
-    formulation = _opt(ctrl, "formulation", lambda n: n.string(FORMULATIONS), "hierarchical")
+    formulation = _opt(ctrl, "formulation", lambda n: n.string(FORMULATIONS),
+                       DEFAULT_FORMULATION)
     solver = _opt(ctrl, "solver", lambda n: n.string(available_solvers()), "proxsuite")
     rate = _opt(ctrl, "rate_hz", lambda n: n.number(0.0, strict_min=True), 1000.0)
     metric = _opt(ctrl, "metric", lambda n: n.string(("dynamic", "kinematic")), "dynamic")

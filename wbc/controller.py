@@ -138,6 +138,16 @@ class Controller:
                 return t
         raise KeyError(f"no task {name!r}; the stack has: {', '.join(t.name for t in self.tasks)}")
 
+    def tracking_errors(self, t: float) -> dict[str, dict[str, float]]:
+        """The tracking errors of every task that has them, by task name, at the state of the
+        last step against the references at time t [s] (e.g. a frame task's ``position`` [m]
+        and ``orientation`` [rad], a posture's ``joint`` [rad]: their ``tracking_errors``).
+
+        They judge the state the controller was given (the measured one), not the truth."""
+        model = self.updated_model()
+        return {task.name: task.tracking_errors(model, t) for task in self.tasks
+                if hasattr(task, "tracking_errors")}
+
     def initialize(self, q0: np.ndarray) -> None:
         """Give every task the initial configuration (targets 'initial', held poses)."""
         for task in self.tasks:

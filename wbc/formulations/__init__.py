@@ -13,6 +13,8 @@ from wbc.formulations.weighted import WeightedQP
 from wbc.qp import make_solver
 
 FORMULATIONS = ("weighted", "hierarchical", "osc")
+#: the formulation of a scenario or `wbc.load_controller` that names none
+DEFAULT_FORMULATION = "hierarchical"
 
 
 def make_formulation(name: str, solver: str = "proxsuite", metric: str = "dynamic",
@@ -33,5 +35,5 @@ def make_formulation(name: str, solver: str = "proxsuite", metric: str = "dynami
     raise ValueError(f"unknown formulation {name!r}; expected one of {', '.join(FORMULATIONS)}")
 
 
-__all__ = ["FORMULATIONS", "SINGULARITY_THRESHOLD", "AnalyticOSC", "Formulation", "HierarchicalQP",
+__all__ = ["DEFAULT_FORMULATION", "FORMULATIONS", "SINGULARITY_THRESHOLD", "AnalyticOSC", "Formulation", "HierarchicalQP",
            "SingularityDamping", "Solution", "StackTerms", "WeightedQP", "make_formulation"]
