@@ -35,5 +35,6 @@ def make_formulation(name: str, solver: str = "proxsuite", metric: str = "dynami
     raise ValueError(f"unknown formulation {name!r}; expected one of {', '.join(FORMULATIONS)}")
 
 
-__all__ = ["DEFAULT_FORMULATION", "FORMULATIONS", "SINGULARITY_THRESHOLD", "AnalyticOSC", "Formulation", "HierarchicalQP",
-           "SingularityDamping", "Solution", "StackTerms", "WeightedQP", "make_formulation"]
+__all__ = ["DEFAULT_FORMULATION", "FORMULATIONS", "SINGULARITY_THRESHOLD", "AnalyticOSC",
+           "Formulation", "HierarchicalQP", "SingularityDamping", "Solution", "StackTerms",
+           "WeightedQP", "make_formulation"]

@@ -252,8 +252,9 @@ def pinned_rows(C: np.ndarray, l: np.ndarray, u: np.ndarray) -> np.ndarray:
     """
     from scipy.optimize import nnls
 
-    lower = np.flatnonzero(l >= -ACTIVE_TOLERANCE * np.maximum(1.0, np.abs(l)))
-    upper = np.flatnonzero(u <= ACTIVE_TOLERANCE * np.maximum(1.0, np.abs(u)))
+    # (an infinite side is never active: −∞ ≥ −tol·∞ must not count)
+    lower = np.flatnonzero(np.isfinite(l) & (l >= -ACTIVE_TOLERANCE * np.maximum(1.0, np.abs(l))))
+    upper = np.flatnonzero(np.isfinite(u) & (u <= ACTIVE_TOLERANCE * np.maximum(1.0, np.abs(u))))
     rows = np.concatenate([lower, upper])
     if rows.size < 2:
         return np.zeros(0, dtype=int)
