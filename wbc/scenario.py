@@ -238,7 +238,8 @@ def simulate(scenario: Scenario, rec: Recorder, on_step: StepHook | None = None,
     """The closed loop of `run`, writing each control step into ``rec``; its wall time [s].
 
     Per step k (t = k Δt): sense, ``controller.step``, apply τ, judge the plant's true state
-    (``rec.put`` of t, q, τ, |τ|/limit, ok, safe mode, clipping, step time, every tracked
+    (``rec.put`` of t, q, τ, |τ|/limit, ok, safe mode, clipping, step time, the step's
+    events and fallbacks (counts by kind, `FALLBACKS` order), every tracked
     task's errors, every metric provider's series), ``on_step``, advance the plant, then
     ``rec.next()``. ``rec`` decides what is kept: `Recorder` keeps every step; a recorder whose
     ``next`` reduces and reuses a bounded buffer (`wbc.soak`) keeps memory flat.
