@@ -41,6 +41,13 @@ variants:
   hierarchical:
     controller: {formulation: hierarchical}
     overrides: {torso: {level: 1, weight: 1.0}}
+    expect:
+      # second attempts inside the Python path's hierarchy: measured 307 in 7 s on AMD EPYC,
+      # 278 QPs given to DAQP after ProxSuite ran out of iterations and 29 cold ProxSuite
+      # retries; the compiled hierarchy needs none (variant hierarchical_compiled: 0). The
+      # counts follow the solver's rounding (they differed by a few between identical runs
+      # here): the bound is twice the measured count.
+      fallbacks.total: {max: 600}
   # the same controllers in one C++ call per step (wbc/compiled), releases and touchdowns
   # included: the same thresholds
   compiled: {controller: {backend: compiled}}

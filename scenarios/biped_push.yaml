@@ -32,23 +32,33 @@ expect:
   contacts.feet_lost_steps: {max: 0}
   contacts.falls: {max: 0}
   solver.failures: {max: 0}
+  # second attempts inside the Python path's hierarchy after the push: measured 50 in 3.8 s on
+  # AMD EPYC, 46 QPs given to DAQP after ProxSuite ran out of iterations and 4 cold ProxSuite
+  # retries; the compiled path, the weighted QP and the backward push need none (their
+  # variants: 0). The counts follow the solver's rounding: the bound is twice the measured.
+  fallbacks.total: {max: 100}
 variants:
   backward:
     disturbances:
       - {body: torso, start: 0.5, duration: 0.1, force: [-16.0, 0.0, 0.0]}
+    expect: {fallbacks.total: {max: 0}}
   weighted:
     controller: {formulation: weighted}
     disturbances:
       - {body: torso, start: 0.5, duration: 0.1, force: [30.0, 0.0, 0.0]}
+    expect: {fallbacks.total: {max: 0}}
   weighted_backward:
     controller: {formulation: weighted}
     disturbances:
       - {body: torso, start: 0.5, duration: 0.1, force: [-40.0, 0.0, 0.0]}
+    expect: {fallbacks.total: {max: 0}}
   # the weighted push in one C++ call per step (wbc/compiled): the same thresholds
   weighted_compiled:
     controller: {formulation: weighted, backend: compiled}
     disturbances:
       - {body: torso, start: 0.5, duration: 0.1, force: [30.0, 0.0, 0.0]}
+    expect: {fallbacks.total: {max: 0}}
   # the hierarchical push (the default) in the kernel: the same thresholds
   compiled:
     controller: {backend: compiled}
+    expect: {fallbacks.total: {max: 0}}

@@ -47,13 +47,21 @@ expect:
   contacts.feet_lost_steps: {max: 0}
   contacts.falls: {max: 0}
   solver.failures: {max: 0}
+  # second attempts inside the Python path's hierarchy after the push: measured in 3.8 s on
+  # AMD EPYC 50 (46 QPs given to DAQP after ProxSuite ran out of iterations, 4 cold ProxSuite
+  # retries), 54 with noise, 51 with one period of delay (links_1.2 and combined: below);
+  # the compiled path and the backward push need none (their variants: 0). The counts follow
+  # the solver's rounding: the bound is twice the largest measured.
+  fallbacks.total: {max: 110}
 variants:
   # the same stack in one C++ call per step (wbc/compiled): the same thresholds
-  compiled: {controller: {backend: compiled}}
+  compiled:
+    controller: {backend: compiled}
+    expect: {fallbacks.total: {max: 0}}
   backward:
     # measured: CoM rms 2.6 mm, slip 0.56 mm
     disturbances: [{body: torso, start: 0.5, duration: 0.1, force: [-16.0, 0.0, 0.0]}]
-    expect: {com.position_rms_mm: {max: 4.0}}
+    expect: {com.position_rms_mm: {max: 4.0}, fallbacks.total: {max: 0}}
   noise:
     # measured: CoM rms 4.3 mm, 0.16-0.26 mm of noise-driven CoM motion after the push
     plant: {noise: {q: 1.0e-4, v: 1.0e-2}}
@@ -68,7 +76,9 @@ variants:
     # run); the fix is integral action in the CoM task (wbc/tasks/com.py has none). The CoM
     # threshold is that closed-form sag.
     plant: {mass_scale: 1.2}
-    expect: {com.position_max_mm: {max: 65.0, after_s: 2.6}, com.position_rms_mm: {max: 65.0}}
+    # fallbacks of the Python hierarchy: measured 6 (5 DAQP, 1 cold retry); twice that
+    expect: {com.position_max_mm: {max: 65.0, after_s: 2.6}, com.position_rms_mm: {max: 65.0},
+             fallbacks.total: {max: 12}}
   # links_0.8 (plant 20 % lighter) is not a variant here because it does not survive: the
   # model is 25 % heavier than the plant, so the first steps' contact forces lift the robot:
   # the CoM rises ~10 mm to straight knees and a foot leaves the floor at t ≈ 0.23 s, before
@@ -81,4 +91,6 @@ variants:
   combined:
     # links +20 %, encoder noise, one period of delay: as links_1.2 to 0.3 mm
     plant: {mass_scale: 1.2, noise: {q: 1.0e-4, v: 1.0e-2}, delay_steps: 1}
-    expect: {com.position_max_mm: {max: 65.0, after_s: 2.6}, com.position_rms_mm: {max: 65.0}}
+    # fallbacks of the Python hierarchy: measured 15 (8 DAQP, 7 cold retries); twice that
+    expect: {com.position_max_mm: {max: 65.0, after_s: 2.6}, com.position_rms_mm: {max: 65.0},
+             fallbacks.total: {max: 30}}

@@ -38,3 +38,8 @@ variants:
       tool.position_max_mm: {max: 10.0, after_s: 1.0}
       # the payload's moment on the light wrist (not part of the issue's goal)
       tool.orientation_rms_deg: {max: 5.0, after_s: 1.0}
+      # the Python path's hierarchy under the unmodelled payload: measured 151 in 6 s (56 in
+      # the regression's 3 s) on AMD EPYC, 147 cold ProxSuite retries after a misfired
+      # infeasibility test and 4 QPs given to DAQP; the compiled path needs none. The counts
+      # follow the solver's rounding: the bound is twice the measured count.
+      fallbacks.total: {max: 300}

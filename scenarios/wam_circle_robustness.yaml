@@ -97,28 +97,31 @@ variants:
     expect: {tool.position_rms_mm: {max: 0.35, after_s: 1.0},
              tool.position_max_mm: {max: 0.5, after_s: 1.0},
              tool.orientation_rms_deg: {max: 0.7, after_s: 1.0}}
+  # With 1-3 kg the Python path's hierarchy gives a few QPs to DAQP (ProxSuite out of
+  # iterations): measured 2, 4, 2 and 2 in 5 s on AMD EPYC for 1 kg, 2 kg, 3 kg and 3 kg PD;
+  # the compiled path none (the counts follow the solver's rounding: bound 10).
   payload_1kg:
     plant: {payload: {body: wam_link7, mass: 1.0, offset: [0.0, 0.0, 0.11]}}
     expect: {tool.position_rms_mm: {max: 0.65, after_s: 1.0},
              tool.position_max_mm: {max: 0.9, after_s: 1.0},
-             tool.orientation_rms_deg: {max: 1.3, after_s: 1.0}}
+             tool.orientation_rms_deg: {max: 1.3, after_s: 1.0}, fallbacks.total: {max: 10}}
   payload_2kg:
     plant: {payload: {body: wam_link7, mass: 2.0, offset: [0.0, 0.0, 0.11]}}
     expect: {tool.position_rms_mm: {max: 1.3, after_s: 1.0},
              tool.position_max_mm: {max: 2.2, after_s: 1.0},
-             tool.orientation_rms_deg: {max: 2.2, after_s: 1.0}}
+             tool.orientation_rms_deg: {max: 2.2, after_s: 1.0}, fallbacks.total: {max: 10}}
   payload_3kg:
     plant: {payload: {body: wam_link7, mass: 3.0, offset: [0.0, 0.0, 0.11]}}
     expect: {tool.position_rms_mm: {max: 2.3, after_s: 1.0},
              tool.position_max_mm: {max: 4.5, after_s: 1.0},
-             tool.orientation_rms_deg: {max: 3.0, after_s: 1.0}}
+             tool.orientation_rms_deg: {max: 3.0, after_s: 1.0}, fallbacks.total: {max: 10}}
   payload_3kg_pd:
     # the same without integral action: the weight's steady error m g / (Λ kp) remains
     plant: {payload: {body: wam_link7, mass: 3.0, offset: [0.0, 0.0, 0.11]}}
     overrides: {tool: {ki: 0.0}}
     expect: {tool.position_rms_mm: {min: 5.0, max: 10.0, after_s: 1.0},
              tool.position_max_mm: {max: 13.0, after_s: 1.0},
-             tool.orientation_rms_deg: {max: 3.2, after_s: 1.0}}
+             tool.orientation_rms_deg: {max: 3.2, after_s: 1.0}, fallbacks.total: {max: 10}}
   # ------------------------------------------------------------- joint friction
   # Viscous b: the motors' viscous friction reflected through the transmissions
   # (../shared/robot-parameters.md §1.11, derived from Barrett's motor data); Coulomb τ_c: not

@@ -23,7 +23,18 @@ expect:
   joints.range_violation_max_rad: {max: 0.001}
   torques.limit_ratio_max: {max: 1.0}
   solver.failures: {max: 0}
+  # second attempts inside the Python path's hierarchy, where many joint bounds are active
+  # together (degenerate rows): measured 788 in 5.5 s (590 in the regression's 3 s) on AMD
+  # EPYC, 508 cold ProxSuite retries after a misfired infeasibility test and 280 QPs given to
+  # DAQP after ProxSuite ran out of iterations; the compiled path and the weighted QP need
+  # none (their variants: 0). The counts follow the solver's rounding (they differed by a few
+  # between identical runs here): the bound is twice the measured count.
+  fallbacks.total: {max: 1600}
 variants:
-  weighted: {controller: {formulation: weighted}}
+  weighted:
+    controller: {formulation: weighted}
+    expect: {fallbacks.total: {max: 0}}
   # the hierarchical stack in one C++ call per step (wbc/compiled): the same thresholds
-  compiled: {controller: {backend: compiled}}
+  compiled:
+    controller: {backend: compiled}
+    expect: {fallbacks.total: {max: 0}}
