@@ -28,6 +28,11 @@ variants:
     controller: {formulation: osc}
     expect:
       osc.clipped_steps: {max: 0}
+  # the analytic OSC in the kernel (wbc/compiled/src/osc.cpp): the same thresholds
+  osc_compiled:
+    controller: {formulation: osc, backend: compiled}
+    expect:
+      osc.clipped_steps: {max: 0}
   payload_1kg:
     # an unmodelled 1 kg mass 5 cm beyond the flange, in the plant only
     # and stiffer tool gains: the steady error is the payload's weight over Λ K_p

@@ -36,3 +36,5 @@ variants:
   compiled: {controller: {backend: compiled}}
   weighted: {controller: {formulation: weighted}}
   osc: {controller: {formulation: osc}}
+  # the analytic OSC in the kernel (wbc/compiled/src/osc.cpp): the same thresholds
+  osc_compiled: {controller: {formulation: osc, backend: compiled}}

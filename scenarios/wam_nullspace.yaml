@@ -24,3 +24,5 @@ variants:
   # the same stack in one C++ call per step (wbc/compiled): the same thresholds
   compiled: {controller: {backend: compiled}}
   osc: {controller: {formulation: osc}}
+  # the analytic OSC in the kernel (wbc/compiled/src/osc.cpp): the same thresholds
+  osc_compiled: {controller: {formulation: osc, backend: compiled}}

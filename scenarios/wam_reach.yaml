@@ -35,3 +35,8 @@ variants:
     controller: {formulation: osc}
     expect:
       osc.clipped_steps: {max: 0}
+  # the analytic OSC in the kernel (wbc/compiled/src/osc.cpp): the same thresholds
+  osc_compiled:
+    controller: {formulation: osc, backend: compiled}
+    expect:
+      osc.clipped_steps: {max: 0}

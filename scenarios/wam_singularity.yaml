@@ -45,6 +45,11 @@ variants:
     controller: {formulation: osc}
     expect:
       osc.clipped_steps: {max: 0}
+  # the analytic OSC in the kernel (wbc/compiled/src/osc.cpp): the same thresholds
+  osc_compiled:
+    controller: {formulation: osc, backend: compiled}
+    expect:
+      osc.clipped_steps: {max: 0}
   # The wrist: from q5 = -π/2 (the J6 axis in the arm's plane) the orientation turns
   # about the J6 axis from q6 = 0.6 through 0 to -0.6 in 2 s. At q6 = 0, q5 = -π/2 the 6-D
   # Jacobian has rank 5 (the rotation about z5 × z6 is lost, and the elbow swivel cannot make
@@ -84,6 +89,23 @@ variants:
       torques.rate_max_Nm_per_s: {max: 600}
   wrist_osc:
     controller: {formulation: osc}
+    initial: {q: [0.0, 0.6, 0.0, 1.9, -1.5708, 0.6, 0.0]}
+    overrides: {posture: {target: [0.0, 0.6, 0.0, 1.9, -1.5708, 0.6, 0.0]}}
+    references:
+      tool:
+        type: pose_waypoints
+        points:
+          - {t: 0.0, position: initial, orientation: initial}
+          - {t: 2.0, position: [0.5934, 0.0344, 0.5208], orientation: {quat_wxyz: [-0.4113, 0.707, -0.5752, 0.0147]}}
+    duration: 3.0
+    expect:
+      tool.position_max_mm: {max: 0.1, after_s: 2.5}
+      tool.orientation_max_deg: {max: 0.1, after_s: 2.5}
+      torques.rate_max_Nm_per_s: {max: 600}
+      osc.clipped_steps: {max: 0}
+  # the same in the kernel: the same thresholds
+  wrist_osc_compiled:
+    controller: {formulation: osc, backend: compiled}
     initial: {q: [0.0, 0.6, 0.0, 1.9, -1.5708, 0.6, 0.0]}
     overrides: {posture: {target: [0.0, 0.6, 0.0, 1.9, -1.5708, 0.6, 0.0]}}
     references:

@@ -50,6 +50,11 @@ variants:
     controller: {formulation: osc}
     expect:
       osc.clipped_steps: {max: 0}
+  # the analytic OSC in the kernel (wbc/compiled/src/osc.cpp): the same thresholds
+  osc_compiled:
+    controller: {formulation: osc, backend: compiled}
+    expect:
+      osc.clipped_steps: {max: 0}
   observer_feedback:
     # no wrist F/T sensor: the force loop, the contact switch and the friction compensation read
     # the wrench from the joint torque sensors through the momentum observer (K_O = 200 /s)

@@ -889,8 +889,7 @@ def test_force_task_missing_reading_raises_as_python():
 def test_uncompilable_stacks_say_why(wam):
     q0 = wam.keyframe("ready")
     tasks = wam_stack(wam, q0)
-    for formulation, expected in ((make_formulation("osc"), "'osc'"),
-                                  (make_formulation("weighted", "daqp"), "solver 'daqp'"),
+    for formulation, expected in ((make_formulation("weighted", "daqp"), "solver 'daqp'"),
                                   (make_formulation("hierarchical", "daqp"), "solver 'daqp'")):
         c = Controller(wam, tasks, formulation, backend="compiled")
         with pytest.raises(NotCompilableError, match=expected):
@@ -915,7 +914,7 @@ def test_uncompilable_stacks_say_why(wam):
         Controller(wam, tasks, make_formulation("weighted"), backend="cuda")
 
 
-def test_yaml_backend_compiled_on_osc_names_the_key(tmp_path):
+def test_yaml_backend_compiled_on_daqp_names_the_key(tmp_path):
     text = WAM_CIRCLE.read_text()
     path = tmp_path / "wam_circle.yaml"
     text = text.replace("robot: robots/", f"robot: {ROOT}/robots/").replace(
@@ -924,10 +923,10 @@ def test_yaml_backend_compiled_on_osc_names_the_key(tmp_path):
     path.write_text(text + "\n")
     with pytest.raises(ConfigError) as err:
         load_scenario(path, settings=["controller.backend=compiled",
-                                      "controller.formulation=osc"])
+                                      "controller.solver=daqp"])
     message = str(err.value)
     assert str(path) in message and "controller.backend" in message
-    assert "formulation 'osc'" in message
+    assert "solver 'daqp'" in message
 
 
 def test_a_stale_kernel_is_refused(wam, monkeypatch):

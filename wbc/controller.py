@@ -250,14 +250,15 @@ class Controller:
         # the kernel's copy of the solved state (read-only views, copied when used)
         self._last_finite = self._model_behind = compiled.last_state
         self.consecutive_failures = 0
-        t_model, t_tasks, t_solve, damped, switched = compiled.info.tolist()
+        t_model, t_tasks, t_solve, damped, switched, clipped = compiled.info.tolist()
         if switched:  # a force task switched an axis between motion and force control
             compiled.mode_switched()
         tau = compiled.tau.copy()
         # positional (twice as fast as by keyword): Solution(tau, x, ok, status,
         # levels_solved, clipped, notes, conflicts, damped); ControlOutput(tau, ok, status,
         # fallback, levels_solved, solution, timing_us)
-        solution = Solution(tau, compiled.x.copy(), True, "solved", compiled.levels, 0, [], [],
+        x = None if compiled.x is None else compiled.x.copy()  # None: the analytic OSC's
+        solution = Solution(tau, x, True, "solved", compiled.levels, int(clipped), [], [],
                             int(damped))
         return ControlOutput(tau, True, "solved", None, compiled.levels, solution,
                              {"model": t_model, "tasks": t_tasks, "solve": t_solve,

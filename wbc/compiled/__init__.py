@@ -26,6 +26,10 @@ What it covers (anything else is refused with the reason, `NotCompilableError`):
 - a fixed, planar or free-flyer base, the weighted or the hierarchical QP with the ProxSuite
   solver, either metric, with the singularity damping (in the hierarchy every inequality at
   level 0);
+- the analytic OSC (`AnalyticOSC`, src/osc.cpp) on a fixed base without contacts: its task
+  levels, the posture at the lowest level as Nᵀ (M v̇* + h), the constant ``damping`` and the
+  singularity damping (the QPs' spectrum code), the force tasks' τ_F; inequality tasks ignored
+  (reported once, at the build), torques clipped and the clipped joints counted (``info``);
 - tasks ``frame_pose``, ``frame_position``, ``frame_orientation`` and ``swing_foot`` (world
   task axes; with their integral action), ``posture``, ``com``, ``angular_momentum``,
   ``joint_limits``, ``torque_limits``, ``contact_wrench``, ``contact_force_share``,
@@ -68,6 +72,7 @@ after changing one.
 
 from __future__ import annotations
 
+import logging
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, NamedTuple
@@ -586,12 +591,14 @@ class CompiledStep:
 
     def __init__(self, controller: Controller) -> None:
         from wbc.formulations.hierarchical import HierarchicalQP
+        from wbc.formulations.osc import AnalyticOSC
         from wbc.formulations.weighted import WeightedQP
         from wbc.qp import ProxSuiteSolver
 
         model, formulation = controller.model, controller.formulation
         problems = []
         hierarchical = isinstance(formulation, HierarchicalQP)
+        osc = isinstance(formulation, AnalyticOSC)
         solver = None
         if isinstance(formulation, WeightedQP):
             solver = formulation.solver
@@ -600,9 +607,13 @@ class CompiledStep:
             problems += [f"task {t.name!r}: an inequality at level {t.level} (the compiled "
                          "hierarchy keeps inequalities at level 0)"
                          for t in controller.tasks if t.level > 0 and t.is_constraint]
+        elif osc:
+            if model.base_kind != "fixed" or controller.layout.nf:
+                problems.append("formulation 'osc' on a floating base or with contacts (the "
+                                "analytic OSC is compiled for a fixed base without contacts)")
         else:
-            problems.append(f"formulation {formulation.name!r} (only 'weighted' and "
-                            "'hierarchical' are compiled)")
+            problems.append(f"formulation {formulation.name!r} (only 'weighted', "
+                            "'hierarchical' and 'osc' are compiled)")
         if solver is not None and not isinstance(solver, ProxSuiteSolver):
             problems.append(f"solver {solver.name!r} (only 'proxsuite' is compiled)")
         kernel = kernel_module().Kernel()
@@ -642,11 +653,19 @@ class CompiledStep:
             link()
         damping = formulation.singularity
         kernel.set_hierarchical(hierarchical)
+        kernel.set_osc(osc, formulation.damping if osc else 0.0)
+        settings = (solver.tolerance, solver.max_iter, solver.max_iter_inner) if solver else \
+            (1e-7, 50, 10)  # (the analytic OSC solves no QP)
         kernel.set_formulation(formulation.metric == "dynamic", damping.threshold,
                                damping.threshold if damping.max_damping is None
-                               else damping.max_damping,
-                               solver.tolerance, solver.max_iter, solver.max_iter_inner)
+                               else damping.max_damping, *settings)
         kernel.finalize()
+        if osc:  # AnalyticOSC._note_ignored, once, for the tasks the kernel ignores
+            for task in controller.tasks:
+                if task.is_constraint and task.name not in formulation.ignored:
+                    formulation.ignored.add(task.name)
+                    logging.getLogger("wbc.controller").warning(
+                        "analytic OSC ignores inequality task %r", task.name)
         offsets = np.array(kernel.joint_offsets()).reshape(-1, 2)
         expected = [(j.idx_q, j.idx_v) for j in list(model.pin_model.joints)[1:]]
         if kernel.nq != model.nq or kernel.nv != model.nv or \
@@ -659,6 +678,8 @@ class CompiledStep:
         #: (model, tasks, solve µs, damped directions) of the last step; (q, v) of the last
         #: solved step
         self.tau, self.x, self.info = kernel.outputs()
+        if osc:
+            self.x = None  # the analytic OSC has no decision variables (as AnalyticOSC's)
         self.last_state: tuple[np.ndarray, np.ndarray] = kernel.last_state()
         #: whether there is per-step work in Python (references, contacts, pushed state)
         self.syncs = bool(self._syncs or self._contacts)

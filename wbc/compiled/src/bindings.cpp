@@ -61,6 +61,7 @@ PYBIND11_MODULE(_kernel, m) {
       .def("set_elimination", &Kernel::set_elimination)
       .def("set_active_set_steps", &Kernel::set_active_set_steps)
       .def("set_hierarchical", &Kernel::set_hierarchical)
+      .def("set_osc", &Kernel::set_osc)
       .def_property_readonly("solver_calls", &Kernel::solver_calls)
       .def_property_readonly("failed_level", &Kernel::failed_level)
       .def_property_readonly("active_bounds", &Kernel::active_bounds)

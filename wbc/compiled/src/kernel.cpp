@@ -436,7 +436,15 @@ void Kernel::set_hierarchical(bool hierarchical) {
   qp_.reset();
 }
 
+void Kernel::set_osc(bool osc, double damping) {
+  use_osc_ = osc;
+  osc_.damping = damping;
+}
+
 void Kernel::finalize() {
+  if (use_osc_ && (!contacts_.sites.empty() || !robot_.unactuated.empty()))
+    throw std::invalid_argument("the analytic OSC is compiled for a fixed base without "
+                                "contacts");
   robot_.finalize();
   const int nv = robot_.model.nv;
   const int n = nv + 3 * int(contacts_.sites.size());  // x = [v̇; f_1; …; f_k]
@@ -492,12 +500,16 @@ void Kernel::finalize() {
       if (t->level == id) level.push_back(t.get());
     levels_.push_back(level);
   }
+  osc_levels_.assign(1, {});
+  for (auto& t : tasks_)
+    if (t->level == 0) osc_levels_[0].push_back(t.get());
+  osc_levels_.insert(osc_levels_.end(), levels_.begin(), levels_.end());
   x_ = Vec::Zero(n);
   q_in_ = q_last_ = dynamics::neutral(robot_.model);
   v_in_ = v_last_ = Vec::Zero(nv);
   tau_ = Vec::Zero(robot_.na());
   generalized_ = Vec::Zero(nv);
-  info_ = Vec::Zero(5);
+  info_ = Vec::Zero(6);
 }
 
 int Kernel::step(double t, double dt) {
@@ -505,7 +517,7 @@ int Kernel::step(double t, double dt) {
   ForceStateGuard force_state(force_tasks_);
   const int nv = robot_.model.nv;
   const Eigen::Ref<const Vec> q(q_in_), v(v_in_);
-  int damped = 0;
+  int damped = 0, clipped = 0;
   culprit_.clear();
   int status = kSolved;
   info_.setZero();
@@ -530,13 +542,27 @@ int Kernel::step(double t, double dt) {
     }
   if (!robot_.unactuated.empty()) base_.compute(robot_, contacts_);
   const auto t2 = Clock::now();
-  try {
-    status = qp_.solve(robot_, q, hard_, levels_, n_, x_, damped);
-  } catch (const std::exception&) {
-    status = kQPFailed;
-    qp_.reset();
+  if (use_osc_) {
+    try {
+      status = osc_.solve(robot_, q, osc_levels_, qp_.damping, generalized_, damped);
+    } catch (const std::exception&) {
+      status = kQPFailed;
+    }
+    if (status == kSolved)  // AnalyticOSC.solve: clipped to the actuator limits, counted
+      for (int i = 0; i < robot_.na(); ++i) {
+        const double raw = generalized_[robot_.actuated[i]];
+        tau_[i] = std::clamp(raw, robot_.tau_min[i], robot_.tau_max[i]);
+        clipped += tau_[i] != raw;
+      }
+  } else {
+    try {
+      status = qp_.solve(robot_, q, hard_, levels_, n_, x_, damped);
+    } catch (const std::exception&) {
+      status = kQPFailed;
+      qp_.reset();
+    }
   }
-  if (status == kSolved) {
+  if (status == kSolved && !use_osc_) {
     // base.torques_from_solution: τ = S (M v̇ + bias − Σ J_cᵀ f)
     generalized_.noalias() = robot_.M * x_.head(nv);
     generalized_ += robot_.bias;
@@ -554,7 +580,8 @@ int Kernel::step(double t, double dt) {
   int switches = 0;
   for (const ForceTask* f : force_tasks_) switches += f->n_switches;
   const auto t3 = Clock::now();
-  info_ << micros(t0, t1), micros(t1, t2), micros(t2, t3), double(damped), double(switches);
+  info_ << micros(t0, t1), micros(t1, t2), micros(t2, t3), double(damped), double(switches),
+      double(clipped);
   return status;
 }
 

@@ -196,6 +196,9 @@ struct Task {
   virtual Term* second_term() { return nullptr; }  // a contact's friction cone
   // Task.generalized_force: add the task's τ_F = Jᵀ F to robot.bias, before any task computes
   virtual void add_generalized_force(StepContext&) {}
+  // Task.joint_space: its rows select joint accelerations (a posture; the analytic OSC's
+  // lowest level enters it as Nᵀ (M v̇* + h))
+  virtual bool joint_space() const { return false; }
 };
 
 // rank of a column-pivoted QR: |R_ii| > 1e-9 max(|R_00|, 1) (wbc.linalg.null_space)
@@ -797,6 +800,7 @@ struct PostureTask : Task {
   Vec kp, kd, target, velocity, acceleration;  // the reference's sample
 
   void setup(const Layout& layout) override { select_velocities(term, v_idx, layout.n, true); }
+  bool joint_space() const override { return true; }
 
   void compute(StepContext& ctx) override {
     for (std::size_t i = 0; i < v_idx.size(); ++i) {
@@ -1022,6 +1026,30 @@ inline void sym_eig(const Mat& S, Vec& w, Mat& V) {  // base._eigh (ascending, c
   V = es.eigenvectors();
 }
 
+// base.Spectrum and base.spectrum, shared by the QPs' task costs and the analytic OSC: for rows
+// A_v on v̇, with K = A_v A_vᵀ = W diag(κ) Wᵀ and G = A_v M⁻¹ A_vᵀ = U diag(σ²) Uᵀ (G = K for the
+// kinematic metric), the directions u_i in order of increasing kinematic gain
+//   g_i = (Σ_k (w_kᵀ u_i)² / κ_k)^(−½),
+// the damping λ_i² = Damping::damping_sq(g_i), φ_i = g_i² / (g_i² + λ_i²) and
+// μ_i² = λ_i² max(σ_i² / g_i², 1 / tr M) (dynamic; λ_i² kinematic) on the first `damped`
+// directions (φ = 1, μ² = 0 on the others).
+struct Spectrum {
+  Mat U;                                   // m × m, the u_i as columns
+  Vec sigma_sq, inv_g_sq, lam_sq, phi, mu_sq;
+  int damped = 0;
+
+  // `damped` for the rows Av (m ≥ 1); 0 (U and the rest not set) when nothing is damped, at the
+  // cost of one Cholesky factorisation when A_v A_vᵀ − ε² I is positive definite (every
+  // g_i > ε). Minv: M⁻¹ on the columns `cols` of A_v (all columns when null) for the dynamic
+  // metric, null for the kinematic one; trace_M = tr M.
+  int compute(const Mat& Av, const Mat* Minv, const std::vector<int>* cols,
+              const Damping& damping, double trace_M);
+
+ private:
+  Mat K_;
+  Eigen::LLT<Mat> llt_;
+};
+
 using RowMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
 // The hard equalities A_e x = b_e (m × n, rank m) eliminated by substitution before the solve,
@@ -1198,6 +1226,7 @@ class QPFormulation {
  private:
   Mat H_below_, H_, A_, C_;
   Mat K_, W_, WA_, As_, Minv_s_;
+  Spectrum spectrum_;
   Eigen::LLT<Mat> llt_, llt_qp_, llt_s_;
   std::vector<Bound> held_, candidates_;
   std::vector<char> in_w_;
@@ -1270,6 +1299,32 @@ class QPFormulation {
   // wbc.qp.ProxSuiteSolver._solve without its DAQP fallback (proxqp.hpp)
   int qp_solve(SolverState& state, const Mat& H, const Vec& g, const Mat& A, const Vec& b,
                const Mat& C, const Vec& l, const Vec& u, Vec& x);
+};
+
+// wbc.formulations.osc.AnalyticOSC (osc.cpp), for a fixed base without contacts (x = v̇). With
+// the equality tasks of each level stacked into (J_k, b_k), level 0 (the hard tasks) first,
+// from τ = 0, N = I:
+//   v̇_p = M⁻¹ (τ − h),  J_p = J_k N,  F = Λ (b_k − J_k v̇_p),  τ += J_pᵀ F,  N −= M⁻¹ J_pᵀ Λ J_p,
+//   Λ = (J_p M⁻¹ J_pᵀ + d² I)⁻¹, or U diag(1 / (σ_i² + d² + μ_i²)) Uᵀ where the singularity
+//   damping acts (Spectrum, dynamic metric);
+// a posture (Task::joint_space) at the lowest level enters last as τ += Nᵀ (M v̇* + h),
+// v̇* = Aᵀ b (else τ += Nᵀ h), then τ += bias − h (the force tasks' τ_F). Inequality tasks are
+// ignored (wbc.compiled reports them); the clipping to the actuator limits is Kernel::step's.
+class AnalyticOSC {
+ public:
+  double damping = 1e-4;  // the constant d [units of σ]
+
+  // the generalized torque τ (nv) for `levels` (level 0 first), with `damped` the directions
+  // the singularity damping acted on; returns a Status
+  int solve(Robot& robot, const Eigen::Ref<const Vec>& q,
+            const std::vector<std::vector<Task*>>& levels, const Damping& singularity,
+            Vec& tau, int& damped);
+
+ private:
+  Mat N_, J_, Jp_, Lam_, MinvJpT_;
+  Vec b_, dv_, F_, dv_star_;
+  Spectrum spectrum_;
+  Eigen::LLT<Mat> llt_;
 };
 
 // --------------------------------------------------------------------------- the kernel
@@ -1403,6 +1458,9 @@ class Kernel {
   void set_active_set_steps(int steps) { qp_.active_set_steps = steps; }
   // the hierarchical formulation (HierarchicalQP) instead of the weighted one
   void set_hierarchical(bool hierarchical);
+  // the analytic OSC (AnalyticOSC, constant damping d) instead of a QP; its singularity damping
+  // is set_formulation's
+  void set_osc(bool osc, double damping);
   long solver_calls() const { return qp_.solver_calls; }
   int failed_level() const { return qp_.failed_level; }
   int active_bounds() const { return qp_.active_bounds(); }
@@ -1412,8 +1470,9 @@ class Kernel {
 
   // One control step at time t from the state written into the `inputs` arrays (q, v).
   // Returns the Status; the results are in the arrays of `outputs` (τ, x and, in `info`, the
-  // model / tasks / solve times [µs], the number of damped directions and that of the force
-  // tasks' mode switches), overwritten by the next step. A solved step's state is copied to
+  // model / tasks / solve times [µs], the number of damped directions, that of the force
+  // tasks' mode switches and that of the torques clipped to the actuator limits, by the
+  // analytic OSC; x = 0 there: it has no decision variables), overwritten by the next step. A solved step's state is copied to
   // `last_state`; a step that does not solve leaves the force tasks' state as it was. The name
   // of a task whose term was not finite is in `culprit`.
   int step(double t, double dt);
@@ -1456,6 +1515,9 @@ class Kernel {
   BaseDynamics base_;
   std::vector<std::vector<Task*>> levels_;
   QPFormulation qp_;
+  AnalyticOSC osc_;
+  bool use_osc_ = false;
+  std::vector<std::vector<Task*>> osc_levels_;  // level 0's tasks, then levels_
   int n_ = 0;
   Vec q_in_, v_in_, q_last_, v_last_;  // the step's state; the last solved step's
   Vec x_, tau_, generalized_, info_;

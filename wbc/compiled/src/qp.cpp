@@ -280,80 +280,34 @@ void QPFormulation::compute_cost(Robot& robot, const Eigen::Ref<const Vec>& q, T
     return;
   }
   if (any && damping.threshold != 0.0 && !clear_of_damping(m)) {
-    // base.spectrum: A_v A_vᵀ − ε² I positive definite → every g_i > ε, nothing damped
-    K_.noalias() = As_ * As_.transpose();
-    K_.diagonal().array() -= damping.threshold * damping.threshold;
-    llt_.compute(K_);
-    if (llt_.info() != Eigen::Success) {
-      K_.diagonal().array() += damping.threshold * damping.threshold;
-      const Mat K = K_;
-      Vec kappa, sigma_sq;
-      Mat Wk, U;
-      sym_eig(K, kappa, Wk);
-      if (dynamic) {
-        const Mat Minv_s = robot.M_inv(q)(out.support, out.support);
-        sym_eig(As_ * Minv_s * As_.transpose(), sigma_sq, U);
+    const Spectrum& s = spectrum_;
+    const int d = spectrum_.compute(As_, dynamic ? &robot.M_inv(q) : nullptr, &out.support,
+                                    damping, robot.M.trace());
+    if (d > 0) {
+      // about the level's starting point in the hierarchy, the levels' below here
+      const Vec* x0 = hierarchical ? level_x0_ : reference(have_ref);
+      const Vec residual = x0 ? Vec(b - A * (*x0)) : b;
+      const Vec b_hat =
+          b - s.U * ((Vec::Ones(m) - s.phi).cwiseProduct(s.U.transpose() * residual));
+      Mat W;
+      if (dynamic) {  // Spectrum.damped_inertia
+        const double delta = floor_of(s.sigma_sq);
+        W = s.U * (s.phi.array() / (s.sigma_sq.array() + delta)).matrix().asDiagonal() *
+            s.U.transpose();
+        W = 0.5 * (W + W.transpose()).eval();
       } else {
-        sigma_sq = kappa;
-        U = Wk;
+        W = s.U * s.phi.asDiagonal() * s.U.transpose();
       }
-      const double tiny = 1e-12 * kappa.sum() / m + 1e-300;
-      const Mat WU = Wk.transpose() * U;
-      Vec inv_g_sq(m);
-      for (int j = 0; j < m; ++j) {
-        double s = 0.0;
-        for (int i = 0; i < m; ++i) s += WU(i, j) * WU(i, j) / std::max(kappa[i], tiny);
-        inv_g_sq[j] = s;
+      if (hierarchical) {  // base.task_cost's kept and damped rows
+        const Mat rows = s.U.transpose() * As_;
+        out.kept = rows.bottomRows(m - d);
+        out.damped_rows = rows.topRows(d);
+        out.damped_b = s.U.leftCols(d).transpose() * b_hat;
+        out.damped_mu_sq = s.mu_sq.head(d);
       }
-      // np.argsort(inv_g_sq, kind="stable")[::-1]
-      std::vector<int> order(m);
-      std::iota(order.begin(), order.end(), 0);
-      std::stable_sort(order.begin(), order.end(),
-                       [&](int a, int c) { return inv_g_sq[a] < inv_g_sq[c]; });
-      std::reverse(order.begin(), order.end());
-      Vec ig(m), ss(m), lam_sq(m), g_sq(m);
-      Mat Uo(m, m);
-      for (int i = 0; i < m; ++i) {
-        ig[i] = inv_g_sq[order[i]];
-        ss[i] = sigma_sq[order[i]];
-        Uo.col(i) = U.col(order[i]);
-        g_sq[i] = 1.0 / ig[i];
-        lam_sq[i] = damping.damping_sq(std::sqrt(g_sq[i]));
-      }
-      int d = 0;
-      for (int i = 0; i < m; ++i) d += (lam_sq[i] * kMaxPriorityRatio > g_sq[i]);
-      if (d > 0) {
-        Vec phi = Vec::Ones(m);
-        for (int i = 0; i < d; ++i) phi[i] = g_sq[i] / (g_sq[i] + lam_sq[i]);
-        // about the level's starting point in the hierarchy, the levels' below here
-        const Vec* x0 = hierarchical ? level_x0_ : reference(have_ref);
-        const Vec residual = x0 ? Vec(b - A * (*x0)) : b;
-        const Vec b_hat =
-            b - Uo * ((Vec::Ones(m) - phi).cwiseProduct(Uo.transpose() * residual));
-        Mat W;
-        if (dynamic) {  // Spectrum.damped_inertia
-          const double delta = floor_of(ss);
-          W = Uo * (phi.array() / (ss.array() + delta)).matrix().asDiagonal() *
-              Uo.transpose();
-          W = 0.5 * (W + W.transpose()).eval();
-        } else {
-          W = Uo * phi.asDiagonal() * Uo.transpose();
-        }
-        if (hierarchical) {  // base.task_cost's kept and damped rows
-          const Mat rows = Uo.transpose() * As_;
-          out.kept = rows.bottomRows(m - d);
-          out.damped_rows = rows.topRows(d);
-          out.damped_b = Uo.leftCols(d).transpose() * b_hat;
-          out.damped_mu_sq.resize(d);
-          const double floor = 1.0 / robot.M.trace();
-          for (int i = 0; i < d; ++i)
-            out.damped_mu_sq[i] =
-                dynamic ? lam_sq[i] * std::max(ss[i] * ig[i], floor) : lam_sq[i];
-        }
-        least_squares(b_hat, &W, task.weight, out);
-        out.damped = d;
-        return;
-      }
+      least_squares(b_hat, &W, task.weight, out);
+      out.damped = d;
+      return;
     }
   }
   if (dynamic && any) {
@@ -373,6 +327,67 @@ void QPFormulation::compute_cost(Robot& robot, const Eigen::Ref<const Vec>& q, T
     // A = 0 (no support): a zero cost whatever the metric
     least_squares(b, nullptr, task.weight, out);
   }
+}
+
+int Spectrum::compute(const Mat& Av, const Mat* Minv, const std::vector<int>* cols,
+                      const Damping& damping, double trace_M) {
+  damped = 0;
+  const int m = int(Av.rows());
+  if (damping.threshold == 0.0) return 0;
+  // A_v A_vᵀ − ε² I positive definite → every g_i > ε, nothing damped
+  const double eps_sq = damping.threshold * damping.threshold;
+  K_.noalias() = Av * Av.transpose();
+  K_.diagonal().array() -= eps_sq;
+  llt_.compute(K_);
+  if (llt_.info() == Eigen::Success) return 0;
+  K_.diagonal().array() += eps_sq;
+  Vec kappa, ss;
+  Mat Wk, Uu;
+  sym_eig(K_, kappa, Wk);
+  if (Minv) {
+    const Mat Minv_s = cols ? Mat((*Minv)(*cols, *cols)) : *Minv;
+    sym_eig(Av * Minv_s * Av.transpose(), ss, Uu);
+  } else {
+    ss = kappa;
+    Uu = Wk;
+  }
+  const double tiny = 1e-12 * kappa.sum() / m + 1e-300;
+  const Mat WU = Wk.transpose() * Uu;
+  Vec ig(m);
+  for (int j = 0; j < m; ++j) {
+    double sum = 0.0;
+    for (int i = 0; i < m; ++i) sum += WU(i, j) * WU(i, j) / std::max(kappa[i], tiny);
+    ig[j] = sum;
+  }
+  // np.argsort(inv_g_sq, kind="stable")[::-1]
+  std::vector<int> order(m);
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int c) { return ig[a] < ig[c]; });
+  std::reverse(order.begin(), order.end());
+  U.resize(m, m);
+  sigma_sq.resize(m);
+  inv_g_sq.resize(m);
+  lam_sq.resize(m);
+  Vec g_sq(m);
+  for (int i = 0; i < m; ++i) {
+    inv_g_sq[i] = ig[order[i]];
+    sigma_sq[i] = ss[order[i]];
+    U.col(i) = Uu.col(order[i]);
+    g_sq[i] = 1.0 / inv_g_sq[i];
+    lam_sq[i] = damping.damping_sq(std::sqrt(g_sq[i]));
+  }
+  int d = 0;
+  for (int i = 0; i < m; ++i) d += (lam_sq[i] * kMaxPriorityRatio > g_sq[i]);
+  if (d == 0) return 0;
+  phi.setOnes(m);
+  mu_sq.setZero(m);
+  const double floor = 1.0 / trace_M;  // σ²/g² ≥ 1/λ_max(M) ≥ 1/tr(M): a round-off floor
+  for (int i = 0; i < d; ++i) {
+    phi[i] = g_sq[i] / (g_sq[i] + lam_sq[i]);
+    mu_sq[i] = Minv ? lam_sq[i] * std::max(sigma_sq[i] * inv_g_sq[i], floor) : lam_sq[i];
+  }
+  damped = d;
+  return d;
 }
 
 bool QPFormulation::clear_of_damping(int m) const {
