@@ -164,8 +164,8 @@ def scenario_case(name: str):
 
 def backends_for(formulation: str, solver: str, backends: Iterable[str]) -> list[str]:
     """The backends to time for a formulation and solver: the compiled one exists for the
-    weighted and hierarchical QPs on ProxSuite (`wbc.compiled`)."""
-    return [b for b in backends if b == "python" or (
+    weighted and hierarchical QPs on ProxSuite and for the analytic OSC (`wbc.compiled`)."""
+    return [b for b in backends if b == "python" or formulation == "osc" or (
         formulation in ("weighted", "hierarchical") and solver == "proxsuite")]
 
 
