@@ -606,7 +606,8 @@ def add_arguments(p) -> None:
     p.add_argument("--backends", nargs="+", default=["python", "compiled"], metavar="B",
                    choices=["python", "compiled"],
                    help="controller backends (default both; the compiled one covers the "
-                   "weighted QP on ProxSuite for the stacks `wbc.compiled` lists, and is "
+                   "QPs on ProxSuite and the analytic OSC for the stacks `wbc.compiled` "
+                   "lists, and is "
                    "skipped, with the reason, elsewhere); with --peers each is one wbc side "
                    "per solver")
     p.add_argument("--steps", type=int, default=2000, help="timed steps per case (2000)")
