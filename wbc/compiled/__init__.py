@@ -675,8 +675,8 @@ class CompiledStep:
         self._kernel_step = kernel.step
         self._q, self._v = kernel.inputs()  # the next step's state, written by `step`
         #: views of the kernel's buffers, overwritten by each step: τ, x = (v̇, f) and info =
-        #: (model, tasks, solve µs, damped directions) of the last step; (q, v) of the last
-        #: solved step
+        #: (model, tasks, solve µs, damped directions, force mode switches, clipped torques)
+        #: of the last step; (q, v) of the last solved step
         self.tau, self.x, self.info = kernel.outputs()
         if osc:
             self.x = None  # the analytic OSC has no decision variables (as AnalyticOSC's)
