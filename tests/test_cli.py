@@ -57,9 +57,13 @@ def test_run_pass_table_and_results(tmp_path):
     assert run["scenario"] == "scenario" and run["variant"] is None
     assert (run["formulation"], run["solver"], run["seed"]) == ("hierarchical", "proxsuite", 3)
     assert run["steps"] == 1200 and math.isclose(run["duration_s"], 1.2)
-    # the file's threshold, and the runner's default one on the fault monitor's events
-    e, events = run["expectations"]
+    # the file's threshold, and the runner's default ones on the fault monitor's events and
+    # the controller's fallbacks
+    e, events, fallbacks = run["expectations"]
     assert events["metric"] == "events.total" and events["max"] == 0 and events["passed"]
+    assert fallbacks["metric"] == "fallbacks.total" and fallbacks["max"] == 0
+    assert fallbacks["passed"] and run["fallbacks"]["total"] == 0
+    assert run["solver_path"]["formulation"] == "hierarchical"
     assert e == {"metric": "tool.position_rms_mm", "min": None, "max": 0.5, "after_s": 1.0,
                  "value": e["value"], "passed": True}
     assert 0 <= e["value"] < 0.5
