@@ -99,7 +99,7 @@ FOOT_LIFT = ROOT / "scenarios" / "biped_foot_lift.yaml"
 def test_release_ramp_bounds_the_torque_jump():
     """At the end of the release ramp the torque jump is within the documented bound.
 
-    The bound (wbc.tasks.contact): a released contact loses at most fz_max · dt / duration of
+    The bound (wbc.tasks.point_contact): a released contact loses at most fz_max · dt / duration of
     normal force per step, so |Δτ| ≤ Σ_c ‖S J_cᵀ‖ · fz_max · dt / duration over the released
     contacts, plus the step-to-step change the motion itself causes (measured before the
     ramp starts). Without the ramp the whole ~70 N rear-foot load would vanish in one step.

@@ -495,8 +495,8 @@ def biped_stack(model: RobotModel, q0: np.ndarray):
     foot's net wrench regularised (`contact_wrench`) instead of the force share."""
     from wbc.references import Sinusoid
     from wbc.tasks.com import CoMTask
-    from wbc.tasks.contact import PointContactTask
     from wbc.tasks.contact_wrench import ContactWrenchTask
+    from wbc.tasks.point_contact import PointContactTask
 
     model.update(q0, np.zeros(model.nv))
     sites = ["left_heel", "left_toe", "right_heel", "right_toe"]
@@ -517,7 +517,7 @@ def test_links_to_later_tasks_and_refused_tasks():
     links are made once every task is in), with the Python task's terms; a refused task
     earlier in the stack is reported as such, not as a lookup error of the tasks after it."""
     from tests.conftest import ROBOTS
-    from wbc.tasks.swing import SwingFootTask
+    from wbc.tasks.swing_foot import SwingFootTask
 
     model = RobotModel.from_mjcf(ROBOTS["planar_biped"])
     q0 = model.keyframe("stand")

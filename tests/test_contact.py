@@ -8,10 +8,10 @@ import pytest
 
 from wbc.model import RobotModel
 from wbc.resources import data_root
+from wbc.tasks.angular_momentum import AngularMomentumTask, centroidal_terms
 from wbc.tasks.base import Contact, TaskContext, VariableLayout
-from wbc.tasks.contact import PointContactTask, friction_rows, tangent_basis
-from wbc.tasks.force_regularization import GRAVITY, ContactForceShareTask
-from wbc.tasks.momentum import AngularMomentumTask, centroidal_terms
+from wbc.tasks.contact_force_share import GRAVITY, ContactForceShareTask
+from wbc.tasks.point_contact import PointContactTask, friction_rows, tangent_basis
 
 ROOT = data_root()  # the shipped robots/, tasks/, scenarios/ (package data)
 BIPED = ROOT / "robots" / "planar_biped" / "planar_biped.xml"
@@ -256,7 +256,7 @@ def test_osc_refuses_contacts(biped):
 
 
 def test_swing_foot_is_silent_while_in_contact(biped):
-    from wbc.tasks.swing import SwingFootTask
+    from wbc.tasks.swing_foot import SwingFootTask
 
     q = biped.keyframe("stand")
     tasks, layout, ctx = _setup(biped, q, np.zeros(biped.nv))

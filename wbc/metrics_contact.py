@@ -25,7 +25,7 @@ in the contact frame, normal first) and the site poses:
   expected contact: the foot is off the floor (a step), as opposed to rocking on its toe;
 - ``contacts.torque_jump_max_Nm``: largest change of a commanded joint torque between two
   control steps, max_k ‖τ_k − τ_{k−1}‖∞ [N·m] (contact switching must not make it jump; see
-  `wbc.tasks.contact` for the bound of the release ramp);
+  `wbc.tasks.point_contact` for the bound of the release ramp);
 - ``contacts.falls``: 1 if at any step the torso origin is below ``min_torso_height`` [m] or a
   geom other than the listed sites' touches the floor (``floor_geom``), else 0;
 - ``contacts.fall_time_s``: time of the first fall (nan if none).

@@ -175,9 +175,9 @@ class TalosHumanoid(_Common):
         from wbc.model import RobotModel
         from wbc.references import Sinusoid
         from wbc.tasks.com import CoMTask
-        from wbc.tasks.contact import PointContactTask
         from wbc.tasks.contact_wrench import ContactWrenchTask
         from wbc.tasks.joint_limits import JointLimitsTask
+        from wbc.tasks.point_contact import PointContactTask
         from wbc.tasks.posture import PostureTask
         from wbc.tasks.torque_limits import TorqueLimitsTask
 

@@ -218,7 +218,7 @@ def _register_frame_tasks() -> None:
     from wbc.tasks.frame_orientation import FrameOrientationTask
     from wbc.tasks.frame_pose import FramePoseTask
     from wbc.tasks.frame_position import FramePositionTask
-    from wbc.tasks.swing import SwingFootTask
+    from wbc.tasks.swing_foot import SwingFootTask
 
     @compiles(FramePoseTask, FramePositionTask, FrameOrientationTask, SwingFootTask)
     def frame_task(build, index, task):
@@ -320,7 +320,7 @@ def _pose_sync(kernel: Any, index: int, task) -> Callable[[float], None]:
 
 def _contact_tasks(build: Build, task, names: list[str]) -> list[str]:
     """``names``, checked to be point contact tasks of the stack (NotCompilableError)."""
-    from wbc.tasks.contact import PointContactTask
+    from wbc.tasks.point_contact import PointContactTask
 
     contacts = {t.name for t in build.tasks if isinstance(t, PointContactTask)}
     missing = [c for c in names if c not in contacts]
@@ -383,8 +383,8 @@ def _register_joint_tasks() -> None:
 def _register_contact_tasks() -> None:
     from wbc.references import Sinusoid
     from wbc.tasks.com import CoMTask
-    from wbc.tasks.contact import PointContactTask
     from wbc.tasks.contact_wrench import ContactWrenchTask
+    from wbc.tasks.point_contact import PointContactTask
 
     @compiles(PointContactTask)
     def point_contact(build, index, task):
@@ -447,9 +447,9 @@ def _register_contact_tasks() -> None:
 
 
 def _register_other_tasks() -> None:
+    from wbc.tasks.angular_momentum import AngularMomentumTask
     from wbc.tasks.base import TaskContext
-    from wbc.tasks.force_regularization import ContactForceShareTask
-    from wbc.tasks.momentum import AngularMomentumTask
+    from wbc.tasks.contact_force_share import ContactForceShareTask
     from wbc.tasks.regularization import RegularizationTask
 
     @compiles(AngularMomentumTask)

@@ -1,19 +1,19 @@
 """Task types, one per file. Importing this package registers every type for YAML."""
 
 from wbc.tasks import (  # noqa: F401  (imported for their registration)
+    angular_momentum,
     com,
-    contact,
+    contact_force_share,
     contact_wrench,
     force,
-    force_regularization,
     frame_orientation,
     frame_pose,
     frame_position,
     joint_limits,
-    momentum,
+    point_contact,
     posture,
     regularization,
-    swing,
+    swing_foot,
     torque_limits,
 )
 from wbc.tasks.base import TASK_TYPES, LinearTerm, Task, TaskContext, VariableLayout, register_task
