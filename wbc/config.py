@@ -29,7 +29,7 @@ from typing import Any
 import numpy as np
 import yaml
 
-from wbc import metrics_contact  # noqa: F401  (registers the 'contacts' metric)
+from wbc import metrics_contact, metrics_force  # noqa: F401  (register their metric types)
 from wbc import references as refs
 from wbc.compiled import NotCompilableError
 from wbc.controller import BACKENDS, Controller

@@ -61,6 +61,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from wbc.estimation import MomentumObserver
 from wbc.model import RobotModel
 
 #: every event the monitor raises, in a fixed order (series and metrics: ``events.<name>``)
@@ -123,8 +124,6 @@ class SensorMonitor:
         self.mismatch_threshold = np.maximum(s.mismatch_fraction * limit, s.mismatch_floor)
         self._observer = None
         if self.torque_sensors:
-            from wbc.estimation import MomentumObserver  # lazy, as in wbc.tasks.force
-
             self._observer = MomentumObserver(model, s.observer_gain)
         self.reset(model.q.copy())
 

@@ -412,6 +412,3 @@ def _rms(v: np.ndarray) -> float:
 __all__ = ["Check", "Disturbance", "Expectation", "Recorder", "RunResult", "Scenario",
            "compute_metrics", "control_steps", "run", "simulate"]
 
-
-# metric types of the force and estimation module (registered on import; it imports this module)
-from wbc import estimation as _estimation  # noqa: E402, F401

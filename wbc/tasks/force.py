@@ -73,6 +73,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from wbc.estimation import MomentumObserver, wrench_from_joint_torque
 from wbc.model import RobotModel
 from wbc.references import SetPoint, Trajectory, min_jerk
 from wbc.tasks.base import LinearTerm, TaskContext, as_gain, register_task
@@ -206,8 +207,6 @@ class ForceTask(FrameTask):
                                  "a site of the model")
             self._sensor_site = site
         if self.feedback == "observer":
-            from wbc.estimation import MomentumObserver  # lazy: estimation imports the runner
-
             if self.joint_torque_sensors is None:
                 self.joint_torque_sensors = [
                     s.name for s in model.sensors.values()
@@ -280,8 +279,6 @@ class ForceTask(FrameTask):
     def _observer_wrench(self, model: RobotModel, sensors: dict[str, np.ndarray],
                          dt: float | None) -> np.ndarray:
         """F_m = −(J Jᵀ + λ² I)⁻¹ J r from the momentum observer's r ≈ τ_ext (task axes)."""
-        from wbc.estimation import wrench_from_joint_torque
-
         if dt is None:
             raise ValueError(f"task {self.name!r}: the observer needs the control period dt")
         tau = np.zeros(model.nv)

@@ -1,0 +1,255 @@
+"""The scenarios' force metrics: estimates and force control judged against MuJoCo's truth.
+
+Metric providers (``metrics:`` in a scenario, see `wbc.scenario.register_metric`; registered
+when `wbc.config` imports this module):
+
+- ``wrench_estimation``: both estimators against the plant's applied disturbances (truth);
+- ``contact_force``: MuJoCo's contact force on a robot geom against a force task's reference;
+- ``constraint_wrench``: the wrench a welded tool applies to its fixture (from MuJoCo's
+  constraint forces) against a force task's reference, and the seeds' example-2 law as baseline.
+They read the plant's internals (judging, not controlling); the estimators they judge are
+`wbc.estimation`'s, run on the truth model from the measured joint torques.
+"""
+
+from __future__ import annotations
+
+import math
+
+import mujoco
+import numpy as np
+
+from wbc.estimation import MomentumObserver, static_external_wrench, wrench_from_joint_torque
+from wbc.model import RobotModel
+from wbc.scenario import MetricProvider, Recorder, register_metric
+
+
+def _joint_torques(plant, robot: RobotModel, sensors: list[str] | None) -> np.ndarray:
+    """Measured joint torques (nv): the named sensors, else every jointactuatorfrc sensor."""
+    names = sensors or [s.name for s in robot.sensors.values()
+                        if s.kind.lower() in ("jointactfrc", "jointactuatorfrc")]
+    if len(names) != robot.na:
+        raise ValueError(f"wrench_estimation: need {robot.na} joint torque sensors, found "
+                         f"{names}; name them with torque_sensors")
+    tau = np.zeros(robot.nv)
+    values = np.array([plant.sensor(n)[0] for n in names])
+    tau[robot.actuated] = values
+    return tau
+
+
+def _disturbance_wrench(plant, robot: RobotModel, frame: str, t: float) -> np.ndarray:
+    """The plant's disturbances active at t, as one wrench about ``frame``'s origin (world)."""
+    p = robot.frame_position(frame)
+    out = np.zeros(6)
+    for d in plant.disturbances:
+        if d.active(t):
+            com = plant.data.xipos[plant.body_id(d.body)]
+            f = np.asarray(d.force, float)
+            out[:3] += f
+            out[3:] += np.asarray(d.torque, float) + np.cross(com - p, f)
+    return out
+
+
+def _rel_norm_err(est: np.ndarray, ref: np.ndarray) -> np.ndarray:
+    return np.linalg.norm(est - ref, axis=-1) / np.maximum(np.linalg.norm(ref, axis=-1), 1e-9)
+
+
+@register_metric("wrench_estimation")
+class WrenchEstimationMetric(MetricProvider):
+    """Static and momentum-observer estimates of the external force on ``frame``, vs truth.
+
+    Truth: the plant's disturbances (`wbc.sim.Disturbance`), transported to the frame origin.
+    Both estimators read the measured joint torques (``torque_sensors``, default all
+    ``jointactuatorfrc`` sensors) and the measured state; the plant's applied torque at a step
+    is the one held over the interval the observer integrates next. Metrics (``name`` prefix):
+
+    - ``.static_rel_error_max``: max |F̂_s − F| / |F| over the samples at rest (‖v‖ < ``rest_speed``)
+      with a disturbance active for at least ``settle_s``;
+    - ``.observer_rms_rel``: RMS |F̂_o − F| / RMS |F| over the samples with a disturbance active
+      for at least ``settle_s`` (the observer's lag is excluded by the settling time);
+    - ``.static_rms_rel_moving``: the static estimate's RMS relative error over the same samples
+      (it is not valid in motion; reported for comparison);
+    - ``.observer_rel_error_max_rest``, ``.rest_samples``, ``.active_samples``.
+    Forces only (3-D); the moment components are recorded in the series.
+    """
+
+    def __init__(self, frame: str, name: str = "estimation", gain: float = 100.0,
+                 damping: float = 1e-3, torque_sensors: list[str] | None = None,
+                 rest_speed: float = 1e-3, settle_s: float = 0.05) -> None:
+        self.frame, self.name, self.gain = frame, name, float(gain)
+        self.damping, self.torque_sensors = float(damping), torque_sensors
+        self.rest_speed, self.settle_s = float(rest_speed), float(settle_s)
+        self.observer: MomentumObserver | None = None
+        self._since: float | None = None
+        self._last_truth = None
+
+    def record(self, t, plant, truth: RobotModel, controller, output, rec: Recorder) -> None:
+        if self.observer is None:
+            self.observer = MomentumObserver(truth, self.gain)
+        q, v = truth.q, truth.v
+        tau = _joint_torques(plant, truth, self.torque_sensors)
+        # the torque sensors report the torque applied in the step that just ended
+        r = self.observer.update(q, v, tau, controller.dt)
+        J = truth.frame_jacobian(self.frame)
+        F_obs = wrench_from_joint_torque(J, r, self.damping)
+        F_static = static_external_wrench(truth, self.frame, tau, self.damping)
+        # truth over the last interval: the disturbances active during it
+        F_true = _disturbance_wrench(plant, truth, self.frame, max(t - controller.dt, 0.0))
+        key = tuple(np.round(F_true[:3], 9))
+        if key != self._last_truth:
+            self._last_truth, self._since = key, t
+        rec.put(f"{self.name}.truth", F_true)
+        rec.put(f"{self.name}.static", F_static)
+        rec.put(f"{self.name}.observer", F_obs)
+        rec.put(f"{self.name}.speed", float(np.linalg.norm(v)))
+        rec.put(f"{self.name}.settled", float(np.linalg.norm(F_true[:3]) > 0
+                                              and t - self._since >= self.settle_s))
+
+    def compute(self, series, sel) -> dict[str, float]:
+        n = self.name
+        if f"{n}.truth" not in series:
+            return {}
+        F = series[f"{n}.truth"][sel, :3]
+        Fs = series[f"{n}.static"][sel, :3]
+        Fo = series[f"{n}.observer"][sel, :3]
+        active = series[f"{n}.settled"][sel] > 0.5
+        rest = active & (series[f"{n}.speed"][sel] < self.rest_speed)
+        out = {f"{n}.active_samples": float(active.sum()), f"{n}.rest_samples": float(rest.sum())}
+        if rest.any():
+            out[f"{n}.static_rel_error_max"] = float(np.max(_rel_norm_err(Fs[rest], F[rest])))
+            out[f"{n}.observer_rel_error_max_rest"] = float(
+                np.max(_rel_norm_err(Fo[rest], F[rest])))
+        else:
+            out[f"{n}.static_rel_error_max"] = math.nan
+        if active.any():
+            ref = math.sqrt(np.mean(np.sum(F[active] ** 2, axis=1)))
+            for key, est in (("observer_rms_rel", Fo), ("static_rms_rel_moving", Fs)):
+                err = math.sqrt(np.mean(np.sum((est[active] - F[active]) ** 2, axis=1)))
+                out[f"{n}.{key}"] = err / ref
+        else:
+            out[f"{n}.observer_rms_rel"] = math.nan
+        return out
+
+
+def _task_reference(controller, task_name: str, t: float) -> tuple[np.ndarray, np.ndarray]:
+    """(reference wrench (6, task-frame axes), R_t) of a force task at time t."""
+    task = controller.task(task_name)
+    return task.wrench_reference.sample(t).value, task.task_rotation(controller.model)
+
+
+@register_metric("contact_force")
+class ContactForceMetric(MetricProvider):
+    """MuJoCo's contact force between the robot geom ``geom`` and the scene (truth), compared
+    with the reference of the force task ``task`` along its force-controlled force axes.
+
+    The force the robot applies to the environment, f = −Σ (force on ``geom``), world axes, is
+    rotated into the task's frame; metrics (``name`` prefix, default the task's name):
+    ``.force_rms_error_N`` and ``.force_max_error_N`` (norm over the force axes fx fy fz
+    selected by the task), ``.normal_mean_N`` (mean of the first selected axis),
+    ``.contact_lost_steps`` (steps without any contact of the geom; the series ``.force_error``
+    [N] is the norm per step, e.g. for ``fault_recovery``), and the position error of
+    the task's frame (truth) against its reference on the linear axes that are *not* force
+    axes (the tangential axes of a push): ``.tangential_rms_mm``, ``.tangential_max_mm``.
+    All over the samples with t ≤ ``until_s`` (when given) besides an expectation's after_s,
+    e.g. to end the window before a planned release of the contact.
+    """
+
+    def __init__(self, geom: str, task: str, name: str | None = None,
+                 until_s: float | None = None) -> None:
+        self.geom, self.task, self.name = geom, task, name or task
+        self.until_s = until_s
+        self._gid: int | None = None
+        self._axes = np.arange(3)
+
+    def record(self, t, plant, truth, controller, output, rec) -> None:
+        m, d = plant.model, plant.data
+        if self._gid is None:
+            self._gid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, self.geom)
+            if self._gid < 0:
+                raise ValueError(f"contact_force: the plant has no geom {self.geom!r}")
+            self._axes = np.flatnonzero(controller.task(self.task).force_axes[:3])
+        on_geom = np.zeros(3)
+        n_contacts = 0
+        buf = np.zeros(6)
+        for i in range(d.ncon):
+            c = d.contact[i]
+            if self._gid not in (c.geom1, c.geom2):
+                continue
+            mujoco.mj_contactForce(m, d, i, buf)
+            f_world = c.frame.reshape(3, 3).T @ buf[:3]  # force on geom2 from geom1
+            on_geom += f_world if c.geom2 == self._gid else -f_world
+            n_contacts += 1
+        applied = -on_geom
+        ref, R_t = _task_reference(controller, self.task, t)
+        task = controller.task(self.task)
+        e = R_t.T @ (task.reference.position.sample(t).value - truth.frame_position(task.frame))
+        rec.put(f"{self.name}.tangential_error", float(np.linalg.norm(
+            e[~task.force_axes[:3]])))
+        rec.put(f"{self.name}.contact_force", applied)
+        rec.put(f"{self.name}.contact_force_task", R_t.T @ applied)
+        rec.put(f"{self.name}.force_reference", ref[:3])
+        rec.put(f"{self.name}.force_error", float(np.linalg.norm(
+            (R_t.T @ applied - ref[:3])[self._axes])))
+        rec.put(f"{self.name}.in_contact", float(n_contacts > 0))
+
+    def compute(self, series, sel) -> dict[str, float]:
+        n = self.name
+        if f"{n}.contact_force_task" not in series:
+            return {}
+        if self.until_s is not None:
+            sel = sel & (series["t"] <= self.until_s + 1e-12)
+        axes = self._axes
+        f = series[f"{n}.contact_force_task"][sel][:, axes]
+        tangential = series[f"{n}.tangential_error"][sel] * 1e3
+        ref = series[f"{n}.force_reference"][sel][:, axes]
+        err = np.linalg.norm(f - ref, axis=1)
+        out = {f"{n}.contact_lost_steps": float(np.sum(series[f"{n}.in_contact"][sel] < 0.5))}
+        if err.size:
+            out[f"{n}.force_rms_error_N"] = float(np.sqrt(np.mean(err**2)))
+            out[f"{n}.force_max_error_N"] = float(np.max(err))
+            out[f"{n}.normal_mean_N"] = float(np.mean(f[:, 0]))
+            out[f"{n}.tangential_rms_mm"] = float(np.sqrt(np.mean(tangential**2)))
+            out[f"{n}.tangential_max_mm"] = float(np.max(tangential))
+        return out
+
+
+
+@register_metric("constraint_wrench")
+class ConstraintWrenchMetric(MetricProvider):
+    """The wrench a welded tool applies to its fixture, from MuJoCo's constraint forces (truth).
+
+    With no contacts, MuJoCo's generalised constraint force is qfrc_constraint = Jᵀ W_ext for
+    the weld's wrench W_ext on the robot; about ``frame``'s origin (world axes)
+    W_ext = (J Jᵀ)⁻¹ J qfrc_constraint (exact for a full-rank 6 × n J), and the robot applies
+    W = −W_ext. Compared with the reference of force task ``task`` (task-frame axes):
+    ``.force_rel_error`` = RMS |f − f_d| / |f_d|, ``.moment_rel_error`` likewise, and
+    ``.force_rel_error_max`` / ``.moment_rel_error_max``; RMS over the selected samples
+    where the reference is nonzero.
+    """
+
+    def __init__(self, frame: str, task: str, name: str | None = None) -> None:
+        self.frame, self.task, self.name = frame, task, name or task
+
+    def record(self, t, plant, truth, controller, output, rec) -> None:
+        J = truth.frame_jacobian(self.frame)
+        qfrc = plant.data.qfrc_constraint[:truth.nv]
+        W_ext = np.linalg.solve(J @ J.T, J @ qfrc)
+        ref, R_t = _task_reference(controller, self.task, t)
+        W = -W_ext
+        rec.put(f"{self.name}.wrench", np.concatenate([R_t.T @ W[:3], R_t.T @ W[3:]]))
+        rec.put(f"{self.name}.wrench_reference", ref)
+
+    def compute(self, series, sel) -> dict[str, float]:
+        n = self.name
+        if f"{n}.wrench" not in series:
+            return {}
+        W, ref = series[f"{n}.wrench"][sel], series[f"{n}.wrench_reference"][sel]
+        out = {}
+        for part, s in (("force", slice(0, 3)), ("moment", slice(3, 6))):
+            mag = np.linalg.norm(ref[:, s], axis=1)
+            use = mag > 1e-9
+            if not use.any():
+                continue
+            err = np.linalg.norm(W[use, s] - ref[use, s], axis=1)
+            out[f"{n}.{part}_rel_error"] = float(np.sqrt(np.mean(err**2) / np.mean(mag[use]**2)))
+            out[f"{n}.{part}_rel_error_max"] = float(np.max(err / mag[use]))
+        return out
