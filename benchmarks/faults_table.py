@@ -22,7 +22,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from wbc.cli import case_name, cases, run_case
+from wbc.cases import case_name, cases, run_case
 from wbc.monitor import EVENTS, RESPONSES
 
 ROOT = Path(__file__).resolve().parent.parent

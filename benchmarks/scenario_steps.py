@@ -20,7 +20,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from wbc.cli import case_name, cases, run_case, scenario_files
+from wbc.cases import case_name, cases, run_case, scenario_files
 from wbc.config import ConfigError
 
 COMPILED = "controller.backend=compiled"

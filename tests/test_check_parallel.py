@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from wbc.cli import TIMING_METRICS, cases, check_cases
+from wbc.cases import TIMING_METRICS, cases, check_cases
 from wbc.resources import data_root
 
 HERE = Path(__file__).parent

@@ -11,7 +11,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from wbc.cli import TIMING_METRICS, build_parser, main, run_case
+from wbc.cases import TIMING_METRICS, run_case
+from wbc.cli import build_parser, main
 from wbc.resources import data_root
 from wbc.results import PACKAGES, SCHEMA
 

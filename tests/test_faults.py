@@ -9,7 +9,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from wbc.cli import main, run_case
+from wbc.cases import run_case
+from wbc.cli import main
 from wbc.config import ConfigError, load_scenario
 from wbc.controller import Controller
 from wbc.estimation import MomentumObserver

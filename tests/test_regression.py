@@ -1,4 +1,4 @@
-"""Regression on every scenario in scenarios/ and every variant, through `wbc.cli.run_case`.
+"""Regression on every scenario in scenarios/ and every variant, through `wbc.cases.run_case`.
 
 This is exactly what ``wbc check --quick`` runs: each scenario for its own
 ``regression: {duration: T}`` (or its full ``duration``), with its own thresholds. A new scenario
@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from wbc.cli import TIMING_METRICS, case_name, cases, run_case, scenario_files
+from wbc.cases import TIMING_METRICS, case_name, cases, run_case, scenario_files
 from wbc.config import ConfigError
 
 

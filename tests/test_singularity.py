@@ -12,7 +12,7 @@ recovers its tracking and the undamped one's torque rate is over ten times large
 import numpy as np
 import pytest
 
-from wbc.cli import run_case
+from wbc.cases import run_case
 from wbc.config import ConfigError, load_scenario
 from wbc.controller import Controller
 from wbc.formulations import SINGULARITY_THRESHOLD, SingularityDamping, make_formulation

@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from wbc.cli import run_case
+from wbc.cases import run_case
 from wbc.config import ConfigError
 from wbc.resources import data_root
 from wbc.sweep import Axis, Search, evaluate, load_spec, substitute
@@ -311,7 +311,7 @@ def _check_screenshot(png: bytes, size: tuple[int, int]) -> None:
 def test_sweep_report_in_a_browser(tmp_path):
     """A real sweep document (every case run by the function a Ray task runs, here in this
     process): axes, heatmaps, every case with its plot; no console error."""
-    from wbc.cli import check_record
+    from wbc.cases import check_record
     from wbc.report import write_report
     from wbc.sweep import _result, case_key, case_settings, write_outputs
 
@@ -346,7 +346,7 @@ heatmaps: [{x: f, y: mass_scale, value: tool.position_max_mm}, {x: f, y: mass_sc
 
 def test_check_report_in_a_browser(tmp_path):
     """wbc check --report: every case with its plot, thresholds beside the metrics."""
-    from wbc.cli import cases, check_cases
+    from wbc.cases import cases, check_cases
     from wbc.report import write_report
     from wbc.results import records_document
 

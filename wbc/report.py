@@ -11,7 +11,7 @@ figure of ``wbc run --plot``) when it was made (``--report`` on check and sweep 
 
 A heatmap's cell (x, y) is the ``reduce`` (mean, min, max) over the cases (or searches) at that
 x and y, of: the bisect axis's limit, ``passed`` (the fraction of cases that passed) or a
-metric (as its threshold judges it, `wbc.sweep.column_value`); ``split`` draws one heatmap
+metric (as its threshold judges it, `column_value`); ``split`` draws one heatmap
 per value of that axis.
 """
 
@@ -176,10 +176,15 @@ def _reduce(values: list[float], how: str) -> float | None:
     return {"mean": sum(values) / len(values), "min": min(values), "max": max(values)}[how]
 
 
+def column_value(record: dict, metric: str) -> float | None:
+    """A table column: the metric as its threshold judges it (over t >= after_s) when the
+    case has a threshold on it, else over the whole run."""
+    judged = [e["value"] for e in record["expectations"] if e["metric"] == metric]
+    return judged[0] if judged else record["metrics"].get(metric)
+
+
 def sweep_heatmaps(doc: dict) -> list[str]:
     """The SVGs of the spec's ``heatmaps`` (see the module docstring)."""
-    from wbc.sweep import column_value
-
     axes = {a["name"]: a for a in doc["axes"]}
     bisect = next((a["name"] for a in doc["axes"] if a["kind"] == "bisect"), None)
     out = []
@@ -224,8 +229,6 @@ def render(doc: dict, out_dir: Path) -> str:
                 f"<code>{_e(' '.join(doc.get('command') or []))}</code></p>")
     if sweep:
         cases = doc["cases"]
-        from wbc.sweep import column_value
-
         names = [a["name"] for a in doc["axes"] if a["kind"] != "bisect"]
         body.append(f"<p>{_e(doc.get('description', ''))}</p><p>scenario "
                     f"<code>{_e(doc['scenario'])}</code>"

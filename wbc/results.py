@@ -38,7 +38,7 @@ def _num(x: Any) -> float | None:
 
 
 def run_record(outcome: Any) -> dict[str, Any]:
-    """One run (a `wbc.cli.Outcome`) as a JSON-ready mapping."""
+    """One run (a `wbc.cases.Outcome`) as a JSON-ready mapping."""
     r, sc = outcome.result, outcome.scenario
     m = r.metrics
     return {

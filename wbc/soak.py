@@ -57,6 +57,7 @@ from typing import Any
 
 import numpy as np
 
+from wbc.cases import table
 from wbc.scenario import Recorder, Scenario, compute_metrics, control_steps, simulate
 
 DEFAULT_SCENARIOS = ("scenarios/wam_circle.yaml", "scenarios/biped_stand.yaml")
@@ -345,8 +346,6 @@ def _f(value: float | None, spec: str = ".1f") -> str:
 
 def window_table(result: SoakResult) -> str:
     """One row per window: time, RSS, heap blocks, step p50/p99/max, failures, tracking, rtf."""
-    from wbc.cli import table
-
     tracked = result.tracked
     header = ["window", "t [s]", "RSS [MiB]", "heap blocks", "p50 [µs]", "p99 [µs]",
               "max [µs]", "fail", *tracked, "rtf"]

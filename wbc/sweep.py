@@ -53,7 +53,9 @@ from typing import Any
 
 import numpy as np
 
+from wbc.cases import CaseCounter, check_record, fmt, table
 from wbc.config import ConfigError, Node, resolve_path, root
+from wbc.report import column_value
 
 SCHEMA = "wbc.sweep/1"
 JOURNAL_SCHEMA = "wbc.sweep-journal/1"
@@ -291,12 +293,10 @@ def case_passed(record: dict) -> bool:
 
 def run_sweep_case(scenario: str, variant: str | None, settings: list[str],
                    duration: float | None, quick: bool, plot: str | None) -> dict:
-    """One case (a Ray task): `wbc.cli.check_record` with the case's ``--set`` strings.
+    """One case (a Ray task): `wbc.cases.check_record` with the case's ``--set`` strings.
 
     A `ConfigError` comes back as ``{"error": [file, line, path, message]}``.
     """
-    from wbc.cli import check_record
-
     try:
         return check_record(Path(scenario), variant, quick, duration,
                             Path(plot) if plot else None, settings=settings)
@@ -407,8 +407,6 @@ def run_sweep(spec: SweepSpec, out_dir: Path, *, address: str | None = None,
               jobs: int | None = None, plot_dir: Path | None = None, fresh: bool = False,
               stream=sys.stderr, quiet: bool = False) -> SweepResult:
     """Run every case not yet in ``out_dir``'s journal on Ray; the results, files rewritten."""
-    from wbc.cli import CaseCounter
-
     wall0 = time.perf_counter()
     journal = Journal(Path(out_dir) / "cases.jsonl", spec.digest, fresh)
     points = spec.points()
@@ -506,13 +504,6 @@ def run_sweep(spec: SweepSpec, out_dir: Path, *, address: str | None = None,
     return write_files()
 
 
-def column_value(record: dict, metric: str) -> float | None:
-    """A table column: the metric as its threshold judges it (over t >= after_s) when the
-    case has a threshold on it, else over the whole run."""
-    judged = [e["value"] for e in record["expectations"] if e["metric"] == metric]
-    return judged[0] if judged else record["metrics"].get(metric)
-
-
 def _label(values: dict) -> str:
     return " ".join(f"{k}={_fmt(v)}" for k, v in values.items())
 
@@ -602,8 +593,6 @@ def write_outputs(result: SweepResult, out_dir: Path, argv: list[str] | None = N
 
 def summary_table(doc: dict) -> str:
     """The table printed at the end: per search its limit, else per case its result."""
-    from wbc.cli import fmt, table
-
     point_names = [a["name"] for a in doc["axes"] if a["kind"] != "bisect"]
     if doc["searches"]:
         bisect = next(a["name"] for a in doc["axes"] if a["kind"] == "bisect")
