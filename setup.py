@@ -20,6 +20,8 @@ HERE = Path(__file__).resolve().parent
 
 
 def _toolchain():
+    if str(HERE) not in sys.path:  # toolchain.py imports wbc.errors (wbc/__init__ only sets env)
+        sys.path.insert(0, str(HERE))
     spec = importlib.util.spec_from_file_location(
         "wbc_toolchain", HERE / "wbc" / "compiled" / "toolchain.py")
     module = importlib.util.module_from_spec(spec)

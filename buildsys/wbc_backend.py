@@ -13,7 +13,10 @@ from setuptools.build_meta import *  # noqa: F403  (the PEP 517 hooks not redefi
 
 
 def _toolchain():
-    path = Path(__file__).resolve().parents[1] / "wbc" / "compiled" / "toolchain.py"
+    checkout = Path(__file__).resolve().parents[1]
+    if str(checkout) not in sys.path:  # toolchain.py imports wbc.errors
+        sys.path.insert(0, str(checkout))
+    path = checkout / "wbc" / "compiled" / "toolchain.py"
     spec = importlib.util.spec_from_file_location("wbc_toolchain", path)
     module = importlib.util.module_from_spec(spec)
     sys.modules[spec.name] = module

@@ -26,8 +26,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from wbc.errors import WbcError
 
-class SingularTaskError(np.linalg.LinAlgError):
+
+class SingularTaskError(WbcError, np.linalg.LinAlgError):
     """J M⁻¹ Jᵀ is singular: the task Jacobian has lost rank (use damping)."""
 
 

@@ -39,6 +39,8 @@ from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
+from wbc.errors import WbcError
+
 #: the kernel's sources and headers, beside this file
 SOURCE_DIR = Path(__file__).resolve().parent / "src"
 
@@ -49,7 +51,7 @@ SYSTEM_COMPILERS = ("c++", "g++", "clang++")
 ZIG_REQUIREMENT = "ziglang>=0.13,<0.18"
 
 
-class BuildError(RuntimeError):
+class BuildError(WbcError, RuntimeError):
     """The kernel cannot be built (no compiler, or a compiler that failed)."""
 
 
