@@ -3,6 +3,7 @@
 
 import pytest
 
+from wbc.mjcf import load_robot_model
 from wbc.model import RobotModel
 from wbc.resources import data_root
 
@@ -17,4 +18,4 @@ ROBOTS = {
 
 @pytest.fixture(scope="session")
 def wam() -> RobotModel:
-    return RobotModel.from_mjcf(ROBOTS["wam"])
+    return load_robot_model(ROBOTS["wam"])

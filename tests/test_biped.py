@@ -81,10 +81,10 @@ def test_qp_forces_match_mujoco_in_quiet_standing(stand):
 
 def test_lip_bound_closed_form():
     """m ω d at the stand keyframe: CoM over the middle of the 0.23 m feet, d = 0.115 m."""
-    from wbc.model import RobotModel
+    from wbc.mjcf import load_robot_model
     from wbc.push_sweep import lip_bound
 
-    model = RobotModel.from_mjcf(ROOT / "robots" / "planar_biped" / "planar_biped.xml")
+    model = load_robot_model(ROOT / "robots" / "planar_biped" / "planar_biped.xml")
     q = model.keyframe("stand")
     for direction in (1.0, -1.0):
         bound, omega, d = lip_bound(model, q, direction)

@@ -131,6 +131,7 @@ _WITHOUT_EXTRAS = textwrap.dedent('''
     import wbc
     from wbc.controller import Controller
     from wbc.formulations import make_formulation
+    from wbc.mjcf import load_robot_model
     from wbc.model import Actuator, ModelError, RobotModel
     from wbc.tasks.joint_limits import JointLimitsTask
     from wbc.tasks.posture import PostureTask
@@ -155,7 +156,7 @@ _WITHOUT_EXTRAS = textwrap.dedent('''
     model.update(q, v)
     assert np.all(np.isfinite(tau)) and np.allclose(tau, model.g, atol=1e-6), tau - model.g
     try:
-        RobotModel.from_mjcf(sys.argv[2])
+        load_robot_model(sys.argv[2])
     except ModelError as exc:
         assert "wbc[sim]" in str(exc), exc
     else:

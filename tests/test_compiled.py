@@ -16,6 +16,7 @@ from wbc.compiled import STATUS, Build, CompiledStep, NotCompilableError
 from wbc.config import ConfigError, load_scenario
 from wbc.controller import Controller
 from wbc.formulations import SingularityDamping, make_formulation
+from wbc.mjcf import load_robot_model
 from wbc.model import RobotModel
 from wbc.references import Circle, FixedOrientation, MinJerk, SetPoint
 from wbc.resources import data_root
@@ -113,7 +114,7 @@ def test_kernel_model_equals_pinocchio(robot: str):
     """M, h, M⁻¹ and a frame's pose, Jacobian, velocity and drift: the same numbers."""
     from tests.conftest import ROBOTS
 
-    model = RobotModel.from_mjcf(ROBOTS[robot])
+    model = load_robot_model(ROBOTS[robot])
     q0 = model.neutral()
     c = Controller(model, [PostureTask("posture", level=1)],
                    make_formulation("weighted"), backend="compiled")
@@ -181,7 +182,7 @@ def test_waypoint_references_evaluated_in_the_kernel(wam):
                                          OrientationWaypoints(times, rotations)))
     c = Controller(wam, tasks, make_formulation("weighted"), backend="compiled")
     c.initialize(q0)
-    biped = RobotModel.from_mjcf(ROBOTS["planar_biped"])
+    biped = load_robot_model(ROBOTS["planar_biped"])
     q0b = biped.keyframe("stand")
     biped_tasks = biped_stack(biped, q0b)
     com = next(t for t in biped_tasks if t.name == "com")
@@ -519,7 +520,7 @@ def test_links_to_later_tasks_and_refused_tasks():
     from tests.conftest import ROBOTS
     from wbc.tasks.swing_foot import SwingFootTask
 
-    model = RobotModel.from_mjcf(ROBOTS["planar_biped"])
+    model = load_robot_model(ROBOTS["planar_biped"])
     q0 = model.keyframe("stand")
     tasks = biped_stack(model, q0)
     swing = SwingFootTask("swing", "right_foot", contacts=["right_heel", "right_toe"],
@@ -553,7 +554,7 @@ def test_biped_contacts_equal_python():
     from wbc.constraints import base_dynamics
     from wbc.sim import Plant
 
-    model = RobotModel.from_mjcf(ROBOTS["planar_biped"])
+    model = load_robot_model(ROBOTS["planar_biped"])
     q0 = model.keyframe("stand")
     controllers = []
     for backend in ("python", "compiled"):
@@ -585,7 +586,7 @@ def test_switching_contact_terms_equal_python():
     wrench) are the Python task's, and every step is solved in the kernel."""
     from tests.conftest import ROBOTS
 
-    model = RobotModel.from_mjcf(ROBOTS["planar_biped"])
+    model = load_robot_model(ROBOTS["planar_biped"])
     q0 = model.keyframe("stand")
     c = Controller(model, biped_stack(model, q0), make_formulation("weighted"),
                    backend="compiled")

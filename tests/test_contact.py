@@ -6,6 +6,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+from wbc.mjcf import load_robot_model
 from wbc.model import RobotModel
 from wbc.resources import data_root
 from wbc.tasks.angular_momentum import AngularMomentumTask, centroidal_terms
@@ -26,7 +27,7 @@ def step_terms(task, ctx):
 
 @pytest.fixture(scope="module")
 def biped() -> RobotModel:
-    return RobotModel.from_mjcf(BIPED)
+    return load_robot_model(BIPED)
 
 
 def _setup(model, q, v, sites=SITES, **kw):

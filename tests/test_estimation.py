@@ -6,7 +6,7 @@ import numpy as np
 import pinocchio as pin
 
 from wbc.estimation import MomentumObserver, static_external_wrench, wrench_from_joint_torque
-from wbc.model import RobotModel
+from wbc.mjcf import load_robot_model
 from wbc.resources import data_root
 from wbc.sim import Disturbance, Plant
 
@@ -15,7 +15,7 @@ WAM = ROOT / "robots/wam/wam.xml"
 
 
 def test_static_estimate_exact_at_rest():
-    model = RobotModel.from_mjcf(WAM)
+    model = load_robot_model(WAM)
     q = model.keyframe("ready")
     model.update(q, np.zeros(model.nv))
     F_ext = np.array([10.0, -20.0, 30.0, 0.0, 0.0, 0.0])
@@ -26,7 +26,7 @@ def test_static_estimate_exact_at_rest():
 
 
 def test_wrench_from_joint_torque_least_squares():
-    model = RobotModel.from_mjcf(WAM)
+    model = load_robot_model(WAM)
     model.update(model.keyframe("ready"), np.zeros(model.nv))
     J = model.frame_jacobian("ee")
     F = np.array([5.0, -5.0, 10.0, 0.5, 0.5, 0.2])
@@ -35,7 +35,7 @@ def test_wrench_from_joint_torque_least_squares():
 
 def test_coriolis_matrix_property():
     """Ṁ − 2C is skew-symmetric (the property the observer relies on: Ṁ = C + Cᵀ)."""
-    model = RobotModel.from_mjcf(WAM)
+    model = load_robot_model(WAM)
     rng = np.random.default_rng(0)
     q = model.keyframe("ready") + 0.1 * rng.standard_normal(7)
     v = rng.standard_normal(7)
@@ -53,7 +53,7 @@ def test_coriolis_matrix_property():
 
 def test_observer_first_order_response_in_motion():
     """A step of τ_ext = Jᵀ F during free motion: r follows 1 − e^(−K_O t); steady state exact."""
-    model = RobotModel.from_mjcf(WAM)
+    model = load_robot_model(WAM)
     plant = Plant(ROOT / "robots/wam/scene.xml", model)
     q0 = model.keyframe("ready")
     plant.reset(q0, 0.3 * np.array([0.3, -0.2, 0.4, 0.5, -0.3, 0.6, 0.2]))

@@ -7,7 +7,7 @@ import pytest
 
 from wbc.controller import Controller
 from wbc.formulations import make_formulation
-from wbc.model import RobotModel
+from wbc.mjcf import load_robot_model
 from wbc.references import SetPoint
 from wbc.resources import data_root
 from wbc.sim import Disturbance, Plant
@@ -26,7 +26,7 @@ def ctx(model, t=0.0, dt=1e-3, sensors=None):
 
 def test_two_link_open_loop_torque_is_JT_F():
     """Seeds' example 1: τ = Jᵀ [F, 0]ᵀ with the closed-form planar Jacobian."""
-    model = RobotModel.from_mjcf(TWO_LINK)
+    model = load_robot_model(TWO_LINK)
     q = model.keyframe("wall")
     task = ForceTask("push", "ee", force_axes=[True, True, False, False, False, False],
                      motion_axes=[False] * 6)
@@ -46,7 +46,7 @@ def test_two_link_wall_contact_force_within_2_percent(formulation):
     """Closed loop in MuJoCo: the contact force on the wall equals F = 10 N along +x."""
     import mujoco
 
-    model = RobotModel.from_mjcf(TWO_LINK)
+    model = load_robot_model(TWO_LINK)
     q = model.keyframe("wall")
     task = ForceTask("push", "ee", force_axes=[True, True, False, False, False, False],
                      motion_axes=[False] * 6)
@@ -71,7 +71,7 @@ def test_two_link_wall_contact_force_within_2_percent(formulation):
 
 
 def test_selection_removes_force_axes_from_motion_rows():
-    model = RobotModel.from_mjcf(WAM)
+    model = load_robot_model(WAM)
     q = model.keyframe("ready")
     task = ForceTask("push", "tool_tip", force_axes=[True, False, True, False, False, False])
     task.initialize(model, q)
@@ -88,7 +88,7 @@ def test_selection_removes_force_axes_from_motion_rows():
 
 
 def _wam_with_sensor(**kw):
-    model = RobotModel.from_mjcf(WAM)
+    model = load_robot_model(WAM)
     q = model.keyframe("ready")
     task = ForceTask("push", "tool_tip", force_axes=[True, False, False, False, False, False],
                      force_sensor="ft_force", torque_sensor="ft_torque", tool_mass=0.05,
@@ -211,7 +211,7 @@ def test_force_task_yaml_errors_are_config_errors(tmp_path):
 def test_observer_feedback_reads_the_static_external_force():
     """feedback: observer: a force F held statically on the tool reads as F_m = −F (the robot
     pushes back) from the joint torque sensors alone, once the observer's lag (1/K_O) is over."""
-    model = RobotModel.from_mjcf(WAM)
+    model = load_robot_model(WAM)
     q = model.keyframe("ready")
     task = ForceTask("push", "tool_tip", force_axes=[True] + [False] * 5, feedback="observer",
                      force_kp=0.5, observer_gain=200.0)

@@ -58,8 +58,7 @@ def test_the_contracts_name_the_layers_and_the_controller_side():
     assert forbidden["type"] == "forbidden"
     assert CONTROLLER_SIDE.issubset(forbidden["source_modules"])
     assert PLANT_AND_ABOVE.issubset(forbidden["forbidden_modules"])
-    # the one documented exception (RobotModel.from_mjcf reads MJCF metadata through MuJoCo)
-    assert forbidden.get("ignore_imports", []) == ["wbc.model -> mujoco"]
+    assert not forbidden.get("ignore_imports")  # no exception
     layers = contracts["layers"]
     assert layers["type"] == "layers" and not layers.get("ignore_imports")
     rank = {m.strip(): i for i, layer in enumerate(layers["layers"]) for m in layer.split("|")}

@@ -6,6 +6,7 @@ import pinocchio as pin
 import pytest
 from conftest import ROBOTS
 
+from wbc.mjcf import _from_mujoco_metadata, load_robot_model
 from wbc.model import ModelError, RobotModel
 
 
@@ -18,7 +19,7 @@ def random_state(model: RobotModel, rng: np.random.Generator) -> tuple[np.ndarra
 @pytest.mark.parametrize("robot", sorted(ROBOTS))
 def test_dynamics_match_mujoco(robot: str) -> None:
     """M, h and g equal MuJoCo's mj_fullM and qfrc_bias on 50 random states (rel. 1e-9)."""
-    model = RobotModel.from_mjcf(ROBOTS[robot])
+    model = load_robot_model(ROBOTS[robot])
     mj = mujoco.MjModel.from_xml_path(str(ROBOTS[robot]))
     data = mujoco.MjData(mj)
     rng = np.random.default_rng(7)
@@ -45,7 +46,7 @@ def test_metadata(wam: RobotModel) -> None:
     assert {"ft_force", "ft_torque"} <= set(wam.sensors)
     assert wam.sensors["ft_force"].site == "ft_site"
     np.testing.assert_allclose(wam.keyframe("home"), [0, -2.0, 0, 3.13, 0, 0, 0])
-    biped = RobotModel.from_mjcf(ROBOTS["planar_biped"])
+    biped = load_robot_model(ROBOTS["planar_biped"])
     assert biped.base_kind == "planar" and biped.na == 6 and list(biped.actuated) == list(
         range(3, 9))
 
@@ -55,9 +56,9 @@ def test_joint_disagreement_fails_loudly(tmp_path) -> None:
     pin_model = pin.buildModelFromMJCF(str(ROBOTS["two_link"]))
     other = mujoco.MjModel.from_xml_path(str(ROBOTS["rp_arm"]))
     with pytest.raises(ModelError, match="disagree on the joints"):
-        RobotModel._from_mujoco_metadata(pin_model, other, ROBOTS["two_link"])
+        _from_mujoco_metadata(pin_model, other, ROBOTS["two_link"])
     with pytest.raises(ModelError, match="not found"):
-        RobotModel.from_mjcf(tmp_path / "missing.xml")
+        load_robot_model(tmp_path / "missing.xml")
 
 
 def test_unknown_frame_names_the_alternatives(wam: RobotModel) -> None:

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from wbc.config import ConfigError, load_scenario
-from wbc.model import RobotModel
+from wbc.mjcf import load_robot_model
 from wbc.push_sweep import lip_bound
 from wbc.references import FixedOrientation, SetPoint
 from wbc.resources import data_root
@@ -217,7 +217,7 @@ def test_coulomb_friction_holds_below_breakaway(wam) -> None:
 
 
 def test_lip_bound_uses_the_plant_mass() -> None:
-    biped_model = RobotModel.from_mjcf(ROOT / "robots/planar_biped/planar_biped.xml")
+    biped_model = load_robot_model(ROOT / "robots/planar_biped/planar_biped.xml")
     q = biped_model.keyframe("stand")
     nominal, omega, d = lip_bound(biped_model, q, 1.0)
     heavy, omega2, d2 = lip_bound(biped_model, q, 1.0, mass=1.2 * biped_model.mass)

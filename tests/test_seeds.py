@@ -6,7 +6,7 @@ import numpy as np
 import yaml
 from conftest import ROBOTS, ROOT
 
-from wbc.model import RobotModel
+from wbc.mjcf import load_robot_model
 from wbc.opspace import estimate_applied_wrench, static_torques
 
 
@@ -30,7 +30,7 @@ def test_rp_arm_matches_the_seed_closed_forms() -> None:
     """M = [[m1 l1² + I1 + m2 d2² + I2, 0], [0, m2]], V = [2 m2 d2 θ̇ ḋ2, −m2 d2 θ̇²],
     G = [(m1 l1 + m2 d2) g cos θ, m2 g sin θ] (seed 000, the revolute-prismatic arm)."""
     p = yaml.safe_load((ROOT / "robots/rp_arm/params.yaml").read_text())
-    model = RobotModel.from_mjcf(ROBOTS["rp_arm"])
+    model = load_robot_model(ROBOTS["rp_arm"])
     rng = np.random.default_rng(0)
 
     def M_model(q):
@@ -57,7 +57,7 @@ def test_rp_arm_matches_the_seed_closed_forms() -> None:
 def test_two_link_pushes_the_wall_with_jacobian_transpose_torques() -> None:
     """Example 1: τ = Jᵀ [F, 0]ᵀ equals the closed form, and held in MuJoCo against the wall it
     produces a contact force F within 1 %."""
-    model = RobotModel.from_mjcf(ROBOTS["two_link"])
+    model = load_robot_model(ROBOTS["two_link"])
     q = model.keyframe("wall")
     model.update(q, np.zeros(2))
     l1 = l2 = 0.5
@@ -88,7 +88,7 @@ def test_two_link_pushes_the_wall_with_jacobian_transpose_torques() -> None:
 def test_wam_external_wrench_is_recovered_from_joint_torques() -> None:
     """Example 3: a known wrench on the tool flange in MuJoCo, the arm held still by
     τ = g − Jᵀ W: F = (J Jᵀ)⁻¹ J (τ − g) recovers the wrench the arm applies (−W) within 1 %."""
-    model = RobotModel.from_mjcf(ROBOTS["wam"])
+    model = load_robot_model(ROBOTS["wam"])
     mj = mujoco.MjModel.from_xml_path(str(ROOT / "robots/wam/scene.xml"))
     data = mujoco.MjData(mj)
     q = model.keyframe("ready")

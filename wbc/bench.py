@@ -33,7 +33,7 @@ import numpy as np
 
 from wbc.controller import Controller
 from wbc.formulations import make_formulation
-from wbc.model import RobotModel
+from wbc.mjcf import load_robot_model
 from wbc.qp import available_solvers
 from wbc.references import Circle, FixedOrientation
 from wbc.resources import shipped
@@ -128,7 +128,7 @@ def chain_mjcf(n: int) -> str:
 def chain_case(n: int, levels: int, directory: Path):
     path = directory / f"chain{n}.xml"
     path.write_text(chain_mjcf(n))
-    model = RobotModel.from_mjcf(path)
+    model = load_robot_model(path)
     q0 = model.keyframe("start")
     model.update(q0, np.zeros(model.nv))
     p0, R0 = model.frame_position("ee").copy(), model.frame_rotation("ee").copy()

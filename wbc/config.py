@@ -40,6 +40,7 @@ from wbc.formulations import (
     SingularityDamping,
     make_formulation,
 )
+from wbc.mjcf import load_robot_model
 from wbc.model import ModelError, RobotModel
 from wbc.qp import available_solvers
 from wbc.resources import data_root
@@ -961,7 +962,7 @@ def _build_scenario(doc: Node, name: str, quick: bool = False,
     robot_path = resolve_path(doc.child("robot"))
     scene_path = resolve_path(doc.child("scene")) if doc.has("scene") else robot_path
     try:
-        model = RobotModel.from_mjcf(robot_path)
+        model = load_robot_model(robot_path)
     except ModelError as exc:
         raise doc.child("robot").error(str(exc)) from None
 
