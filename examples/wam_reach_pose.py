@@ -17,7 +17,7 @@ import mujoco
 import numpy as np
 import pinocchio as pin
 
-from wbc import Controller, RobotModel, make_formulation
+from wbc import Controller, load_robot, make_formulation
 from wbc.references import MinJerk, OrientationWaypoints
 from wbc.resources import data_root
 from wbc.tasks.frame import PoseReference
@@ -43,7 +43,7 @@ def main() -> int:
     mujoco.mj_forward(plant, data)
 
     # ---- the controller, in code: hard limits, the tool's pose, a posture below it
-    robot = RobotModel.from_mjcf(shipped / "robots/wam/wam.xml")
+    robot = load_robot(shipped / "robots/wam/wam.xml")
     tool = FramePoseTask("tool", "ee", kp=400, kd=40, level=1)
     tasks = [JointLimitsTask("limits", level=0, max_acceleration=20.0),
              TorqueLimitsTask("torques", level=0), tool,

@@ -81,10 +81,10 @@ def test_qp_forces_match_mujoco_in_quiet_standing(stand):
 
 def test_lip_bound_closed_form():
     """m ω d at the stand keyframe: CoM over the middle of the 0.23 m feet, d = 0.115 m."""
-    from wbc.model import RobotModel
+    from wbc.mjcf import load_robot_model
     from wbc.push_sweep import lip_bound
 
-    model = RobotModel.from_mjcf(ROOT / "robots" / "planar_biped" / "planar_biped.xml")
+    model = load_robot_model(ROOT / "robots" / "planar_biped" / "planar_biped.xml")
     q = model.keyframe("stand")
     for direction in (1.0, -1.0):
         bound, omega, d = lip_bound(model, q, direction)
@@ -99,7 +99,7 @@ FOOT_LIFT = ROOT / "scenarios" / "biped_foot_lift.yaml"
 def test_release_ramp_bounds_the_torque_jump():
     """At the end of the release ramp the torque jump is within the documented bound.
 
-    The bound (wbc.tasks.contact): a released contact loses at most fz_max · dt / duration of
+    The bound (wbc.tasks.point_contact): a released contact loses at most fz_max · dt / duration of
     normal force per step, so |Δτ| ≤ Σ_c ‖S J_cᵀ‖ · fz_max · dt / duration over the released
     contacts, plus the step-to-step change the motion itself causes (measured before the
     ramp starts). Without the ramp the whole ~70 N rear-foot load would vanish in one step.

@@ -18,6 +18,7 @@ from tests.test_compiled import biped_stack, force_task, random_states, scenario
 from wbc.compiled import NotCompilableError
 from wbc.controller import Controller
 from wbc.formulations import AnalyticOSC, SingularityDamping
+from wbc.mjcf import load_robot_model
 from wbc.model import RobotModel
 from wbc.references import Circle, FixedOrientation, SetPoint
 from wbc.tasks.base import TaskContext
@@ -223,7 +224,7 @@ def test_compiled_osc_closed_loop_equals_python(name, seconds):
 
 def test_compiled_osc_refuses_contacts():
     """The analytic OSC has no contact forces: a stack with contacts is refused, with why."""
-    model = RobotModel.from_mjcf(ROBOTS["planar_biped"])
+    model = load_robot_model(ROBOTS["planar_biped"])
     q0 = model.keyframe("stand")
     c = Controller(model, biped_stack(model, q0), AnalyticOSC(), backend="compiled")
     with pytest.raises(NotCompilableError, match="formulation 'osc' on a floating base or "

@@ -7,6 +7,7 @@ from wbc.controller import Controller
 from wbc.formulations import make_formulation
 from wbc.qp import available_solvers
 from wbc.references import FixedOrientation, SetPoint
+from wbc.tasks.base import LinearTerm, Task
 from wbc.tasks.com import CoMTask
 from wbc.tasks.frame import PoseReference
 from wbc.tasks.frame_pose import FramePoseTask
@@ -141,3 +142,57 @@ def test_every_solver_gives_the_same_torques(wam, formulation, backend) -> None:
         for solver, tau in taus.items():
             np.testing.assert_allclose(tau, taus["proxsuite"], atol=atol, rtol=0,
                                        err_msg=solver)
+
+
+class _Rows(Task):
+    """Given rows as an equality A x = b (the active bounds of a solution, fixed)."""
+
+    def __init__(self, name: str, A: np.ndarray, b: np.ndarray, level: int = 0) -> None:
+        super().__init__(name, level)
+        self.A, self.b = A, b
+
+    def compute(self, ctx):
+        return LinearTerm.eq(self.A, self.b)
+
+
+@pytest.mark.parametrize("backend", ["auto", "python"])
+def test_hierarchical_with_mass_metric_equals_osc_with_an_active_inequality(wam, backend):
+    """The posture asks more joint acceleration than the bounds allow, so bounds are active at
+    the hierarchy's solution (level 2, below the tool's position). The analytic OSC with those
+    bounds' rows as equalities above the tool (an OSC knows no inequality) must give the same
+    torques: the hierarchy's posture is then the M-closest acceleration to the posture's on
+    the affine set the active bounds and the tool leave, which is what OSC's dynamically
+    consistent null-space projection gives (1e-6 relative)."""
+    from wbc.tasks.base import TaskContext
+    from wbc.tasks.frame_position import FramePositionTask
+
+    checked = 0
+    for q, v in states(wam, 6, seed=11, speed=0.2):
+        target = q + np.array([0.6, -0.5, 0.5, -0.6, 0.5, -0.5, 0.5])
+        tasks = [JointLimitsTask("limits", max_acceleration=20.0),
+                 FramePositionTask("tool", "ee", kp=100.0, kd=20.0, level=1),
+                 PostureTask("posture", kp=400.0, target=list(target), level=2)]
+        hqp = controller(wam, tasks, "hierarchical", q0=q, backend=backend)
+        out = hqp.step(0.0, q, v)
+        assert out.ok, out.status
+        x = out.solution.x
+        ctx = TaskContext(hqp.model, hqp.layout, 0.0, hqp.dt)
+        rows = [(term.A, term.lower, term.upper) for term in hqp.task("limits").compute_terms(ctx)]
+        A = np.vstack([r[0] for r in rows])
+        lower, upper = np.concatenate([r[1] for r in rows]), np.concatenate([r[2] for r in rows])
+        Ax = A @ x
+        at_lower, at_upper = np.abs(Ax - lower) < 1e-7, np.abs(Ax - upper) < 1e-7
+        active = at_lower | at_upper
+        if not active.any() or active.sum() > 3:
+            continue  # none active, or too many for the tool to stay achievable
+        bound = np.where(at_lower, lower, upper)[active]
+        osc_tasks = [_Rows("active", A[active], bound),
+                     FramePositionTask("tool", "ee", kp=100.0, kd=20.0, level=1),
+                     PostureTask("posture", kp=400.0, target=list(target), level=2)]
+        osc = controller(wam, osc_tasks, "osc", q0=q, backend=backend)
+        ref = osc.step(0.0, q, v)
+        assert ref.ok and ref.solution.clipped == 0
+        np.testing.assert_allclose(out.tau, ref.tau, rtol=0,
+                                   atol=1e-6 * np.abs(ref.tau).max())
+        checked += 1
+    assert checked >= 2

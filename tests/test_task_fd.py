@@ -29,6 +29,7 @@ import pinocchio as pin
 import pytest
 
 import wbc.config  # noqa: F401  (the registry as the YAML loader sees it)
+from wbc.mjcf import load_robot_model
 from wbc.model import RobotModel
 from wbc.references import FixedOrientation, SetPoint, Sinusoid
 from wbc.tasks import TASK_TYPES
@@ -45,7 +46,7 @@ STATES = 4  # random states per check
 def robots(wam: RobotModel) -> dict[str, RobotModel]:
     from tests.conftest import ROBOTS
 
-    return {"wam": wam, "planar_biped": RobotModel.from_mjcf(ROBOTS["planar_biped"])}
+    return {"wam": wam, "planar_biped": load_robot_model(ROBOTS["planar_biped"])}
 
 
 # ---------------------------------------------------------------------------- helpers

@@ -33,7 +33,9 @@ def load_robot(robot: str | Path | RobotModel) -> RobotModel:
     path = _existing(Path(robot))
     if path.suffix.lower() == ".urdf":
         return RobotModel.from_urdf(path)
-    return RobotModel.from_mjcf(path)
+    from wbc.mjcf import load_robot_model
+
+    return load_robot_model(path)
 
 
 def load_controller(stack: str | Path, robot: str | Path | RobotModel,

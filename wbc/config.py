@@ -30,7 +30,7 @@ from typing import Any
 import numpy as np
 import yaml
 
-from wbc import metrics_contact  # noqa: F401  (registers the 'contacts' metric)
+from wbc import metrics_contact, metrics_force  # noqa: F401  (register their metric types)
 from wbc import references as refs
 from wbc.compiled import NotCompilableError
 from wbc.controller import BACKENDS, Controller
@@ -42,6 +42,7 @@ from wbc.formulations import (
     SingularityDamping,
     make_formulation,
 )
+from wbc.mjcf import load_robot_model
 from wbc.model import ModelError, RobotModel
 from wbc.qp import available_solvers
 from wbc.resources import data_root
@@ -990,7 +991,7 @@ def _build_scenario(doc: Node, name: str, quick: bool = False,
     robot_path = resolve_path(doc.child("robot"))
     scene_path = resolve_path(doc.child("scene")) if doc.has("scene") else robot_path
     try:
-        model = RobotModel.from_mjcf(robot_path)
+        model = load_robot_model(robot_path)
     except ModelError as exc:
         raise doc.child("robot").error(str(exc)) from None
 
