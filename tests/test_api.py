@@ -36,8 +36,7 @@ def test_every_public_name_resolves() -> None:
 def test_a_stack_file_and_the_same_stack_in_code_step_alike(wam) -> None:
     q = wam.keyframe("ready") + 0.05
     v = np.linspace(-0.2, 0.2, wam.nv)
-    loaded = wbc.load_controller("tasks/wam_tool_posture.yaml", "robots/wam/wam.xml", q,
-                                 backend="python")
+    loaded = wbc.load_controller("tasks/wam_tool_posture.yaml", "robots/wam/wam.xml", q)
     built = in_code(wam.copy())
     built.initialize(q)
     for c in (loaded, built):

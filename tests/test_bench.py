@@ -135,8 +135,8 @@ def test_run_cases_structure_and_exponent():
 
 
 def test_scenario_steps_runs_compiled_where_it_compiles(capsys):
-    """benchmarks/scenario_steps.py: the compiled backend for a stack the kernel covers, the
-    Python path (named in the table) for the analytic OSC, which it does not."""
+    """benchmarks/scenario_steps.py: the path each case ran, named in the table (every case of
+    wam_nullspace on the compiled one now, the analytic OSC included)."""
     sys.path.insert(0, str(data_root() / "benchmarks"))
     import scenario_steps
 
@@ -147,4 +147,4 @@ def test_scenario_steps_runs_compiled_where_it_compiles(capsys):
     path = data_root() / "scenarios" / "wam_nullspace.yaml"
     assert scenario_steps.main([str(path), "--quick"]) == 0
     out = capsys.readouterr().out
-    assert "wam_nullspace[osc]" in out and "python" in out and "# 3/3 passed" in out
+    assert "wam_nullspace[osc]" in out and "# compiled: 4 cases" in out and "# 4/4 passed" in out

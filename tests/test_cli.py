@@ -142,7 +142,8 @@ def test_docs_show_every_task_type():
     from wbc.tasks import TASK_TYPES
 
     docs = (Path(__file__).parents[1] / "docs" / "configuration.md").read_text()
-    missing = [t for t in TASK_TYPES if f"type: {t}," not in docs]
+    missing = [t for t, cls in TASK_TYPES.items()  # the built-in ones (tests register theirs)
+               if cls.__module__.startswith("wbc.") and f"type: {t}," not in docs]
     assert not missing, f"docs/configuration.md has no example for: {', '.join(missing)}"
 
 

@@ -915,7 +915,7 @@ def test_uncompilable_stacks_say_why(wam):
         Controller(wam, tasks, make_formulation("weighted"), backend="cuda")
 
 
-def test_yaml_backend_compiled_on_daqp_names_the_key(tmp_path):
+def test_yaml_backend_compiled_on_an_uncovered_stack_names_the_key(tmp_path):
     text = WAM_CIRCLE.read_text()
     path = tmp_path / "wam_circle.yaml"
     text = text.replace("robot: robots/", f"robot: {ROOT}/robots/").replace(
@@ -924,10 +924,10 @@ def test_yaml_backend_compiled_on_daqp_names_the_key(tmp_path):
     path.write_text(text + "\n")
     with pytest.raises(ConfigError) as err:
         load_scenario(path, settings=["controller.backend=compiled",
-                                      "controller.solver=daqp"])
+                                      "overrides.limits.level=1"])
     message = str(err.value)
     assert str(path) in message and "controller.backend" in message
-    assert "solver 'daqp'" in message
+    assert "'limits': an inequality at level 1" in message
 
 
 def test_a_stale_kernel_is_refused(wam, monkeypatch):

@@ -124,7 +124,9 @@ def hierarchy(wam, level2_refusals: int, pinned: bool) -> tuple[Controller, list
              PostureTask("posture", level=2)]
     solvers = [ProxSuiteSolver(), RefusesOnce(level2_refusals)]
     formulation = HierarchicalQP(lambda: solvers[len(formulation._solvers)], "kinematic")
-    c = Controller(wam.copy(), tasks, formulation)
+    # the Python hierarchy's retries and partial solutions (where the kernel hands a step it
+    # does not solve): the kernel itself would pose these QPs in other coordinates
+    c = Controller(wam.copy(), tasks, formulation, backend="python")
     c.initialize(wam.keyframe("ready"))
     return c, solvers
 
@@ -173,7 +175,7 @@ expect:
 def run_with_nan_posture(tmp_path: Path, backend: str, extra: str = ""):
     """The run of `SCENARIO` and its record; the posture's reference is NaN at the steps
     t = 51 … 60 ms."""
-    from wbc.cli import Outcome, metrics_table
+    from wbc.cases import Outcome, metrics_table
     from wbc.config import load_scenario
     from wbc.results import run_record
     from wbc.scenario import run

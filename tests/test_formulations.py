@@ -168,10 +168,10 @@ def test_hierarchical_with_mass_metric_equals_osc_with_an_active_inequality(wam,
 
     checked = 0
     for q, v in states(wam, 6, seed=11, speed=0.2):
-        target = q + np.array([0.6, -0.5, 0.5, -0.6, 0.5, -0.5, 0.5])
+        target = q + 0.3 * np.array([1.0, -1.0, 1.0, -1.0, 1.0, -1.0, 1.0])
         tasks = [JointLimitsTask("limits", max_acceleration=20.0),
                  FramePositionTask("tool", "ee", kp=100.0, kd=20.0, level=1),
-                 PostureTask("posture", kp=400.0, target=list(target), level=2)]
+                 PostureTask("posture", kp=25.0, target=list(target), level=2)]
         hqp = controller(wam, tasks, "hierarchical", q0=q, backend=backend)
         out = hqp.step(0.0, q, v)
         assert out.ok, out.status
@@ -183,16 +183,15 @@ def test_hierarchical_with_mass_metric_equals_osc_with_an_active_inequality(wam,
         Ax = A @ x
         at_lower, at_upper = np.abs(Ax - lower) < 1e-7, np.abs(Ax - upper) < 1e-7
         active = at_lower | at_upper
-        if not active.any() or active.sum() > 3:
-            continue  # none active, or too many for the tool to stay achievable
+        assert 1 <= active.sum() <= 3  # some bound binds; the tool stays achievable
         bound = np.where(at_lower, lower, upper)[active]
         osc_tasks = [_Rows("active", A[active], bound),
                      FramePositionTask("tool", "ee", kp=100.0, kd=20.0, level=1),
-                     PostureTask("posture", kp=400.0, target=list(target), level=2)]
+                     PostureTask("posture", kp=25.0, target=list(target), level=2)]
         osc = controller(wam, osc_tasks, "osc", q0=q, backend=backend)
         ref = osc.step(0.0, q, v)
         assert ref.ok and ref.solution.clipped == 0
         np.testing.assert_allclose(out.tau, ref.tau, rtol=0,
                                    atol=1e-6 * np.abs(ref.tau).max())
         checked += 1
-    assert checked >= 2
+    assert checked == 6
