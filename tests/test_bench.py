@@ -134,9 +134,10 @@ def test_run_cases_structure_and_exponent():
     assert bench.fit_exponent(fake, "weighted", "proxsuite") == pytest.approx(1.5)
 
 
-def test_scenario_steps_runs_compiled_where_it_compiles(capsys):
-    """benchmarks/scenario_steps.py: the compiled backend for a stack the kernel covers, the
-    Python path (named in the table) for the analytic OSC, which it does not."""
+def test_scenario_steps_runs_compiled_where_it_compiles(capsys, tmp_path):
+    """benchmarks/scenario_steps.py: the compiled backend for a stack the kernel covers (the
+    analytic OSC included), the Python path (named in the table) for one it does not (a
+    solver other than ProxSuite)."""
     sys.path.insert(0, str(data_root() / "benchmarks"))
     import scenario_steps
 
@@ -145,6 +146,12 @@ def test_scenario_steps_runs_compiled_where_it_compiles(capsys):
         ("two_link_wall", "compiled", True), ("two_link_wall[compiled]", "compiled", True)]
     assert all(r["p50"] > 0 and r["p99"] >= r["p50"] and r["rtf"] > 0 for r in rows)
     path = data_root() / "scenarios" / "wam_nullspace.yaml"
-    assert scenario_steps.main([str(path), "--quick"]) == 0
+    rows = scenario_steps.measure([path], quick=True)
+    assert {r["case"]: r["backend"] for r in rows if "osc" in r["case"]} == {
+        "wam_nullspace[osc]": "compiled", "wam_nullspace[osc_compiled]": "compiled"}
+    text = path.read_text()
+    daqp = tmp_path / "wam_nullspace_daqp.yaml"  # its paths fall back to the shipped files
+    daqp.write_text(text[:text.index("variants:")].replace("solver: proxsuite", "solver: daqp"))
+    assert scenario_steps.main([str(daqp), "--quick"]) == 0
     out = capsys.readouterr().out
-    assert "wam_nullspace[osc]" in out and "python" in out and "# 3/3 passed" in out
+    assert "wam_nullspace_daqp" in out and "python" in out and "# 1/1 passed" in out
