@@ -3,6 +3,7 @@
 // The compiled control step of wbc: the same step as the Python path, in one call.
 //
 //     (q, v) -> model update -> every task's linear term -> weighted or hierarchical QP -> tau
+//                                                        or the analytic OSC (osc.cpp)   -> tau
 //
 // The QP: the hard equalities eliminated (EqualityElimination), then warm-started active-set
 // steps that end at the exact solution (QPFormulation::active_set_solution), where they do not
