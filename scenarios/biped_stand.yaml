@@ -27,5 +27,6 @@ expect:
 variants:
   weighted:
     controller: {formulation: weighted}
-  # the hierarchical stack in one C++ call per step (wbc/compiled): the same thresholds
-  compiled: {controller: {backend: compiled}}
+  # the Python path (the reference the kernel is tested against): the same thresholds
+  python:
+    controller: {backend: python}

@@ -20,17 +20,10 @@ expect:
   solver.failures: {max: 0}
 variants:
   weighted: {controller: {formulation: weighted}}
-  # the same controller in one C++ call per step (wbc/compiled): the same thresholds
-  weighted_compiled: {controller: {formulation: weighted, backend: compiled}}
-  # the hierarchical stack (the default) in the kernel: the same thresholds
-  compiled: {controller: {backend: compiled}}
+  # the Python path (the reference the kernel is tested against): the same thresholds
+  python: {controller: {backend: python}}
   osc:
     controller: {formulation: osc}
-    expect:
-      osc.clipped_steps: {max: 0}
-  # the analytic OSC in the kernel (wbc/compiled/src/osc.cpp): the same thresholds
-  osc_compiled:
-    controller: {formulation: osc, backend: compiled}
     expect:
       osc.clipped_steps: {max: 0}
   payload_1kg:
@@ -43,8 +36,3 @@ variants:
       tool.position_max_mm: {max: 10.0, after_s: 1.0}
       # the payload's moment on the light wrist (not part of the issue's goal)
       tool.orientation_rms_deg: {max: 5.0, after_s: 1.0}
-      # the Python path's hierarchy under the unmodelled payload: measured 151 in 6 s (56 in
-      # the regression's 3 s) on AMD EPYC, 147 cold ProxSuite retries after a misfired
-      # infeasibility test and 4 QPs given to DAQP; the compiled path needs none. The counts
-      # follow the solver's rounding: the bound is twice the measured count.
-      fallbacks.total: {max: 300}

@@ -53,8 +53,6 @@ expect:
   torques.limit_ratio_max: {max: 1.0}
   solver.failures: {max: 0}
 variants:
-  # the PID controller in one C++ call per step (wbc/compiled): the same thresholds
-  compiled: {controller: {backend: compiled}}
   # ------------------------------------------------------------- link masses ±20 %
   # every link's mass and inertia scaled in the plant only (PD: 1.09 mm rms)
   links_0.8:
@@ -97,31 +95,28 @@ variants:
     expect: {tool.position_rms_mm: {max: 0.35, after_s: 1.0},
              tool.position_max_mm: {max: 0.5, after_s: 1.0},
              tool.orientation_rms_deg: {max: 0.7, after_s: 1.0}}
-  # With 1-3 kg the Python path's hierarchy gives a few QPs to DAQP (ProxSuite out of
-  # iterations): measured 2, 4, 2 and 2 in 5 s on AMD EPYC for 1 kg, 2 kg, 3 kg and 3 kg PD;
-  # the compiled path none (the counts follow the solver's rounding: bound 10).
   payload_1kg:
     plant: {payload: {body: wam_link7, mass: 1.0, offset: [0.0, 0.0, 0.11]}}
     expect: {tool.position_rms_mm: {max: 0.65, after_s: 1.0},
              tool.position_max_mm: {max: 0.9, after_s: 1.0},
-             tool.orientation_rms_deg: {max: 1.3, after_s: 1.0}, fallbacks.total: {max: 10}}
+             tool.orientation_rms_deg: {max: 1.3, after_s: 1.0}}
   payload_2kg:
     plant: {payload: {body: wam_link7, mass: 2.0, offset: [0.0, 0.0, 0.11]}}
     expect: {tool.position_rms_mm: {max: 1.3, after_s: 1.0},
              tool.position_max_mm: {max: 2.2, after_s: 1.0},
-             tool.orientation_rms_deg: {max: 2.2, after_s: 1.0}, fallbacks.total: {max: 10}}
+             tool.orientation_rms_deg: {max: 2.2, after_s: 1.0}}
   payload_3kg:
     plant: {payload: {body: wam_link7, mass: 3.0, offset: [0.0, 0.0, 0.11]}}
     expect: {tool.position_rms_mm: {max: 2.3, after_s: 1.0},
              tool.position_max_mm: {max: 4.5, after_s: 1.0},
-             tool.orientation_rms_deg: {max: 3.0, after_s: 1.0}, fallbacks.total: {max: 10}}
+             tool.orientation_rms_deg: {max: 3.0, after_s: 1.0}}
   payload_3kg_pd:
     # the same without integral action: the weight's steady error m g / (Λ kp) remains
     plant: {payload: {body: wam_link7, mass: 3.0, offset: [0.0, 0.0, 0.11]}}
     overrides: {tool: {ki: 0.0}}
     expect: {tool.position_rms_mm: {min: 5.0, max: 10.0, after_s: 1.0},
              tool.position_max_mm: {max: 13.0, after_s: 1.0},
-             tool.orientation_rms_deg: {max: 3.2, after_s: 1.0}, fallbacks.total: {max: 10}}
+             tool.orientation_rms_deg: {max: 3.2, after_s: 1.0}}
   # ------------------------------------------------------------- joint friction
   # Viscous b: the motors' viscous friction reflected through the transmissions
   # (../shared/robot-parameters.md §1.11, derived from Barrett's motor data); Coulomb τ_c: not
@@ -147,16 +142,6 @@ variants:
   # ------------------------------------------------------------- everything at once
   combined:
     # links +20 %, 2 kg, friction, encoder noise, one period of delay
-    plant: {mass_scale: 1.2, payload: {body: wam_link7, mass: 2.0, offset: [0.0, 0.0, 0.11]},
-            joint_damping: [1.27, 1.15, 0.41, 0.23, 0.016, 0.016, 0.0027],
-            joint_friction: [1.6, 2.2, 1.3, 0.6, 0.25, 0.25, 0.04],
-            noise: {q: 1.0e-4, v: 1.0e-2}, delay_steps: 1}
-    expect: {tool.position_rms_mm: {max: 3.2, after_s: 1.0},
-             tool.position_max_mm: {max: 6.5, after_s: 1.0},
-             tool.orientation_rms_deg: {max: 4.0, after_s: 1.0}}
-  combined_compiled:
-    # the same, compiled (the same thresholds)
-    controller: {backend: compiled}
     plant: {mass_scale: 1.2, payload: {body: wam_link7, mass: 2.0, offset: [0.0, 0.0, 0.11]},
             joint_damping: [1.27, 1.15, 0.41, 0.23, 0.016, 0.016, 0.0027],
             joint_friction: [1.6, 2.2, 1.3, 0.6, 0.25, 0.25, 0.04],

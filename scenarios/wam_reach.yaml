@@ -24,8 +24,6 @@ expect:
   torques.limit_ratio_max: {max: 1.0}
   solver.failures: {max: 0}
 variants:
-  # the same stack in one C++ call per step (wbc/compiled): the same thresholds
-  compiled: {controller: {backend: compiled}}
   weighted:
     controller: {formulation: weighted}
     # Λ-weighted costs: the wrist's small rotational inertia makes orientation cheap next to
@@ -33,10 +31,5 @@ variants:
     overrides: {posture: {weight: 1.0e-5}}
   osc:
     controller: {formulation: osc}
-    expect:
-      osc.clipped_steps: {max: 0}
-  # the analytic OSC in the kernel (wbc/compiled/src/osc.cpp): the same thresholds
-  osc_compiled:
-    controller: {formulation: osc, backend: compiled}
     expect:
       osc.clipped_steps: {max: 0}

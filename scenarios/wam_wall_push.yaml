@@ -42,26 +42,12 @@ expect:
   solver.failures: {max: 0}
 variants:
   weighted: {controller: {formulation: weighted}}
-  # the same controller in one C++ call per step (wbc/compiled): the same thresholds
-  weighted_compiled: {controller: {formulation: weighted, backend: compiled}}
-  # the hierarchical stack (the default) in the kernel: the same thresholds
-  compiled: {controller: {backend: compiled}}
   osc:
     controller: {formulation: osc}
-    expect:
-      osc.clipped_steps: {max: 0}
-  # the analytic OSC in the kernel (wbc/compiled/src/osc.cpp): the same thresholds
-  osc_compiled:
-    controller: {formulation: osc, backend: compiled}
     expect:
       osc.clipped_steps: {max: 0}
   observer_feedback:
     # no wrist F/T sensor: the force loop, the contact switch and the friction compensation read
     # the wrench from the joint torque sensors through the momentum observer (K_O = 200 /s)
-    overrides:
-      push: {feedback: observer, force_sensor: null, torque_sensor: null}
-  # the same, the observer included, in one C++ call per step: the same thresholds
-  observer_feedback_compiled:
-    controller: {backend: compiled}
     overrides:
       push: {feedback: observer, force_sensor: null, torque_sensor: null}
