@@ -17,4 +17,3 @@ expect:
   push.force_max_error_N: {max: 0.2, after_s: 0.3}
   push.contact_lost_steps: {max: 0, after_s: 0.3}
   solver.failures: {max: 0}
-variants:
