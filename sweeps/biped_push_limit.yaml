@@ -4,9 +4,6 @@ description: >
   plant and push duration T. Survived: no fall, no step (no foot entirely off the floor), foot
   slip <= 5 mm, no solver failure, no safe mode (the balance rules).
 scenario: ../scenarios/biped_push_robustness.yaml
-# the same controller in one C++ call per step (the file's `compiled` variant; tests/
-# test_compiled.py holds it to the Python path): about 5 times faster
-variant: compiled
 # the push at t = 0.5 s, then 2 s to show a late fall or step (the scenario's full 3.8 s run
 # less the time its recovery check needs, which is not judged here)
 duration: 2.8

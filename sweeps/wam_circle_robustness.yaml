@@ -4,9 +4,6 @@ description: >
   8 noise seeds; judged on the regression run (3 s: one settling second and one circle) against
   the thresholds of the file's worst single-payload variant (payload_3kg).
 scenario: ../scenarios/wam_circle_robustness.yaml
-# the same controller in one C++ call per step (the file's `compiled` variant; tests/
-# test_compiled.py holds it to the Python path): about 5 times faster
-variant: compiled
 quick: true
 set:
   - "plant.noise={q: 1.0e-4, v: 1.0e-2}"
