@@ -11,8 +11,11 @@ and without one extra task at the lowest level, interleaved over several rounds:
 - ``tool_height``: one row on the tool's Jacobian: reads a frame, so it pays for one Pinocchio
   pass in Python per step (`RobotModel.update` computes the terms on first use).
 
-Prints the median and p99 of `Controller.step` per configuration [µs] and the medians'
-differences. Usage (repository root, the wbc venv)::
+Both sit at level 2 beside the posture (no new level of the hierarchy to solve). Prints the
+median and p99 of `Controller.step` per configuration [µs] and the medians' differences, then
+the Python route alone: `PythonTerms.write` (the context, ``begin_step``, ``compute_terms``,
+the term written into the kernel) per call, median over 20000 calls at one state. Usage
+(repository root, the wbc venv)::
 
     .venv/bin/python benchmarks/python_task_overhead.py [--steps 3000] [--rounds 5]
 """
@@ -32,7 +35,7 @@ from wbc.tasks.base import LinearTerm, Task
 
 class JointCentring(Task):
     def __init__(self, name: str, iq: int, iv: int, centre: float) -> None:
-        super().__init__(name, level=3, weight=1e-3)
+        super().__init__(name, level=2, weight=1e-3)
         self.iq, self.iv, self.centre, self.kp, self.kd = iq, iv, centre, 25.0, 10.0
 
     def compute(self, ctx):
@@ -45,7 +48,7 @@ class JointCentring(Task):
 
 class ToolHeight(Task):
     def __init__(self, name: str, height: float) -> None:
-        super().__init__(name, level=3, weight=1e-3)
+        super().__init__(name, level=2, weight=1e-3)
         self.height = height
 
     def compute(self, ctx):
@@ -98,6 +101,22 @@ def main() -> None:
         base = median if base is None else base
         print(f"{name:38s} median {median:7.1f} µs   p99 {p99:7.1f} µs   "
               f"Δ median {median - base:+6.1f} µs")
+    for name, extra in list(configs.items())[1:]:
+        base_c = scenario.controller
+        controller = Controller(scenario.model, base_c.tasks + [extra], base_c.formulation,
+                                dt=base_c.dt)
+        controller.initialize(scenario.q0)
+        terms, kernel = controller.compiled.python_terms, controller.compiled.kernel
+        controller.model.update(scenario.q0, np.zeros(scenario.model.nv))
+        calls = np.empty(20000)
+        for k in range(calls.size):
+            t0 = time.perf_counter()
+            terms.write(kernel, 0.0, base_c.dt, None)
+            calls[k] = (time.perf_counter() - t0) * 1e6
+            if k % 2 == 0:  # the next call finds the terms stale, as at every step
+                controller.model.update(scenario.q0, np.zeros(scenario.model.nv))
+        print(f"PythonTerms.write {name:26s} median {np.median(calls[2::2]):6.2f} µs "
+              f"(model's terms current), {np.median(calls[1::2]):6.2f} µs (stale: computed)")
 
 
 if __name__ == "__main__":
