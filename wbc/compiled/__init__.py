@@ -65,9 +65,17 @@ or momentum's trajectory, a force task's wrench reference) is sampled by its Pyt
 before each step and the sample written into the kernel (a few µs).
 
 A task's reference may be replaced during a run (`Task.set_reference`): the kernel picks the
-new one up at the next step. Every other parameter (gains, masks, weights, levels, limits, a torque
-limit's ``scale``) is copied when the kernel is built, at `Controller.initialize`: call it again
-after changing one.
+new one up at the next step. Gains and weights are live (`live_gains`): assigning ``task.kp``,
+``task.kd``, ``task.weight`` (or a force task's force law) writes the kernel's copy at once, so
+the next step uses it; their arrays are read-only, so that a change in place fails instead of
+being lost. Masks, levels, limits and a torque limit's ``scale`` are copied when the kernel is
+built, at `Controller.initialize`: call it again after changing one.
+
+Task types without a kernel counterpart (a Python-defined `Task`) run inside the same step:
+`PythonTerms` writes their terms into the kernel before each step (not for a task that
+commands a wrench or adds contact forces). A solver named in Python (``solver: daqp``, any of
+qpsolvers') solves the QPs the kernel poses (`Kernel.set_external_solver`); `Kernel.set_record`
+keeps them, for the tests' KKT checks.
 """
 
 from __future__ import annotations
