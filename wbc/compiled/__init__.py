@@ -1,4 +1,5 @@
-"""The compiled backend: the whole control step in one C++ call (``controller.backend: compiled``).
+"""The compiled step, the default path: the whole control step in one C++ call
+(``controller.backend: auto``, the default, or ``compiled``).
 
 Why. On the 7-DOF arms the Python step costs 200–500 µs, of which Pinocchio takes about 5 and
 the QP solver 10–40: the rest is several hundred NumPy and binding calls of 0.2–3 µs each
@@ -12,20 +13,22 @@ primal active-set method, ProxSuite's C++ solver taking the rest: the kernel's t
 least as close to the exact solution as the Python path's (which stops at ProxSuite's
 tolerance).
 
-What it is not: a second controller. The Python classes stay the definition. `CompiledStep`
-reads every parameter from the controller's own objects after `Controller.initialize`
-(the Pinocchio model joint by joint, each task's gains, mask, limits and reference), each C++
-piece is the twin of one Python function (kernel.cpp names it), and tests/test_compiled.py
-checks that both give the same model terms, task terms and torques. A step the kernel does not
+The Python classes are still a second implementation of the built-in tasks and formulations
+(the reference path, ``backend: python``; issue 15 left open). `CompiledStep` reads every
+parameter from the controller's own objects after `Controller.initialize` (the Pinocchio model
+joint by joint, each task's gains, mask, limits and reference), each C++ piece is the twin of
+one Python function (kernel.cpp names it), and tests/test_compiled.py checks that both give the
+same model terms, task terms and torques; tests/test_task_fd.py and tests/test_kernel_qp.py
+check both against independent references. A step the kernel does not
 solve (a non-finite state or term, a QP that ProxSuite does not solve, a non-finite solution)
 is run again by the Python path, with its retries, DAQP fallback, diagnosis and safe torque:
 the compiled backend changes the time a step takes, never what a failing step does.
 
 What it covers (anything else is refused with the reason, `NotCompilableError`):
 
-- a fixed, planar or free-flyer base, the weighted or the hierarchical QP with the ProxSuite
-  solver, either metric, with the singularity damping (in the hierarchy every inequality at
-  level 0);
+- a fixed, planar or free-flyer base, the weighted or the hierarchical QP (the kernel's own
+  exact path, or the QPs it poses solved by the solver named), either metric, with the
+  singularity damping (in the hierarchy every inequality at level 0);
 - the analytic OSC (`AnalyticOSC`, src/osc.cpp) on a fixed base without contacts: its task
   levels, the posture at the lowest level as Nᵀ (M v̇* + h), the constant ``damping`` and the
   singularity damping (the QPs' spectrum code), the force tasks' τ_F; inequality tasks ignored
