@@ -160,7 +160,7 @@ class PandaArm(_Common):
         self.notes = notes
 
     def track(self) -> dict[str, float]:
-        e = self.ee.tracking_errors(self.controller.updated_model(), self.t)  # step's state
+        e = self.ee.tracking_errors(self.controller.model, self.t)  # step's state
         return {"ee_position_mm": 1e3 * e["position"],
                 "ee_orientation_deg": float(self._np.degrees(e["orientation"]))}
 
@@ -245,7 +245,7 @@ class TalosHumanoid(_Common):
         self.notes = notes
 
     def track(self) -> dict[str, float]:
-        model = self.controller.updated_model()  # at the step's state
+        model = self.controller.model  # at the step's state
         return {"com_mm": 1e3 * self.com.tracking_errors(model, self.t)["position"]}
 
     def final(self) -> dict[str, float]:
