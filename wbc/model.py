@@ -204,33 +204,35 @@ class RobotModel:
         self._h = data.nle.copy()
         self._stale = False
 
+    def _current(self) -> RobotModel:
+        """The model with the terms of (q, v) computed."""
+        if self._stale:
+            self._compute_terms()
+        return self
+
     @property
     def pin_data(self) -> pin.Data:
         """Pinocchio's data at (q, v), with every term of `update`."""
-        if self._stale:
-            self._compute_terms()
-        return self._pin_data
+        return self._current()._pin_data
 
     @property
     def M(self) -> np.ndarray:
         """M(q), n_v × n_v, symmetric [kg, kg·m, kg·m²]."""
-        if self._stale:
-            self._compute_terms()
-        return self._M
+        return self._current()._M
 
     @property
     def h(self) -> np.ndarray:
         """h(q, v) = C(q, v) v + g(q) [N·m or N]."""
-        if self._stale:
-            self._compute_terms()
-        return self._h
+        return self._current()._h
 
     # ---------------------------------------------------------------- joint space
     @property
     def g(self) -> np.ndarray:
-        """g(q): the generalised gravity torques, computed on first use after each `update`."""
+        """g(q): the generalised gravity torques, computed on first use after each `update`
+        (alone: it does not need the other terms, which a later accessor computes afresh)."""
         if self._g is None:
-            self._g = pin.computeGeneralizedGravity(self.pin_model, self.pin_data, self.q).copy()
+            self._g = pin.computeGeneralizedGravity(self.pin_model, self._pin_data,
+                                                    self.q).copy()
         return self._g
 
     @property

@@ -702,7 +702,7 @@ class PythonTerms:
         set_term = kernel.set_constant
         for index, task in self.tasks:
             terms = task.compute_terms(ctx)
-            term = terms[0] if len(terms) == 1 else _stacked(task, terms)
+            term = terms[0] if len(terms) == 1 else _stacked(task, terms, self.layout.n)
             if self.hierarchical and task.level > 0 and not term.equality:
                 raise NotCompilableError(
                     f"task {task.name!r} returned an inequality at level {task.level} (the "
@@ -710,15 +710,15 @@ class PythonTerms:
             set_term(index, term.A, term.lower, term.upper, term.equality)
 
 
-def _stacked(task: Task, terms: list[LinearTerm]) -> LinearTerm:
+def _stacked(task: Task, terms: list[LinearTerm], n: int) -> LinearTerm:
+    from wbc.formulations.base import stack_rows
+
     if not terms:
         raise NotCompilableError(f"task {task.name!r}: compute_terms returned no term")
     if len({term.equality for term in terms}) > 1:
         raise NotCompilableError(f"task {task.name!r}: its terms mix equalities and "
                                  "inequalities (return one kind, or split the task in two)")
-    return LinearTerm(np.vstack([term.A for term in terms]),
-                      np.concatenate([term.lower for term in terms]),
-                      np.concatenate([term.upper for term in terms]), terms[0].equality)
+    return LinearTerm(*stack_rows(terms, n), terms[0].equality)
 
 
 def _named_solver(formulation: Any, hierarchical: bool) -> Callable[..., np.ndarray | None]:
