@@ -8,13 +8,13 @@ description: >
 # there: no fall, no step, slip <= 5 mm, no solver failure; the CoM recovery is not judged,
 # since under mass mismatch the CoM settles at an offset that is not the push's) is the sweep
 #   wbc sweep sweeps/biped_push_limit.yaml      (direction × plant mass scale × push duration)
-# Measured (compiled backend = the hierarchical QP; N·s; in brackets the LIP in-place bound
-# m ω d with the plant's mass, wbc.push_sweep.lip_bound):
+# Measured (compiled hierarchical QP; N·s, bisection to 0.2 N·s; in brackets the LIP in-place
+# bound m ω d with the plant's mass, wbc.push_sweep.lip_bound; 80 cases in 141 s on 2 cores):
 #   mass scale   0.1 s push: forward  backward   0.2 s push: forward  backward
-#   0.9                      2.6      1.8                    3.4      2.6       (4.74)
-#   1.0 (exact)              3.0      2.3                    3.6      2.8       (5.26)
+#   0.9                      2.6      1.6                    3.4      2.2       (4.74)
+#   1.0 (exact)              3.0      2.2                    3.6      2.8       (5.26)
 #   1.1                      3.6      3.0                    4.2      3.6       (5.79)
-#   1.2                      4.3      3.8                    4.9      4.5       (6.32)
+#   1.2                      4.2      3.8                    4.8      4.4       (6.32)
 # (heavier: the same impulse is a smaller ẋ = I/m; a longer push of the same impulse is a
 # smaller force). Encoder noise and one period of delay, measured with the former push-sweep
 # script (recovery judged against the unpushed run), 0.1 s push, forward/backward: noise

@@ -27,12 +27,17 @@ variants:
     expect:
       osc.clipped_steps: {max: 0}
   payload_1kg:
-    # an unmodelled 1 kg mass 5 cm beyond the flange, in the plant only
-    # and stiffer tool gains: the steady error is the payload's weight over Λ K_p
+    # an unmodelled 1 kg mass 5 cm beyond the flange, in the plant only, with the documented
+    # integral action (wbc/tasks/frame.py) and braking bounds of wam_circle_robustness.yaml
+    # (PID: kp 1600, kd 80, ki 0.1 kd kp on position, 2000 on orientation; the stack's
+    # ā = 20 rad/s² caps the torque that rejects the payload at M_jj ā, 0.09 N·m on the wrist)
     plant: {payload: {body: wam_link7, mass: 1.0, offset: [0.0, 0.0, 0.11]}}
-    overrides: {tool: {kp: 1600, kd: 80}}
+    overrides:
+      tool: {kp: 1600, kd: 80, ki: [12800, 12800, 12800, 2000, 2000, 2000],
+             integral_limit: [20, 20, 20, 150, 150, 150]}
+      limits: {max_acceleration: [30, 30, 100, 80, 1000, 1000, 1000]}
     expect:
       tool.position_rms_mm: {max: 5.0, after_s: 1.0}
       tool.position_max_mm: {max: 10.0, after_s: 1.0}
-      # the payload's moment on the light wrist (not part of the issue's goal)
-      tool.orientation_rms_deg: {max: 5.0, after_s: 1.0}
+      # the goal of the issue "Tracking when limits bind" (it was 5° with PD alone: 3.1°)
+      tool.orientation_rms_deg: {max: 1.0, after_s: 1.0}

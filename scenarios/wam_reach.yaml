@@ -28,7 +28,9 @@ variants:
     controller: {formulation: weighted}
     # Λ-weighted costs: the wrist's small rotational inertia makes orientation cheap next to
     # the M-weighted posture, so the posture's weight goes well below the default 1e-3
-    overrides: {posture: {weight: 1.0e-5}}
+    # and the limit margin's likewise (at the stack's 1e-2 it pulled the orientation to
+    # 0.62° rms: this path needs 113 % of J1's velocity limit, so the margin binds)
+    overrides: {posture: {weight: 1.0e-5}, margin: {weight: 1.0e-4}}
   osc:
     controller: {formulation: osc}
     expect:

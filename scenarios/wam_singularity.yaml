@@ -22,6 +22,13 @@ references:
       - {t: 2.0, position: [0.9222, 0.0, 0.5771], orientation: {quat_wxyz: [0.5274, 0.0, 0.8496, 0.0]}}
       - {t: 3.5, position: initial, orientation: initial}
 duration: 4.0
+# The stack's limit margin is off here: this file measures the singularity damping on paths
+# that run joints into their velocity limits by design (the singular direction), and with the
+# margin on the hierarchical case's torque rate rises to 3356 N·m/s (> 2000; 1863 at weight
+# 1e-3): the margin's rows fade in with |q̇| while the damped directions swing the joint
+# velocities. Left as found (the issue "Tracking when limits bind", closing note).
+overrides:
+  margin: {weight: 0.0}
 # Measured (this machine): the damping acts from t ≈ 1.0 s to 2.5 s, the elbow stops at
 # q4 ≥ 0.25 rad (it does not cross q4*) and the tool stays 5 cm short of the target.
 # torques.rate_max_Nm_per_s: measured 630 (hierarchical), 1100 (weighted), 340 (osc), of

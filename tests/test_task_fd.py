@@ -423,6 +423,36 @@ def check_posture(robots: dict[str, RobotModel], rng: np.random.Generator) -> No
                  rtol=1e-9)
 
 
+def check_limit_margin(robots: dict[str, RobotModel], rng: np.random.Generator) -> None:
+    """Per actuated joint j, rows a (v̇_j − v̇*_j): with the activations a of the term's own
+    rows, A x − b = a ⊙ (d/dt q̇_j − v̇*_j) (finite differences of q̇ along the motion), and
+    the targets are the closed forms of wbc/tasks/limit_margin.py."""
+    wam = robots["wam"]
+    layout = VariableLayout(wam.nv)
+    v_max = wam.v_max[wam.actuated]
+    span = wam.q_max - wam.q_min
+    for _ in range(STATES):
+        q, _, dv = random_state(wam, rng)
+        v = rng.uniform(-1.0, 1.0, 7) * v_max  # some joints beyond 60 % of their limit
+        q = np.clip(q + rng.choice([-1, 1], 7) * rng.uniform(0.0, 0.06, 7) * span,
+                    wam.q_min, wam.q_max)  # some in the outer 5 % of their range
+        task = make("limit_margin")
+        task.initialize(wam, q)
+        term = equality(task, wam, layout, q, v)
+        a_vel, a_pos = np.diag(term.A[:7, :7]), np.diag(term.A[7:, :7])
+        x = random_x(layout, dv, rng)
+        rate = time_derivative(wam, q, v, dv, lambda q_, v_: v_[wam.actuated])
+        band = 0.6 * v_max
+        t_vel = -20.0 * (v - np.clip(v, -band, band))
+        inner = np.clip(q, wam.q_min + 0.05 * span, wam.q_max - 0.05 * span)
+        t_pos = 100.0 * (inner - q) - 20.0 * v
+        assert_close(residual(term, x), np.concatenate([a_vel * (rate - t_vel),
+                                                        a_pos * (rate - t_pos)]), "limit_margin")
+        u_vel = np.clip((np.abs(v) / v_max - 0.6) / 0.4, 0.0, 1.0)
+        assert_close(a_vel, u_vel**2 * (3 - 2 * u_vel), "limit_margin velocity activation",
+                     rtol=1e-12)
+
+
 def check_force(robots: dict[str, RobotModel], rng: np.random.Generator) -> None:
     """Rows: blkdiag(R_tᵀ) d/dt (v; ω) (FD) on motion and force axes alike; feedback zero on
     force axes; τ_F·u = W · (v; ω)(q, u) with W = blkdiag(R_t) Ω_f (F_d − D ẋ_t) (power)."""
@@ -805,6 +835,7 @@ CASES: dict[str, Case] = {
     "com": Case(check_com),
     "angular_momentum": Case(check_angular_momentum),
     "posture": Case(check_posture),
+    "limit_margin": Case(check_limit_margin),
     "force": Case(check_force),
     "point_contact": Case(check_point_contact),
     "torque_limits": Case(check_torque_limits),

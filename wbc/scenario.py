@@ -12,6 +12,8 @@ Metrics (names as used under ``expect:`` in a scenario file):
 - ``<task>.orientation_rms_deg``, ``<task>.orientation_max_deg``: angle of R_d Rᵀ;
 - ``<task>.joint_rms_rad``: posture error norm;
 - ``joints.range_violation_max_rad``: largest excursion of a joint beyond its range;
+- ``joints.velocity_ratio_max``: largest |v_j| / v_max,j of an actuated joint (the plant's
+  true velocity over the model's velocity limit; 0 for a joint without one);
 - ``torques.limit_ratio_max``: largest |τ| / limit of the torques the controller sent;
 - ``torques.rate_max_Nm_per_s``: largest |Δτ| / Δt between control steps;
 - ``solver.failures``: control steps whose formulation failed (fallback used);
@@ -285,6 +287,7 @@ def simulate(scenario: Scenario, rec: Recorder, on_step: StepHook | None = None,
         truth.update(q, v)
         rec.put("t", t)
         rec.put("q", q)
+        rec.put("v", v)
         rec.put("tau", tau)
         rec.put("tau_ratio", float(np.max(np.abs(tau) / limit)))
         rec.put("ok", 1.0 if out.ok else 0.0)
@@ -355,6 +358,9 @@ def compute_metrics(series: dict[str, np.ndarray], model: RobotModel, after_s: f
     q = series["q"][sel]
     excess = np.maximum(q - model.q_max, model.q_min - q)
     out["joints.range_violation_max_rad"] = float(max(np.max(excess, initial=0.0), 0.0))
+    if "v" in series:
+        ratio = np.abs(series["v"][sel][:, model.actuated]) / model.v_max[model.actuated]
+        out["joints.velocity_ratio_max"] = float(np.max(ratio, initial=0.0))
     out["torques.limit_ratio_max"] = float(np.max(series["tau_ratio"][sel], initial=0.0))
     tau, t_sel = series["tau"][sel], t[sel]
     if len(t_sel) > 1:

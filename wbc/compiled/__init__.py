@@ -659,6 +659,16 @@ def live_gains(kernel: Any, index: int, task: Task, names: tuple[str, ...] = ("k
     return {**{name: gain(name) for name in names}, "weight": weight}
 
 
+def _set_task_metric(kernel: Any, index: int, task: Task) -> None:
+    """The task's own residual metric and characteristic length (`wbc.formulations.base`)."""
+    euclidean = task.residual_metric == "kinematic"
+    angular = task.angular_rows() if task.characteristic_length > 0.0 else None
+    if euclidean or angular is not None:
+        kernel.set_task_metric(index, euclidean,
+                               [] if angular is None else np.flatnonzero(angular).tolist(),
+                               task.characteristic_length if angular is not None else 0.0)
+
+
 class PythonTerms:
     """The tasks whose term is computed in Python inside the compiled step: task types defined
     in Python only (a `Task` subclass without a kernel counterpart, e.g. a user's own file).
@@ -785,16 +795,23 @@ class CompiledStep:
         self._switched: list[Callable[[], None]] = []
         for task in controller.tasks:  # every problem, not the first one
             compiler = _COMPILERS.get(type(task))
+            index = len(build.indices)
             try:
-                if compiler is None:
-                    self.python_terms.add(build, len(build.indices), task)
+                if osc and task.limit_avoidance:  # a slot the analytic OSC ignores
+                    empty = np.zeros(0)
+                    kernel.add_constant(task.name, task.level, task.weight,
+                                        np.zeros((0, controller.layout.n)), empty, empty, False)
+                    check = None
+                elif compiler is None:
+                    self.python_terms.add(build, index, task)
                     check = None
                 else:
-                    check = compiler(build, len(build.indices), task)
+                    check = compiler(build, index, task)
             except NotCompilableError as exc:
                 problems.append(str(exc))
                 continue
-            build.indices[task.name] = len(build.indices)
+            _set_task_metric(kernel, index, task)
+            build.indices[task.name] = index
             if check is not None:
                 for hooks, hook in ((self._syncs, check.sync), (self._contacts, check.contact),
                                     (self._on_contacts, check.contacts_changed),
@@ -821,11 +838,13 @@ class CompiledStep:
         if self.external_solver is not None:
             kernel.set_external_solver(_named_solver(formulation, hierarchical))
         if osc:  # AnalyticOSC._note_ignored, once, for the tasks the kernel ignores
+            from wbc.formulations.osc import ignored_note
+
             for task in controller.tasks:
-                if task.is_constraint and task.name not in formulation.ignored:
+                if (task.is_constraint or task.limit_avoidance) and \
+                        task.name not in formulation.ignored:
                     formulation.ignored.add(task.name)
-                    logging.getLogger("wbc.controller").warning(
-                        "analytic OSC ignores inequality task %r", task.name)
+                    logging.getLogger("wbc.controller").warning(ignored_note(task))
         offsets = np.array(kernel.joint_offsets()).reshape(-1, 2)
         expected = [(j.idx_q, j.idx_v) for j in list(model.pin_model.joints)[1:]]
         if kernel.nq != model.nq or kernel.nv != model.nv or \

@@ -14,6 +14,26 @@ Metric of the task residuals (``metric``):
   dynamically consistent null space of the levels above, as in Khatib's operational-space
   control, when no inequality is active.
 
+A task may fix its own metric (``Task.residual_metric``: ``"kinematic"`` for a term whose rows
+carry their own weights, `wbc.tasks.limit_margin`), whatever the formulation's.
+
+Characteristic length (``Task.characteristic_length`` L [m], on the frame tasks). Λ is the
+kinetic-energy metric, invariant under a change of task coordinates: scaling the angular rows
+by L changes nothing. On a wrist, Λ's rotational block (~1e-3 kg m²) is thousands of times
+smaller than its linear block (~kg) per unit², so when a limit forces a compromise the QP gives
+up orientation first. For a term with both linear rows ℓ and angular rows a, with the weight
+W₀ the metric gives it (Λ, or W_λ where the singularity damping below acts, or I for the
+kinematic metric),
+
+    s² = max(1, L² · mean_{i∈ℓ} (W₀)_ii / mean_{i∈a} (W₀)_ii),    W ← S W S,
+    S = diag(1 on ℓ, s on a):
+
+an orientation error θ then costs on average at least what a position error L θ does. S
+multiplies the residual's angular part only, so where the task is met exactly (a
+hierarchy's level with no limit active, or OSC, which has no compromise to share) nothing
+changes: the M-metric equivalence of the hierarchy with OSC holds; in the weighted QP it moves
+the O(1/w) leak of the lower tasks out of the orientation (`length_scale`).
+
 Singularity-robust damping (``SingularityDamping``, on by default). For a task on v̇ with
 rows A_v (its v̇ columns), let G = A_v M⁻¹ A_vᵀ = U diag(σ²) Uᵀ (Λ = G⁻¹) and, for each
 direction u_i, its kinematic gain
@@ -56,6 +76,7 @@ nothing changes (b̂ = b, W_λ = Λ); tasks touching contact forces are not damp
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Literal
 
@@ -284,26 +305,69 @@ def residual_weight(model: RobotModel, layout: VariableLayout, A: np.ndarray,
     return spd_inverse(inv_lam)
 
 
+def length_scale(task: Task, diagonal: np.ndarray | None
+                 ) -> tuple[np.ndarray, float] | None:
+    """(angular rows, s) of the characteristic length (module docstring), or None when s = 1.
+
+    ``diagonal``: the diagonal of W₀ (None: the identity, the kinematic metric); near a
+    singularity the damped W_λ's, whose damped directions weigh less, not the undamped Λ's,
+    which grows without bound there.
+    """
+    length = task.characteristic_length
+    if not length > 0.0:
+        return None
+    angular = task.angular_rows()
+    if angular is None or angular.all() or not angular.any():
+        return None
+    ratio = 1.0 if diagonal is None else (
+        float(np.mean(diagonal[~angular])) / float(np.mean(diagonal[angular])))
+    s_sq = length * length * ratio
+    return (angular, math.sqrt(s_sq)) if s_sq > 1.0 else None
+
+
+def _scaled(W: np.ndarray | None, scale: tuple[np.ndarray, float] | None
+            ) -> np.ndarray | None:
+    """S W S with S = diag(1, s on the angular rows) (W None: the identity)."""
+    if scale is None:
+        return W
+    angular, s = scale
+    S = np.where(angular, s, 1.0)
+    return np.diag(S * S) if W is None else W * S[:, None] * S[None, :]
+
+
+def task_metric(task: Task, metric: Metric) -> Metric:
+    """The metric of the task's residual: its own ``residual_metric``, else the formulation's."""
+    return task.residual_metric or metric
+
+
 def task_cost(model: RobotModel, layout: VariableLayout, task: Task, term: LinearTerm,
               metric: Metric, damping: SingularityDamping,
               x0: np.ndarray | None = None) -> TaskCost:
     """The cost of an equality task with its singularity damping (module docstring).
 
     b̂ and W_λ damp the directions with g_i < ε, about the reference ``x0`` (default 0).
-    Undamped, W is `residual_weight`'s: Λ (dynamic metric) or the identity (None).
+    Undamped, W is `residual_weight`'s: Λ (dynamic metric) or the identity (None). Either is
+    then scaled by the task's characteristic length (`length_scale`).
     """
+    metric = task_metric(task, metric)
     A, b = term.A, term.b
     empty = np.zeros((0, A.shape[1]))
     spec = None
     if np.any(A) and not _touches_forces(layout, A):  # (a task switched off has A = 0)
         spec = spectrum(model, A[:, layout.dv], metric, damping)
     if spec is None:
-        return TaskCost(A, b, residual_weight(model, layout, A, metric), task.weight, A, empty,
-                        np.zeros(0), np.zeros(0))
+        W = residual_weight(model, layout, A, metric)
+        if not _touches_forces(layout, A):
+            W = _scaled(W, length_scale(task, None if W is None else np.diagonal(W)))
+        return TaskCost(A, b, W, task.weight, A, empty, np.zeros(0), np.zeros(0))
     U, d, phi = spec.U, spec.damped, spec.phi
     residual = b if x0 is None else b - A @ x0
     b_hat = b - U @ ((1.0 - phi) * (U.T @ residual))
-    W = spec.damped_inertia() if metric == "dynamic" else (U * phi) @ U.T  # U Φ Uᵀ kinematic
+    if metric == "dynamic":
+        W = spec.damped_inertia()
+        W = _scaled(W, length_scale(task, np.diagonal(W)))
+    else:
+        W = _scaled((U * phi) @ U.T, length_scale(task, None))  # U Φ Uᵀ kinematic
     rows = U.T @ A
     return TaskCost(A, b_hat, W, task.weight, rows[d:], rows[:d], U[:, :d].T @ b_hat,
                     spec.mu_sq[:d])

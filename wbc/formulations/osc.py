@@ -23,7 +23,8 @@ hand-over as the QP formulations. The constant d alone (1e-4 by default) acts on
 torque clipping below then turns into bang-bang torques.
 
 What it cannot do: inequalities. Joint limits, torque limits and friction cones are not
-enforced (their tasks are ignored, and reported once); the torque is clipped to the actuator
+enforced (their tasks are ignored, and reported once, as are the soft limit margins of
+`wbc.tasks.limit_margin`); the torque is clipped to the actuator
 limits afterwards and the number of clipped joints is reported. Contact forces are not
 variables: it is meant for fixed-base robots without modelled contacts.
 """
@@ -67,8 +68,8 @@ class AnalyticOSC(Formulation):
         for level in levels:
             J_rows, b_rows = [], []
             for task, term in level:
-                if not term.equality:
-                    self._note_ignored(task.name, notes)
+                if not term.equality or task.limit_avoidance:
+                    self._note_ignored(task, notes)
                     continue
                 if getattr(task, "joint_space", False) and level is levels[-1]:
                     posture_b = (task, term)
@@ -109,7 +110,13 @@ class AnalyticOSC(Formulation):
         Lam = (spec.U / (spec.sigma_sq + self.damping**2 + spec.mu_sq)) @ spec.U.T
         return 0.5 * (Lam + Lam.T), spec.damped
 
-    def _note_ignored(self, name: str, notes: list[str]) -> None:
-        if name not in self.ignored:
-            self.ignored.add(name)
-            notes.append(f"analytic OSC ignores inequality task {name!r}")
+    def _note_ignored(self, task, notes: list[str]) -> None:
+        if task.name not in self.ignored:
+            self.ignored.add(task.name)
+            notes.append(ignored_note(task))
+
+
+def ignored_note(task) -> str:
+    """What the analytic OSC says, once, of a task it does not take (a limit or a limit margin)."""
+    kind = "limit-margin" if task.limit_avoidance else "inequality"
+    return f"analytic OSC ignores {kind} task {task.name!r}"

@@ -10,6 +10,7 @@ from wbc.tasks import (  # noqa: F401  (imported for their registration)
     frame_pose,
     frame_position,
     joint_limits,
+    limit_margin,
     point_contact,
     posture,
     regularization,

@@ -169,6 +169,16 @@ class Task(ABC):
     is_constraint: ClassVar[bool] = False
     #: names of the MJCF sensors whose readings this task reads from ``TaskContext.sensors``
     sensors: tuple[str, ...] = ()
+    #: the residual metric of this task's equality term whatever the formulation's
+    #: (`wbc.formulations.base`): ``"kinematic"`` for a term whose rows carry their own weights
+    #: (`limit_margin`, whose rows fade in and out); None: the formulation's ``metric``
+    residual_metric: ClassVar[str | None] = None
+    #: a preference that keeps the robot away from its limits (`limit_margin`): the analytic
+    #: OSC, which does not model limits, ignores it as it ignores the limits themselves
+    limit_avoidance: ClassVar[bool] = False
+    #: L [m] of `angular_rows`: an orientation error θ weighs at least as much as a position
+    #: error L θ of the same task (`wbc.formulations.base.length_scale`); 0: not applied
+    characteristic_length: float = 0.0
     #: while a compiled step runs the task: the writers of its live parameters (name →
     #: function of the assigned value, which checks it, stores it and writes it into the
     #: kernel), so that ``task.kp = 100.0`` takes effect at the next step (`wbc.compiled`)
@@ -214,6 +224,12 @@ class Task(ABC):
 
         Called before `compute`; the controller adds it to ``ctx.bias``.
         """
+        return None
+
+    def angular_rows(self) -> np.ndarray | None:
+        """Which rows of the task's equality term are angular accelerations [rad/s²] (a boolean
+        per row; the others are linear [m/s²]), for `characteristic_length`; None: no such
+        distinction (the default)."""
         return None
 
     def set_reference(self, reference: Any) -> None:

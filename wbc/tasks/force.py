@@ -357,6 +357,11 @@ class ForceTask(FrameTask):
         wrench_world = np.concatenate([R_t @ command[:3], R_t @ command[3:]])
         return model.frame_jacobian(self.frame).T @ wrench_world
 
+    def angular_rows(self) -> None:
+        """None: the rows change with the contact state (Ω_m), so the task keeps the
+        formulation's metric as it is (no `characteristic_length`)."""
+        return None
+
     def compute(self, ctx: TaskContext) -> LinearTerm:
         """Motion rows on Ω_m (frame_pose law) and zero-acceleration rows on the force axes."""
         model, layout = ctx.model, ctx.layout

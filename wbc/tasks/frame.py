@@ -55,10 +55,20 @@ at M_jj ā_j: size ā from the torque limits, not from the nominal motion.
 
 The integral is a time integral: it is advanced at most once per control time t (evaluating
 the task twice at the same t does not integrate twice); `reset_integral` clears it.
+
+**Characteristic length** (``characteristic_length`` L [m], default 0.1). When a limit or a
+competing task makes the pose unreachable, the QP shares the error between position and
+orientation by the residual metric, and the dynamic metric Λ prices an orientation error at
+the wrist's small rotational inertia: thousands of times below a position error of the same
+size. With L > 0 the formulations weigh the task's angular rows so that an orientation error
+θ costs on average at least what a position error L θ does (`wbc.formulations.base.
+length_scale`); L = 0 keeps Λ as it is. A task with only angular (or only linear) rows has
+nothing to compare and is not rescaled.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -72,6 +82,13 @@ from wbc.references import (
     Trajectory,
 )
 from wbc.tasks.base import LinearTerm, Task, TaskContext, as_gain, critical_damping
+
+#: default L [m] of `FrameTask.characteristic_length`: a short tool's reach, the lever at which
+#: a user reads a rotation as a displacement (1° of orientation error then weighs at least as
+#: much as 1.7 mm of position error; `wbc.formulations.base.length_scale`). 0.3 m tracks the
+#: weighted QP's orientation closer still (wam_circle_horizontal: 0.04° against 0.43° rms)
+#: but made ProxSuite fail 4 steps of wam_circle's Python hierarchy (DAQP took them)
+CHARACTERISTIC_LENGTH = 0.1
 
 
 @dataclass
@@ -92,8 +109,13 @@ class FrameTask(Task):
                  kd: float | list[float] | None = None, mask: list[bool] | None = None,
                  task_frame: str = "world", level: int = 1, weight: float | None = None,
                  ki: float | list[float] = 0.0,
-                 integral_limit: float | list[float] = 10.0) -> None:
+                 integral_limit: float | list[float] = 10.0,
+                 characteristic_length: float = CHARACTERISTIC_LENGTH) -> None:
         super().__init__(name, level, weight)
+        if not (math.isfinite(characteristic_length) and characteristic_length >= 0.0):
+            raise ValueError(f"{name}.characteristic_length: a length >= 0 [m], got "
+                             f"{characteristic_length!r}")
+        self.characteristic_length = float(characteristic_length)
         self.frame = frame
         size = 3 * len(self.components)
         self.kp = as_gain(kp, size, f"{name}.kp")
@@ -117,6 +139,10 @@ class FrameTask(Task):
         self._rows6 = np.concatenate([
             np.arange(3) if c == "linear" else np.arange(3, 6) for c in self.components
         ])
+
+    def angular_rows(self) -> np.ndarray:
+        """The selected rows that belong to the angular component (task-frame axes)."""
+        return self._rows6[self.mask] >= 3
 
     def reset_integral(self) -> None:
         """ν = 0 (and the next evaluation integrates again)."""

@@ -310,6 +310,17 @@ void Kernel::set_weight(int task, double weight) {
   tasks_.at(task)->weight = weight;
 }
 
+void Kernel::set_task_metric(int task, bool euclidean, const std::vector<int>& angular_rows,
+                             double length) {
+  Task& t = *tasks_.at(task);
+  if (!(length >= 0.0) || !std::isfinite(length))
+    throw std::invalid_argument("task " + t.name + ": characteristic_length must be finite and "
+                                ">= 0, got " + std::to_string(length));
+  t.euclidean = euclidean;
+  t.angular_rows = angular_rows;
+  t.length = length;
+}
+
 void Kernel::set_frame_gate(int task, const std::vector<int>& contact_tasks) {
   auto& t = task_as<FrameTask>(task);
   t.gate_sites.clear();

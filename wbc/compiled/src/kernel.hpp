@@ -190,6 +190,11 @@ struct Task {
   std::string name;
   int level = 1;
   double weight = 1.0;
+  // Task.residual_metric == "kinematic": the Euclidean metric whatever the formulation's;
+  // Task.angular_rows() and characteristic_length (base.length_scale; length 0: not applied)
+  bool euclidean = false;
+  std::vector<int> angular_rows;
+  double length = 0.0;
   Term term;
   Cost cost;  // an equality task's cost in the weighted QP (buffers kept across steps)
 
@@ -1299,6 +1304,12 @@ class QPFormulation {
   // non-zero entry a_i, in a column of its own (a posture's selection rows), and every a_i² > ε²
   bool clear_of_damping(int m) const;
 
+  // base.length_scale and _scaled: W ← S W S, S = diag(1, s on the angular rows), s² =
+  // max(1, L² mean_lin diag W₀ / mean_ang diag W₀) from the diagonal of the weight the metric
+  // gives (Λ, or the damped W_λ; nullptr: the identity); `W` empty stands for the identity and
+  // becomes diag(S²). False when s = 1 (W unchanged).
+  static bool scale_by_length(const Task& task, const Vec* diagonal, Mat& W);
+
   // base.least_squares_cost on the support: H = w A_sᵀ W A_s, g = −w A_sᵀ W b
   void least_squares(const Vec& b, const Mat* W, double weight, Cost& out);
 
@@ -1478,6 +1489,10 @@ class Kernel {
   // a task's gains or weight, set from Python (effective at the next step)
   void set_gains(int task, const Vec& kp, const Vec& kd);
   void set_weight(int task, double weight);
+
+  // the task's own residual metric and characteristic length (base.task_metric, length_scale)
+  void set_task_metric(int task, bool euclidean, const std::vector<int>& angular_rows,
+                       double length);
 
   // a swing foot (SwingFootTask): the frame task's rows are zero while a contact is active
   void set_frame_gate(int task, const std::vector<int>& contact_tasks);

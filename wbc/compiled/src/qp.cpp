@@ -280,10 +280,11 @@ void QPFormulation::compute_cost(Robot& robot, const Eigen::Ref<const Vec>& q, T
     least_squares(b, nullptr, task.weight, out);
     return;
   }
+  const bool dynamic_metric = dynamic && !task.euclidean;  // base.task_metric
   if (any && damping.threshold != 0.0 && !clear_of_damping(m)) {
     const Spectrum& s = spectrum_;
-    const int d = spectrum_.compute(As_, dynamic ? &robot.M_inv(q) : nullptr, &out.support,
-                                    damping, robot.M.trace());
+    const int d = spectrum_.compute(As_, dynamic_metric ? &robot.M_inv(q) : nullptr,
+                                    &out.support, damping, robot.M.trace());
     if (d > 0) {
       // about the level's starting point in the hierarchy, the levels' below here
       const Vec* x0 = hierarchical ? level_x0_ : reference(have_ref);
@@ -291,13 +292,16 @@ void QPFormulation::compute_cost(Robot& robot, const Eigen::Ref<const Vec>& q, T
       const Vec b_hat =
           b - s.U * ((Vec::Ones(m) - s.phi).cwiseProduct(s.U.transpose() * residual));
       Mat W;
-      if (dynamic) {  // Spectrum.damped_inertia
+      if (dynamic_metric) {  // Spectrum.damped_inertia
         const double delta = floor_of(s.sigma_sq);
         W = s.U * (s.phi.array() / (s.sigma_sq.array() + delta)).matrix().asDiagonal() *
             s.U.transpose();
         W = 0.5 * (W + W.transpose()).eval();
+        const Vec diagonal = W.diagonal();  // W_λ's (Λ's grows without bound here)
+        scale_by_length(task, &diagonal, W);
       } else {
         W = s.U * s.phi.asDiagonal() * s.U.transpose();
+        scale_by_length(task, nullptr, W);
       }
       if (hierarchical) {  // base.task_cost's kept and damped rows
         const Mat rows = s.U.transpose() * As_;
@@ -311,7 +315,7 @@ void QPFormulation::compute_cost(Robot& robot, const Eigen::Ref<const Vec>& q, T
       return;
     }
   }
-  if (dynamic && any) {
+  if (dynamic_metric && any) {
     // base.residual_weight: Λ = (A M⁻¹ Aᵀ + δ I)⁻¹
     Minv_s_ = robot.M_inv(q)(out.support, out.support);
     K_.noalias() = As_ * Minv_s_ * As_.transpose();
@@ -323,11 +327,40 @@ void QPFormulation::compute_cost(Robot& robot, const Eigen::Ref<const Vec>& q, T
     W_.setIdentity(m, m);
     llt_.solveInPlace(W_);
     W_ = 0.5 * (W_ + W_.transpose()).eval();
+    const Vec diagonal = W_.diagonal();
+    scale_by_length(task, &diagonal, W_);
     least_squares(b, &W_, task.weight, out);
   } else {
-    // A = 0 (no support): a zero cost whatever the metric
-    least_squares(b, nullptr, task.weight, out);
+    // the identity (kinematic metric), or A = 0 (no support): a zero cost whatever the metric
+    W_.resize(0, 0);
+    if (any && scale_by_length(task, nullptr, W_)) least_squares(b, &W_, task.weight, out);
+    else least_squares(b, nullptr, task.weight, out);
   }
+}
+
+bool QPFormulation::scale_by_length(const Task& task, const Vec* diagonal, Mat& W) {
+  const int na = int(task.angular_rows.size());
+  const int m = int(task.term.A.rows());
+  if (!(task.length > 0.0) || na == 0 || na >= m) return false;
+  Vec S = Vec::Ones(m);
+  double ratio = 1.0;
+  if (diagonal) {
+    double lin = 0.0, ang = 0.0;
+    for (int r : task.angular_rows) S[r] = 0.0;  // mark the angular rows
+    for (int i = 0; i < m; ++i) (S[i] == 0.0 ? ang : lin) += (*diagonal)[i];
+    ratio = (lin / (m - na)) / (ang / na);
+  }
+  const double s_sq = task.length * task.length * ratio;
+  if (!(s_sq > 1.0)) return false;
+  const double s = std::sqrt(s_sq);
+  S.setOnes();
+  for (int r : task.angular_rows) S[r] = s;
+  if (W.size() == 0) {
+    W = S.array().square().matrix().asDiagonal();
+  } else {
+    W = S.asDiagonal() * W * S.asDiagonal();
+  }
+  return true;
 }
 
 int Spectrum::compute(const Mat& Av, const Mat* Minv, const std::vector<int>* cols,
