@@ -16,11 +16,12 @@ references:
       - {t: 4.0, position: [0.2, 0.7, 1.3], orientation: {rpy_deg: [90, 0, 90]}}
 overrides:
   posture: {target: [2.5, 1.9, 2.7, 3.0, 1.2, 1.55, 2.9]}
-  # Λ's own orientation weight (no characteristic length): with the default L = 0.1 m the
-  # out-of-reach targets press J6 onto its range limit (q6 = 1.6000 with the hierarchy), where
-  # the plant's wrist then jumps (J7 to 15-33 x its velocity limit, 0.2 rad beyond J6's range);
-  # with Λ alone the orientation gives way and J6 stays off the limit. Not understood yet: see
-  # the issue "Tracking when limits bind" (closing note).
+  # Λ's own orientation weight (no characteristic length): this file is about the joint
+  # ranges, and its second target is 0.1 m above the floor. With the default L = 0.1 m the
+  # hierarchy holds the tool's orientation there, and the tool's sphere hits the floor at
+  # t = 1.905 s (the plant's J6 accelerates at -1385 rad/s² against the +20 commanded, then
+  # the wrist is thrown to 15-33 x its velocity limit); with Λ alone the orientation gives
+  # way and the tool stays clear of the floor.
   tool: {characteristic_length: 0.0}
 duration: 5.5
 # the regression suite runs the first two out-of-range targets

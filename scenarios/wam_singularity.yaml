@@ -23,10 +23,12 @@ references:
       - {t: 3.5, position: initial, orientation: initial}
 duration: 4.0
 # The stack's limit margin is off here: this file measures the singularity damping on paths
-# that run joints into their velocity limits by design (the singular direction), and with the
-# margin on the hierarchical case's torque rate rises to 3356 N·m/s (> 2000; 1863 at weight
-# 1e-3): the margin's rows fade in with |q̇| while the damped directions swing the joint
-# velocities. Left as found (the issue "Tracking when limits bind", closing note).
+# that run joints into their limits by design (J4 at its velocity limit, J5 and J6 at the
+# braking bound ā while the tool is damped). With the margin on, the hierarchical case's
+# joints take another path, on which the set of active bounds changes at t = 2.565 s (J5
+# leaves ā = 20 rad/s², J3's and J7's accelerations jump by 15 and 12 rad/s²): a torque rate
+# of 3356 N·m/s on J1 (> 2000; 1039 without the margin, 1863 at margin weight 1e-3). Left as
+# found (the issue "Tracking when limits bind", closing note).
 overrides:
   margin: {weight: 0.0}
 # Measured (this machine): the damping acts from t ≈ 1.0 s to 2.5 s, the elbow stops at

@@ -227,3 +227,25 @@ def test_the_analytic_osc_ignores_the_margin(wam):
         ref.initialize(wam.keyframe("ready"))
         np.testing.assert_allclose(out.tau, ref.step(0.0, wam.keyframe("ready"), v).tau,
                                    atol=1e-12)
+
+
+@pytest.mark.parametrize("formulation", ["weighted", "hierarchical"])
+def test_the_kernels_margin_gives_the_python_paths_torques(wam, formulation):
+    """The default WAM stack (margin beside the posture) at a state where every velocity row
+    and a position row are active: compiled and Python steps agree."""
+    pytest.importorskip("wbc.compiled._kernel")
+    q = wam.keyframe("ready").copy()
+    q[3] = wam.q_max[3] - 0.02 * (wam.q_max[3] - wam.q_min[3])  # in J4's position margin
+    v = 0.8 * wam.v_max * np.array([1, -1, 1, -0.5, 1, -1, 1])
+    taus = []
+    for backend in ("python", "compiled"):
+        tasks = [LimitMarginTask("margin", level=2, weight=1e-2),
+                 FramePoseTask("tool", "ee", kp=400.0, kd=40.0, level=1),
+                 PostureTask("posture", kp=25.0, target="ready", level=2)]
+        c = Controller(wam, tasks, make_formulation(formulation), dt=1e-3, backend=backend)
+        c.initialize(wam.keyframe("ready"))
+        assert c.path == backend
+        out = c.step(0.0, q, v)
+        assert out.ok
+        taus.append(out.tau)
+    np.testing.assert_allclose(taus[1], taus[0], rtol=1e-7, atol=1e-7)

@@ -372,6 +372,7 @@ def _trajectory_sync(task, push_sample, native=None, set_point=None,
 
 def _register_joint_tasks() -> None:
     from wbc.tasks.joint_limits import JointLimitsTask
+    from wbc.tasks.limit_margin import LimitMarginTask
     from wbc.tasks.posture import PostureTask
     from wbc.tasks.torque_limits import TorqueLimitsTask
 
@@ -384,6 +385,15 @@ def _register_joint_tasks() -> None:
         make_live(task, live_gains(kernel, index, task))
         return _trajectory_sync(task, lambda value, velocity, acceleration:
                                 kernel.set_posture_sample(index, value, velocity, acceleration))
+
+    @compiles(LimitMarginTask)
+    def limit_margin(build, index, task):
+        kernel, model = build.kernel, build.model
+        kernel.add_limit_margin(task.name, task.level, task.weight, task._q_idx.tolist(),
+                                model.actuated.tolist(), task._v_max, task._low, task._high,
+                                task._margin, task.velocity_start, task.velocity_gain,
+                                task.position_kp, task.position_kd)
+        make_live(task, live_gains(kernel, index, task, ()))
 
     @compiles(JointLimitsTask)
     def joint_limits(build, index, task):

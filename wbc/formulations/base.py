@@ -15,7 +15,8 @@ Metric of the task residuals (``metric``):
   control, when no inequality is active.
 
 A task may fix its own metric (``Task.residual_metric``: ``"kinematic"`` for a term whose rows
-carry their own weights, `wbc.tasks.limit_margin`), whatever the formulation's.
+carry their own weights, `wbc.tasks.limit_margin`), whatever the formulation's. Such a task is
+not damped near singularities (below): its rows' scale is a weight, not a kinematic gain.
 
 Characteristic length (``Task.characteristic_length`` L [m], on the frame tasks). Λ is the
 kinetic-energy metric, invariant under a change of task coordinates: scaling the angular rows
@@ -353,8 +354,8 @@ def task_cost(model: RobotModel, layout: VariableLayout, task: Task, term: Linea
     A, b = term.A, term.b
     empty = np.zeros((0, A.shape[1]))
     spec = None
-    if np.any(A) and not _touches_forces(layout, A):  # (a task switched off has A = 0)
-        spec = spectrum(model, A[:, layout.dv], metric, damping)
+    if np.any(A) and not _touches_forces(layout, A) and task.residual_metric is None:
+        spec = spectrum(model, A[:, layout.dv], metric, damping)  # (switched off: A = 0)
     if spec is None:
         W = residual_weight(model, layout, A, metric)
         if not _touches_forces(layout, A):

@@ -24,7 +24,10 @@ cheapest to leave there. Joints without a finite limit get no row (a = 0).
 Give it the lowest level, beside the posture, with a weight above the posture's: in the
 hierarchical QP it then shares the null space of the tasks above with the posture; in the
 weighted QP the tool's weight must stay well above it. The analytic OSC, which models no
-limits, ignores it (``limit_avoidance``).
+limits, ignores it (``limit_avoidance``). Not damped near singularities (its rows' scale is
+a weight; `wbc.formulations.base`). The kernel computes the same term (``LimitMarginTask``
+in wbc/compiled/src/kernel.hpp); there its ``weight`` is live, the other keys are read once,
+at initialisation.
 """
 
 from __future__ import annotations

@@ -38,6 +38,7 @@ PYBIND11_MODULE(_kernel, m) {
       .def("set_momentum_sample", &Kernel::set_momentum_sample)
       .def("add_constant", &Kernel::add_constant)
       .def("add_joint_limits", &Kernel::add_joint_limits)
+      .def("add_limit_margin", &Kernel::add_limit_margin)
       .def("add_torque_limits", &Kernel::add_torque_limits)
       .def("set_base", &Kernel::set_base)
       .def("add_point_contact", &Kernel::add_point_contact)

@@ -204,6 +204,28 @@ void Kernel::add_posture(const std::string& name, int level, double weight,
   t->velocity = t->acceleration = Vec::Zero(target.size());
 }
 
+void Kernel::add_limit_margin(const std::string& name, int level, double weight,
+                              const std::vector<int>& q_idx, const std::vector<int>& v_idx,
+                              const Vec& v_max, const Vec& low, const Vec& high,
+                              const Vec& margin, double start, double velocity_gain,
+                              double position_kp, double position_kd) {
+  const auto na = Eigen::Index(v_idx.size());
+  if (Eigen::Index(q_idx.size()) != na || v_max.size() != na || low.size() != na ||
+      high.size() != na || margin.size() != na)
+    throw std::invalid_argument("limit margin " + name + ": one entry per actuated joint");
+  auto* t = &add<LimitMarginTask>(name, level, weight);
+  t->q_idx = q_idx;
+  t->v_idx = v_idx;
+  t->v_max = v_max;
+  t->low = low;
+  t->high = high;
+  t->margin = margin;
+  t->start = start;
+  t->velocity_gain = velocity_gain;
+  t->position_kp = position_kp;
+  t->position_kd = position_kd;
+}
+
 void Kernel::set_posture_sample(int task, const Vec& target, const Vec& velocity,
                           const Vec& acceleration) {
   auto* t = &task_as<PostureTask>(task);

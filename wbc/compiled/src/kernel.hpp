@@ -841,6 +841,46 @@ struct PostureTask : Task {
   }
 };
 
+// wbc.tasks.limit_margin.LimitMarginTask.compute: per actuated joint i the rows
+// a_vel (v̇ − t_vel) and a_pos (v̇ − t_pos) (velocity rows first), with the smooth activation
+// σ(u) = u² (3 − 2u) of u clipped to [0, 1]; v_max, margin = inf and low, high = ∓inf where a
+// joint has no limit (no row then: a = 0)
+struct LimitMarginTask : Task {
+  std::vector<int> q_idx, v_idx;
+  Vec v_max, low, high, margin;
+  double start = 0.6, velocity_gain = 20.0, position_kp = 100.0, position_kd = 20.0;
+
+  static double activation(double u) {
+    u = std::min(std::max(u, 0.0), 1.0);
+    return u * u * (3.0 - 2.0 * u);
+  }
+
+  void setup(const Layout& layout) override {
+    const int na = int(v_idx.size());
+    term.A = Mat::Zero(2 * na, layout.n);
+    term.lower = term.upper = Vec::Zero(2 * na);
+    term.equality = true;
+  }
+
+  void compute(StepContext& ctx) override {
+    const int na = int(v_idx.size());
+    for (int i = 0; i < na; ++i) {
+      const double q = ctx.q[q_idx[i]], v = ctx.v[v_idx[i]];
+      const double band = start * v_max[i];
+      const double a_vel = activation((std::abs(v) / v_max[i] - start) / (1.0 - start));
+      const double t_vel = -velocity_gain * (v - std::min(std::max(v, -band), band));
+      const double inner = std::min(std::max(q, low[i]), high[i]);
+      const double a_pos = activation(std::abs(q - inner) / margin[i]);
+      const double t_pos = position_kp * (inner - q) - position_kd * v;
+      term.A(i, v_idx[i]) = a_vel;
+      term.A(na + i, v_idx[i]) = a_pos;
+      term.lower[i] = a_vel * t_vel;
+      term.lower[na + i] = a_pos * t_pos;
+    }
+    term.upper = term.lower;
+  }
+};
+
 // wbc.tasks.joint_limits.ViableBounds (Del Prete 2018), entry by entry in the same order.
 struct JointLimitsTask : Task {
   std::vector<int> q_idx, v_idx;
@@ -1454,6 +1494,12 @@ class Kernel {
 
   void set_posture_sample(int task, const Vec& target, const Vec& velocity,
                           const Vec& acceleration);
+
+  void add_limit_margin(const std::string& name, int level, double weight,
+                        const std::vector<int>& q_idx, const std::vector<int>& v_idx,
+                        const Vec& v_max, const Vec& low, const Vec& high, const Vec& margin,
+                        double start, double velocity_gain, double position_kp,
+                        double position_kd);
 
   void add_joint_limits(const std::string& name, int level, const std::vector<int>& q_idx,
                         const std::vector<int>& v_idx, const Vec& q_min, const Vec& q_max,

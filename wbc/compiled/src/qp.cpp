@@ -281,7 +281,8 @@ void QPFormulation::compute_cost(Robot& robot, const Eigen::Ref<const Vec>& q, T
     return;
   }
   const bool dynamic_metric = dynamic && !task.euclidean;  // base.task_metric
-  if (any && damping.threshold != 0.0 && !clear_of_damping(m)) {
+  // a task with its own metric is not damped (base.task_cost: its rows' scale is a weight)
+  if (any && !task.euclidean && damping.threshold != 0.0 && !clear_of_damping(m)) {
     const Spectrum& s = spectrum_;
     const int d = spectrum_.compute(As_, dynamic_metric ? &robot.M_inv(q) : nullptr,
                                     &out.support, damping, robot.M.trace());
