@@ -2,8 +2,9 @@
 
 The WAM at `ready` is asked for a tool acceleration (10 mm and 0.05 rad away, kp 400) that a
 box |v̇_j| ≤ 10 rad/s² on every joint cannot give. Printed per formulation and characteristic
-length L: the tool term's residual A v̇ − b, linear [m/s²] and angular [rad/s²], L times the
-angular one, and the largest |v̇_j|. The analytic OSC ignores the box (it models no limits):
+length L: the tool term's residual A v̇ − b, linear [m/s²] and angular [rad/s²], the angular
+one times 0.3 m (a yardstick, to compare with the linear one), and the largest |v̇_j|.
+The analytic OSC ignores the box (it models no limits):
 it meets the task and leaves the box. Run: python benchmarks/error_sharing.py
 """
 
@@ -58,12 +59,12 @@ def share(formulation: str, length: float) -> tuple[float, float, float]:
 
 def main() -> None:
     print(f"{'formulation':13} {'L [m]':>5}  {'linear [m/s²]':>13}  {'angular [rad/s²]':>16}"
-          f"  {'L·angular':>9}  {'max |v̇| [rad/s²]':>17}")
+          f"  {'0.3 m·angular':>13}  {'max |v̇| [rad/s²]':>17}")
     for formulation in ("weighted", "hierarchical", "osc"):
         for length in (0.0, 0.1, 0.3):
             lin, ang, top = share(formulation, length)
             print(f"{formulation:13} {length:5.1f}  {lin:13.3f}  {ang:16.3f}  "
-                  f"{length * ang:9.3f}  {top:17.2f}")
+                  f"{0.3 * ang:13.3f}  {top:17.2f}")
 
 
 if __name__ == "__main__":

@@ -3,12 +3,12 @@ description: >
   (variant); the biped must stay in place: no fall, no step (no foot off the floor; rocking on toes or heels
   is allowed), slip <= 5 mm,
   CoM back within 5 mm of the middle of the feet 3 s after the push. The impulse here is the
-  largest survived in a push sweep (measured with the former push-sweep script; the search
-  is now sweeps/biped_push_limit.yaml, `wbc sweep`) minus a margin; the LIP in-place bound is m·ω·d = 14.225·3.218·0.115 = 5.26 N·s each way.
-  Measured (sweep, bisection to 0.2-0.4 N·s): forward hierarchical 2.8 N·s (53 %), weighted
-  3.2 N·s (61 %); backward weighted 4.2 N·s (80 %), hierarchical 2.4 N·s survived but with
-  13 failed solver steps (level 1 max_iter), 1.6 N·s clean. Set here: forward 2.6 / 3.0,
-  backward 1.6 / 4.0 N·s (hierarchical / weighted). What limits it: the CoM task is a PD
+  largest survived in the push sweep `wbc sweep sweeps/biped_push_limit_formulations.yaml`
+  (bisection to 0.2 N·s; a run with a solver failure fails) minus a margin; the LIP in-place
+  bound is m·ω·d = 14.225·3.218·0.115 = 5.26 N·s each way. Measured: forward hierarchical
+  3.0 N·s (57 %), weighted 3.2 N·s (61 %); backward hierarchical 2.2 N·s (42 %), weighted
+  4.2 N·s (80 %). Set here: forward 2.6 / 3.0, backward 1.6 / 4.0 N·s (hierarchical /
+  weighted). What limits it: the CoM task is a PD
   regulator, not a capture-point policy; fz_min = 5 N per point keeps the CoP 1.7 cm inside
   the edge; the torque on the torso during the 0.1 s push (F·1.07 m) is unknown to the
   controller and rocks the feet; the hierarchical QP's level-1 solve hits max_iter once the

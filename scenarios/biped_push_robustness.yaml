@@ -16,13 +16,14 @@ description: >
 #   1.1                      3.6      3.0                    4.2      3.6       (5.79)
 #   1.2                      4.2      3.8                    4.8      4.4       (6.32)
 # (heavier: the same impulse is a smaller ẋ = I/m; a longer push of the same impulse is a
-# smaller force). Encoder noise and one period of delay, measured with the former push-sweep
-# script (recovery judged against the unpushed run), 0.1 s push, forward/backward: noise
-# 2.8/2.3, delay_1 3.2/2.3, combined (links_1.2 + noise + delay_1) 4.1/3.8; links_0.8: 0/0
-# (4.21; a foot lifts at t ≈ 0.23 s before any push, see the variant; 3.2 N·s forward falls).
+# smaller force). Encoder noise and one period of delay, 0.1 s push, forward/backward, from
+#   wbc sweep sweeps/biped_push_limit_sensors.yaml   (80 cases in 186 s on 2 cores):
+#   exact plant: noise 2.8/2.2, delay_1 3.2/2.2, noise + delay_1 2.8/2.2 (none: 3.0/2.2);
+#   links 1.2 x: noise 4.0/3.8, delay_1 4.2/3.8, combined (noise + delay_1) 4.0/3.8.
+# links_0.8 does not survive any push (a foot lifts at t ≈ 0.23 s before it, see below).
 # Just beyond each limit the biped steps (a foot leaves the floor); it does not fall.
-# The fixed pushes below keep 0.2 N·s (forward) and 0.7 N·s (backward) of margin to the
-# worst of the surviving conditions (noise, forward 2.8).
+# The fixed pushes below keep 0.2 N·s (forward) and 0.6 N·s (backward) of margin to the
+# worst of the surviving conditions (noise: 2.8 forward, 2.2 backward).
 robot: robots/planar_biped/planar_biped.xml
 scene: robots/planar_biped/scene.xml
 stack: tasks/biped_push.yaml

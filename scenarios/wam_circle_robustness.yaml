@@ -4,13 +4,14 @@ description: >
   PID tool task (task-space integral action), PD comparisons
 # Beyond these variants, the grid sweeps/wam_circle_robustness.yaml (`wbc sweep` on Ray,
 # 200 cases: link masses 0.8-1.2 x, payload 0-3 kg, encoder noise with 8 seeds; compiled
-# backend, regression run) measured, over t >= 1 s, range over masses and seeds:
+# backend, regression run; 229 s on 2 cores) measured, over t >= 1 s, range over masses and
+# seeds:
 #   payload  position rms [mm]  position max [mm]  orientation rms [deg]
 #   0 kg     0.041-0.103        0.084-0.212        0.006-0.021
 #   0.5 kg   0.19-0.32          0.27-0.52          0.52-0.53
 #   1 kg     0.41-0.54          0.56-0.81          0.95-0.96
 #   2 kg     0.88-0.99          1.54-1.69          1.64-1.66
-#   3 kg     1.61-1.76          3.26-3.59          2.26-2.28
+#   3 kg     1.61-1.74          3.25-3.56          2.25-2.28
 # all 200 within payload_3kg's thresholds, no solver failure, |tau|/limit <= 0.64; the payload
 # sets the error, the link masses move it by < 0.15 mm.
 robot: robots/wam/wam.xml
