@@ -20,16 +20,20 @@ not damped near singularities (below): its rows' scale is a weight, not a kinema
 
 Characteristic length (``Task.characteristic_length`` L [m], on the frame tasks). Λ is the
 kinetic-energy metric, invariant under a change of task coordinates: scaling the angular rows
-by L changes nothing. On a wrist, Λ's rotational block (~1e-3 kg m²) is thousands of times
-smaller than its linear block (~kg) per unit², so when a limit forces a compromise the QP gives
-up orientation first. For a term with both linear rows ℓ and angular rows a, with the weight
+by L changes nothing. On the WAM's tool at `ready` the mean diagonal of Λ's rotational block
+[kg m²] is about 1/230 of its linear block's [kg], so per unit² an orientation error costs
+1/230 of a position error, and when a limit forces a compromise the QP gives up orientation
+first. For a term with both linear rows ℓ and angular rows a, with the weight
 W₀ the metric gives it (Λ, or W_λ where the singularity damping below acts, or I for the
 kinematic metric),
 
     s² = max(1, L² · mean_{i∈ℓ} (W₀)_ii / mean_{i∈a} (W₀)_ii),    W ← S W S,
     S = diag(1 on ℓ, s on a):
 
-an orientation error θ then costs on average at least what a position error L θ does. S
+an orientation error θ then costs on average at least what a position error L θ does (an
+average over the axes: at `ready` the flange's roll, Λ ≈ 5e-4 kg m² against a mean of 0.012,
+stays about 25 times cheaper than L θ at L = 0.1 m; a floor per direction, W_aa ⪰ L² m̄ I, would
+not leave it so). S
 multiplies the residual's angular part only, so where the task is met exactly (a
 hierarchy's level with no limit active, or OSC, which has no compromise to share) nothing
 changes: the M-metric equivalence of the hierarchy with OSC holds; in the weighted QP it moves

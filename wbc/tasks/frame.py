@@ -59,11 +59,11 @@ the task twice at the same t does not integrate twice); `reset_integral` clears 
 **Characteristic length** (``characteristic_length`` L [m], default 0.1). When a limit or a
 competing task makes the pose unreachable, the QP shares the error between position and
 orientation by the residual metric, and the dynamic metric Λ prices an orientation error at
-the wrist's small rotational inertia: thousands of times below a position error of the same
-size. With L > 0 the formulations weigh the task's angular rows so that an orientation error
-θ costs on average at least what a position error L θ does (`wbc.formulations.base.
-length_scale`); L = 0 keeps Λ as it is. A task with only angular (or only linear) rows has
-nothing to compare and is not rescaled.
+the wrist's small rotational inertia: on the WAM at `ready`, 1/230 of a position error of the
+same size (rad against m). With L > 0 the formulations weigh the task's angular rows so that
+an orientation error θ costs on average at least what a position error L θ does
+(`wbc.formulations.base.length_scale`); L = 0 keeps Λ as it is. A task with only angular
+(or only linear) rows has nothing to compare and is not rescaled.
 """
 
 from __future__ import annotations
@@ -84,8 +84,9 @@ from wbc.references import (
 from wbc.tasks.base import LinearTerm, Task, TaskContext, as_gain, critical_damping
 
 #: default L [m] of `FrameTask.characteristic_length`: a short tool's reach, the lever at which
-#: a user reads a rotation as a displacement (1° of orientation error then weighs at least as
-#: much as 1.7 mm of position error; `wbc.formulations.base.length_scale`). 0.3 m tracks the
+#: a user reads a rotation as a displacement (1° of orientation error then weighs, on average
+#: over the axes, at least as much as 1.7 mm of position error; `wbc.formulations.base.
+#: length_scale`). 0.3 m tracks the
 #: weighted QP's orientation closer still (wam_circle_horizontal: 0.04° against 0.43° rms)
 #: but made ProxSuite fail 4 steps of wam_circle's Python hierarchy (DAQP took them)
 CHARACTERISTIC_LENGTH = 0.1
