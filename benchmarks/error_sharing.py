@@ -14,8 +14,9 @@ import numpy as np
 import pinocchio as pin
 
 from wbc.api import load_robot
-from wbc.controller import Controller
+from wbc.controller import Controller, ControlOutput
 from wbc.formulations import make_formulation
+from wbc.model import RobotModel
 from wbc.references import FixedOrientation, SetPoint
 from wbc.resources import shipped
 from wbc.tasks.base import LinearTerm, Task, TaskContext, VariableLayout
@@ -36,25 +37,41 @@ class AccelerationBox(Task):
         return LinearTerm.ineq(np.eye(n), np.full(n, -BOX), np.full(n, BOX))
 
 
-def share(formulation: str, length: float) -> tuple[float, float, float]:
-    wam = load_robot(shipped("robots") / "wam/wam.xml")
+def compromise(wam: RobotModel, formulation: str, length: float, backend: str = "auto"
+               ) -> tuple[Controller, FramePoseTask, ControlOutput]:
+    """One step of the WAM at `ready`, tool 10 mm and 0.05 rad from its reference under the
+    box, posture in the null space: (controller, tool task, the step's output)."""
     tool = FramePoseTask("tool", "ee", kp=400.0, kd=40.0, level=1,
                          characteristic_length=length)
     tasks = [AccelerationBox("box", level=0), tool,
              PostureTask("posture", kp=25.0, target="ready", level=2)]
-    c = Controller(wam, tasks, make_formulation(formulation), dt=1e-3)
+    c = Controller(wam, tasks, make_formulation(formulation), dt=1e-3, backend=backend)
     q0 = wam.keyframe("ready")
     c.initialize(q0)
     wam.update(q0, np.zeros(7))
     R = wam.frame_rotation("ee") @ pin.exp3(np.array([0.05, 0.0, 0.0]))
     tool.set_reference(PoseReference(SetPoint(wam.frame_position("ee") + [0.0, 0.01, 0.0]),
                                      FixedOrientation(R)))
-    out = c.step(0.0, q0, np.zeros(7))
+    return c, tool, c.step(0.0, q0, np.zeros(7))
+
+
+def tool_residuals(wam: RobotModel, tool: FramePoseTask, dv: np.ndarray) -> tuple[float, float]:
+    """(‖linear‖ [m/s²], ‖angular‖ [rad/s²]) of the tool term's residual A v̇ − b at `ready`."""
+    q0 = wam.keyframe("ready")
     wam.update(q0, np.zeros(7))
-    dv = np.linalg.solve(wam.M, np.concatenate([out.tau]) - wam.h)  # the plant's v̇ from τ
     term = tool.compute(TaskContext(wam, VariableLayout(7), 0.0, 1e-3))
     r = term.A @ dv - term.b
-    return float(np.linalg.norm(r[:3])), float(np.linalg.norm(r[3:])), float(np.max(np.abs(dv)))
+    return float(np.linalg.norm(r[:3])), float(np.linalg.norm(r[3:]))
+
+
+def share(formulation: str, length: float) -> tuple[float, float, float]:
+    """The residuals at the plant's v̇ = M⁻¹ (τ − h), and its largest |v̇_j|."""
+    wam = load_robot(shipped("robots") / "wam/wam.xml")
+    _, tool, out = compromise(wam, formulation, length)
+    q0 = wam.keyframe("ready")
+    wam.update(q0, np.zeros(7))
+    dv = np.linalg.solve(wam.M, out.tau - wam.h)
+    return (*tool_residuals(wam, tool, dv), float(np.max(np.abs(dv))))
 
 
 def main() -> None:

@@ -8,6 +8,7 @@ against the Python path.
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -18,16 +19,16 @@ from wbc.config import load_scenario
 from wbc.controller import Controller
 from wbc.formulations import make_formulation
 from wbc.formulations.base import SingularityDamping, length_scale, task_cost
-from wbc.references import FixedOrientation, SetPoint
 from wbc.resources import shipped
-from wbc.tasks.base import LinearTerm, Task, TaskContext, VariableLayout
-from wbc.tasks.frame import PoseReference
+from wbc.tasks.base import TaskContext, VariableLayout
 from wbc.tasks.frame_orientation import FrameOrientationTask
 from wbc.tasks.frame_pose import FramePoseTask
 from wbc.tasks.limit_margin import LimitMarginTask, smooth_activation
 from wbc.tasks.posture import PostureTask
 
 SCENARIOS = shipped("scenarios")
+sys.path.insert(0, str(shipped("benchmarks")))
+import error_sharing  # noqa: E402  (benchmarks/error_sharing.py: the compromise's state)
 
 
 def min_norm_ik_velocity_ratio(path: Path, task: str = "tool", dt: float = 1e-3,
@@ -65,46 +66,17 @@ def test_the_scenario_paths_are_reachable_within_80_percent_of_the_velocity_limi
 
 
 # ------------------------------------------------------------------ the characteristic length
-class AccelerationBox(Task):
-    """|v̇_j| ≤ ā on every joint: a hard bound that makes the tool's target unreachable."""
-
-    is_constraint = True
-
-    def __init__(self, name: str, bound: float) -> None:
-        super().__init__(name, level=0)
-        self.bound = bound
-
-    def compute(self, ctx):
-        n = ctx.layout.n
-        return LinearTerm.ineq(np.eye(n), np.full(n, -self.bound), np.full(n, self.bound))
-
-
 def compromise(wam, formulation: str, length: float, backend: str = "python"):
-    """The WAM at `ready` asked for a tool acceleration (10 mm and 0.05 rad away, kp 400) that
-    the box |v̇| ≤ 10 rad/s² cannot give (three joints at the box): (controller, tool, x)."""
-    tool = FramePoseTask("tool", "ee", kp=400.0, kd=40.0, level=1,
-                         characteristic_length=length)
-    posture = PostureTask("posture", kp=25.0, target="ready", level=2)
-    c = Controller(wam, [AccelerationBox("box", 10.0), tool, posture],
-                   make_formulation(formulation, "proxsuite"), dt=1e-3, backend=backend)
-    q0 = wam.keyframe("ready")
-    c.initialize(q0)
-    wam.update(q0, np.zeros(7))
-    R = wam.frame_rotation("ee") @ pin.exp3(np.array([0.05, 0.0, 0.0]))
-    tool.set_reference(PoseReference(SetPoint(wam.frame_position("ee") + [0.0, 0.01, 0.0]),
-                                     FixedOrientation(R)))
-    out = c.step(0.0, q0, np.zeros(7))
+    """benchmarks/error_sharing.py's state: the WAM at `ready` asked for a tool acceleration
+    (10 mm and 0.05 rad away, kp 400) that the box |v̇| ≤ 10 rad/s² cannot give (three joints
+    at the box): (controller, tool, x)."""
+    c, tool, out = error_sharing.compromise(wam, formulation, length, backend)
     assert out.ok, out.solution.status
     return c, tool, out.solution.x
 
 
 def residuals(wam, tool: FramePoseTask, x: np.ndarray) -> tuple[float, float]:
-    """(‖linear residual‖ [m/s²], ‖angular residual‖ [rad/s²]) of the tool's term at x."""
-    q0 = wam.keyframe("ready")
-    wam.update(q0, np.zeros(7))
-    term = tool.compute(TaskContext(wam, VariableLayout(7), 0.0, 1e-3))
-    r = term.A @ x - term.b
-    return float(np.linalg.norm(r[:3])), float(np.linalg.norm(r[3:]))
+    return error_sharing.tool_residuals(wam, tool, x[:7])
 
 
 @pytest.mark.parametrize("length", [0.0, 0.3])
