@@ -176,8 +176,9 @@ class Task(ABC):
     #: a preference that keeps the robot away from its limits (`limit_margin`): the analytic
     #: OSC, which does not model limits, ignores it as it ignores the limits themselves
     limit_avoidance: ClassVar[bool] = False
-    #: L [m] of `angular_rows`: an orientation error θ weighs at least as much as a position
-    #: error L θ of the same task (`wbc.formulations.base.length_scale`); 0: not applied
+    #: L [m] of `angular_rows`: an orientation error θ weighs, on average over the axes, at
+    #: least as much as a position error L θ of the same task
+    #: (`wbc.formulations.base.length_scale`); 0: not applied
     characteristic_length: float = 0.0
     #: while a compiled step runs the task: the writers of its live parameters (name →
     #: function of the assigned value, which checks it, stores it and writes it into the
