@@ -155,13 +155,8 @@ def compile_flags(compiler: Compiler, native: bool) -> list[str]:
             # the library is built for the baseline: keep Eigen's alignment (and so the
             # layout of Pinocchio's Data) the same on both sides of the calls
             linked += ["-DEIGEN_MAX_ALIGN_BYTES=16", "-DEIGEN_MAX_STATIC_ALIGN_BYTES=16"]
-    # GCC collects its garbage when its heap has grown by min-expand % (100 % on a machine
-    # with 24 GB): collecting at 10 % keeps the largest unit's peak a quarter lower
-    # (1.4 instead of 1.8 GB at the same point, measured) for a few % more time
-    memory = (["--param=ggc-min-expand=10", "--param=ggc-min-heapsize=32768"]
-              if compiler.family == "gnu" else [])
     return [
-        "-std=c++17", "-O2", "-g0", "-fPIC", "-fvisibility=hidden", "-w", *memory,
+        "-std=c++17", "-O2", "-g0", "-fPIC", "-fvisibility=hidden", "-w",
         *arch_flags(compiler, native),
         "-DNDEBUG",
         # Pinocchio's Boost configuration (its CMake targets' compile definitions)

@@ -1,7 +1,56 @@
 // The Python module wbc.compiled._kernel: the bindings of Kernel (kernel.hpp).
 #include "kernel.hpp"
-#include <pybind11/stl.h>
+#include "tasks.hpp"
+
+#include <pinocchio/config.hpp>
+
+#include <pybind11/eigen.h>
 #include <pybind11/functional.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+namespace py = pybind11;
+
+namespace {
+
+using wbc::Vec;
+
+// a NumPy view of a kernel buffer, kept alive by the kernel object `self`
+py::array view(Vec& buffer, py::object self, bool writeable) {
+  py::array_t<double> a({buffer.size()}, {sizeof(double)}, buffer.data(), self);
+  if (!writeable)
+    py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
+  return a;
+}
+
+// writable NumPy views of a force task's state (ForceTask.reset's attributes) and inputs
+py::dict force_views(wbc::ForceTask& t, py::object self) {
+  auto vec = [&](wbc::ForceTask::Vec6& x) {
+    return py::array_t<double>({6}, {sizeof(double)}, x.data(), self);
+  };
+  wbc::ForceTask::State& s = t.state;
+  py::dict out;
+  out["in_force"] = py::array_t<bool>({6}, {sizeof(bool)}, s.in_force.data(), self);
+  out["integral"] = vec(s.integral);
+  out["switch_time"] = vec(s.switch_time);
+  out["switch_force"] = vec(s.switch_force);
+  out["desired"] = vec(s.desired);
+  out["commanded"] = vec(s.commanded);
+  out["measured"] = vec(s.measured);
+  out["reference"] = vec(t.reference);
+  out["reading"] = vec(t.reading);
+  if (t.observer) {
+    out["joint_torques"] = view(t.joint_torques, self, true);
+    out["obs_started"] = view(s.obs_started, self, true);
+    out["obs_integral"] = view(s.obs_integral, self, true);
+    out["obs_r"] = view(s.obs_r, self, true);
+    out["obs_p0"] = view(s.obs_p0, self, true);
+    out["obs_state_term"] = view(s.obs_state_term, self, true);
+  }
+  return out;
+}
+
+}  // namespace
 
 
 PYBIND11_MODULE(_kernel, m) {
@@ -61,7 +110,9 @@ PYBIND11_MODULE(_kernel, m) {
       .def("set_force_switching", &Kernel::set_force_switching)
       .def("set_force_observer", &Kernel::set_force_observer)
       .def("force_views",
-           [](py::object self, int task) { return self.cast<Kernel&>().force_views(task, self); })
+           [](py::object self, int task) {
+             return force_views(self.cast<Kernel&>().force_task(task), self);
+           })
       .def("force_switches", &Kernel::force_switches)
       .def("set_formulation", &Kernel::set_formulation)
       .def("set_elimination", &Kernel::set_elimination)
@@ -92,9 +143,22 @@ PYBIND11_MODULE(_kernel, m) {
       .def_property_readonly("active_bounds", &Kernel::active_bounds)
       .def("finalize", &Kernel::finalize)
       .def("step", &Kernel::step)
-      .def("inputs", [](py::object self) { return self.cast<Kernel&>().inputs(self); })
-      .def("outputs", [](py::object self) { return self.cast<Kernel&>().outputs(self); })
-      .def("last_state", [](py::object self) { return self.cast<Kernel&>().last_state(self); })
+      .def("inputs",
+           [](py::object self) {
+             Kernel& k = self.cast<Kernel&>();
+             return py::make_tuple(view(k.q_in(), self, true), view(k.v_in(), self, true));
+           })
+      .def("outputs",
+           [](py::object self) {
+             Kernel& k = self.cast<Kernel&>();
+             return py::make_tuple(view(k.tau(), self, false), view(k.x(), self, false),
+                                   view(k.info(), self, false));
+           })
+      .def("last_state",
+           [](py::object self) {
+             Kernel& k = self.cast<Kernel&>();
+             return py::make_tuple(view(k.q_last(), self, false), view(k.v_last(), self, false));
+           })
       .def_property_readonly("culprit", &Kernel::culprit)
       .def("model_terms", &Kernel::model_terms)
       .def("frame_terms", &Kernel::frame_terms)

@@ -1,12 +1,17 @@
 // Pinocchio's algorithms as the kernel calls them, behind plain functions (dynamics.cpp).
 //
-// The kernel's other translation units include only Pinocchio's model, data and spatial
-// headers; the algorithms' templates are instantiated (header-only, a zig build) or declared
-// extern and linked from the pin wheel's libpinocchio_default (a system compiler:
-// PINOCCHIO_ENABLE_TEMPLATE_INSTANTIATION, wbc/compiled/toolchain.py) in dynamics.cpp alone.
+// Only Pinocchio's forward declarations are here: its model, data and spatial headers cost
+// ~10 s and ~0.4 GB in every translation unit that includes them, so the units that do not
+// build the model or read its data (the QPs, the OSC, most tasks, the bindings) see Model and
+// Data as incomplete types, owned through `ModelPtr` and `DataPtr`. The algorithms' templates
+// are instantiated (header-only, a zig build) or declared extern and linked from the pin
+// wheel's libpinocchio_default (a system compiler: PINOCCHIO_ENABLE_TEMPLATE_INSTANTIATION,
+// wbc/compiled/toolchain.py) in dynamics.cpp alone.
 #pragma once
 
-#include <pinocchio/multibody.hpp>
+#include <pinocchio/multibody/fwd.hpp>
+
+#include <Eigen/Core>
 
 #include <memory>
 
@@ -17,7 +22,18 @@ using Data = pinocchio::Data;
 using ConstVec = Eigen::Ref<const Eigen::VectorXd>;
 using Vec6 = Eigen::Matrix<double, 6, 1>;
 
-std::unique_ptr<Data> make_data(const Model& model);
+struct ModelDeleter {
+  void operator()(Model* model) const;
+};
+struct DataDeleter {
+  void operator()(Data* data) const;
+};
+using ModelPtr = std::unique_ptr<Model, ModelDeleter>;
+using DataPtr = std::unique_ptr<Data, DataDeleter>;
+
+ModelPtr make_model();
+DataPtr make_data(const Model& model);
+int nv(const Model& model);
 
 // wbc.model.RobotModel.update: computeAllTerms (M in the upper triangle, h = nle, the joint
 // Jacobians, in data.a each joint's acceleration at v̇ = 0), then with `com` the CoM drift
@@ -35,13 +51,22 @@ void inverse_inertia(const Model& model, Data& data, const ConstVec& q);
 void frame_terms(const Model& model, Data& data, pinocchio::FrameIndex frame, Eigen::MatrixXd& J,
                  Vec6& velocity, Vec6& drift);
 
+// a frame's placement in the world (R, p), after `update`
+void frame_placement(const Data& data, pinocchio::FrameIndex frame, Eigen::Matrix3d& R,
+                     Eigen::Vector3d& p);
+
+// the CoM c, its velocity ċ, drift J̇_com v and Jacobian J_com (3 × nv), after `update` with com
+void com_terms(const Data& data, Eigen::Vector3d& c, Eigen::Vector3d& dc, Eigen::Vector3d& drift,
+               Eigen::MatrixXd& J);
+
 // C(q, v) (Christoffel: Ṁ − 2C skew-symmetric) and g(q)
 const Eigen::MatrixXd& coriolis(const Model& model, Data& data, const ConstVec& q,
                                 const ConstVec& v);
 const Eigen::VectorXd& gravity(const Model& model, Data& data, const ConstVec& q);
 
-// the centroidal momentum matrix A_g and its rate Ȧ_g, in data.Ag and data.dAg
-void centroidal_map_rate(const Model& model, Data& data, const ConstVec& q, const ConstVec& v);
+// the centroidal momentum matrix A_g and its rate Ȧ_g (6 × nv each)
+void centroidal_map_rate(const Model& model, Data& data, const ConstVec& q, const ConstVec& v,
+                         Eigen::MatrixXd& Ag, Eigen::MatrixXd& dAg);
 
 Eigen::VectorXd neutral(const Model& model);
 

@@ -1,38 +1,20 @@
-// The compiled step: the methods of Kernel (kernel.hpp) and of the tasks defined out of
-// their class; the Python bindings are bindings.cpp.
+// The compiled step: the methods of Kernel (kernel.hpp); the Python bindings are bindings.cpp.
 #include "kernel.hpp"
+#include "tasks.hpp"
+
+#include <pinocchio/multibody.hpp>
+#include <pinocchio/spatial.hpp>
 
 namespace wbc {
 
-void PointContactTask::compute(StepContext& ctx) {
-  const ContactSite& c = ctx.contacts.sites[site];
-  const FrameSlot& f = ctx.robot.frames[c.slot];
-  const int nv = ctx.robot.model.nv;
-  term.A.setZero();
-  term.lower.setZero();
-  int k = 0;
-  for (int a = 0; a < 3; ++a)
-    if (!c.zero[a]) {
-      term.A.row(k).head(nv) = f.J.row(a);
-      term.lower[k] = c.rhs[k];
-      ++k;
-    }
-  for (int a = 0; a < 3; ++a)
-    if (c.zero[a]) term.A(k++, c.force_col + a) = 1.0;
-  term.upper = term.lower;
+namespace {
+
+pinocchio::SE3 se3(const Mat4& T) {
+  return pinocchio::SE3(Mat3(T.topLeftCorner<3, 3>()), Vec3(T.topRightCorner<3, 1>()));
 }
-void TorqueLimitsTask::compute(StepContext& ctx) {
-  Robot& r = ctx.robot;
-  const int nv = r.model.nv;
-  for (int i = 0; i < r.na(); ++i) {
-    const int j = r.actuated[i];
-    term.A.row(i).head(nv) = r.M.row(j);
-    for (const ContactSite& c : ctx.contacts.sites)
-      term.A.block<1, 3>(i, c.force_col) = -r.frames[c.slot].J.block<3, 1>(0, j).transpose();
-    term.lower[i] = scale * r.tau_min[i] - r.bias[j];
-    term.upper[i] = scale * r.tau_max[i] - r.bias[j];
-  }
-}
+
+}  // namespace
+
 
 int Kernel::add_joint(const std::string& type, int parent, const Mat4& placement, const Vec3& axis,
                 const std::string& name, double mass, const Vec3& lever, const Mat3& inertia) {
@@ -129,12 +111,17 @@ void Kernel::set_orientation_sample(int task, const Mat3& R, const Vec3& w, cons
   t.a_ref = a;
 }
 
-Waypoints Kernel::waypoints(const std::vector<double>& times, const Mat& points) {
+namespace {
+
+// checked waypoints (wbc.references.Waypoints)
+Waypoints waypoints(const std::vector<double>& times, const Mat& points) {
   if (times.empty() || points.rows() != 3 || points.cols() != Eigen::Index(times.size()))
     throw std::invalid_argument("waypoints: expected 3 × " + std::to_string(times.size()) +
                                 " points");
   return {times, points};
 }
+
+}  // namespace
 
 void Kernel::set_position_waypoints(int task, const std::vector<double>& times, const Mat& points) {
   auto& t = task_as<FrameTask>(task);
@@ -356,9 +343,9 @@ void Kernel::set_frame_integral(int task, const Vec& ki, const Vec& limit) {
   t.integrating = (ki.array() != 0.0).any();
 }
 
-py::tuple Kernel::frame_integral_state(int task) {
+std::tuple<Vec, double> Kernel::frame_integral_state(int task) {
   auto& t = task_as<FrameTask>(task);
-  return py::make_tuple(Vec(t.integral), t.integral_t);
+  return {Vec(t.integral), t.integral_t};
 }
 
 void Kernel::set_frame_integral_state(int task, const Vec& integral, double t_last) {
@@ -428,39 +415,14 @@ void Kernel::set_force_switching(int task, double contact_threshold, double rele
   t.ramp_time = ramp_time;
 }
 
-py::dict Kernel::force_views(int task, py::object self) {
-  auto& t = task_as<ForceTask>(task);
-  auto vec = [&](ForceTask::Vec6& x) {
-    return py::array_t<double>({6}, {sizeof(double)}, x.data(), self);
-  };
-  ForceTask::State& s = t.state;
-  py::dict out;
-  out["in_force"] = py::array_t<bool>({6}, {sizeof(bool)}, s.in_force.data(), self);
-  out["integral"] = vec(s.integral);
-  out["switch_time"] = vec(s.switch_time);
-  out["switch_force"] = vec(s.switch_force);
-  out["desired"] = vec(s.desired);
-  out["commanded"] = vec(s.commanded);
-  out["measured"] = vec(s.measured);
-  out["reference"] = vec(t.reference);
-  out["reading"] = vec(t.reading);
-  if (t.observer) {
-    out["joint_torques"] = view(t.joint_torques, self, true);
-    out["obs_started"] = view(s.obs_started, self, true);
-    out["obs_integral"] = view(s.obs_integral, self, true);
-    out["obs_r"] = view(s.obs_r, self, true);
-    out["obs_p0"] = view(s.obs_p0, self, true);
-    out["obs_state_term"] = view(s.obs_state_term, self, true);
-  }
-  return out;
-}
+ForceTask& Kernel::force_task(int task) { return task_as<ForceTask>(task); }
 
-py::list Kernel::force_switches(int task) {
+std::vector<std::tuple<double, int, std::string>> Kernel::force_switches(int task) {
   const auto& t = task_as<ForceTask>(task);
-  py::list out;
+  std::vector<std::tuple<double, int, std::string>> out;
   for (int k = 0; k < t.n_switches; ++k) {
     const auto& s = t.switches[k];
-    out.append(py::make_tuple(s.t, s.axis, s.to_force ? "force" : "motion"));
+    out.emplace_back(s.t, s.axis, s.to_force ? "force" : "motion");
   }
   return out;
 }
@@ -634,62 +596,47 @@ int Kernel::step(double t, double dt) {
   return status;
 }
 
-py::array Kernel::view(Vec& buffer, py::object self, bool writeable) {
-  py::array_t<double> a({buffer.size()}, {sizeof(double)}, buffer.data(), self);
-  if (!writeable)
-    py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
-  return a;
-}
-
-py::tuple Kernel::inputs(py::object self) {
-  return py::make_tuple(view(q_in_, self, true), view(v_in_, self, true));
-}
-
-py::tuple Kernel::outputs(py::object self) {
-  return py::make_tuple(view(tau_, self, false), view(x_, self, false),
-                        view(info_, self, false));
-}
-
-py::tuple Kernel::last_state(py::object self) {
-  return py::make_tuple(view(q_last_, self, false), view(v_last_, self, false));
-}
-
-py::tuple Kernel::model_terms(const Eigen::Ref<const Vec>& q, const Eigen::Ref<const Vec>& v) {
+std::tuple<Mat, Vec, Mat> Kernel::model_terms(const Eigen::Ref<const Vec>& q,
+                                              const Eigen::Ref<const Vec>& v) {
   robot_.update(q, v);
-  return py::make_tuple(robot_.M, robot_.h, Mat(robot_.M_inv(q)));
+  return {robot_.M, robot_.h, Mat(robot_.M_inv(q))};
 }
 
-py::tuple Kernel::frame_terms(int slot, const Eigen::Ref<const Vec>& q,
-                        const Eigen::Ref<const Vec>& v) {
+std::tuple<Vec3, Mat3, Mat, Vec, Vec> Kernel::frame_terms(int slot, const Eigen::Ref<const Vec>& q,
+                                                          const Eigen::Ref<const Vec>& v) {
   robot_.update(q, v);
   FrameSlot& f = robot_.frame(slot);
   const auto& oMf = robot_.data->oMf[f.id];
-  return py::make_tuple(Vec3(oMf.translation()), Mat3(oMf.rotation()), f.J,
-                        Vec(f.velocity), Vec(f.drift));
+  return {Vec3(oMf.translation()), Mat3(oMf.rotation()), f.J, Vec(f.velocity), Vec(f.drift)};
 }
 
-py::list Kernel::task_terms(int i, double t, const Eigen::Ref<const Vec>& q,
-                      const Eigen::Ref<const Vec>& v, double dt) {
+std::vector<std::tuple<Mat, Vec, Vec, bool>> Kernel::task_terms(int i, double t,
+                                                                const Eigen::Ref<const Vec>& q,
+                                                                const Eigen::Ref<const Vec>& v,
+                                                                double dt) {
   robot_.update(q, v);
   contacts_.update(robot_, v);
   StepContext ctx{robot_, q, v, t, dt, contacts_};
   for (auto& other : tasks_) other->add_generalized_force(ctx);  // as `step` (bias)
   Task& task = *tasks_.at(i);
   task.compute(ctx);
-  py::list terms;
-  terms.append(py::make_tuple(task.term.A, task.term.lower, task.term.upper,
-                              task.term.equality));
+  std::vector<std::tuple<Mat, Vec, Vec, bool>> terms;
+  terms.emplace_back(task.term.A, task.term.lower, task.term.upper, task.term.equality);
   if (const Term* c = task.second_term())
-    terms.append(py::make_tuple(c->A, c->lower, c->upper, c->equality));
+    terms.emplace_back(c->A, c->lower, c->upper, c->equality);
   return terms;
 }
 
-py::tuple Kernel::base_term(const Eigen::Ref<const Vec>& q, const Eigen::Ref<const Vec>& v) {
+std::tuple<Mat, Vec> Kernel::base_term(const Eigen::Ref<const Vec>& q,
+                                       const Eigen::Ref<const Vec>& v) {
   robot_.update(q, v);
   contacts_.update(robot_, v);
   base_.compute(robot_, contacts_);
-  return py::make_tuple(base_.term.A, base_.term.lower);
+  return {base_.term.A, base_.term.lower};
 }
+
+int Kernel::nq() const { return robot_.model.nq; }
+int Kernel::nv() const { return robot_.model.nv; }
 
 std::vector<int> Kernel::joint_offsets() const {
   std::vector<int> out;

@@ -1,13 +1,13 @@
-// The analytic operational-space controller of the compiled step: AnalyticOSC (kernel.hpp),
+// The analytic operational-space controller of the compiled step: AnalyticOSC (osc.hpp),
 // wbc.formulations.osc.AnalyticOSC.solve without its clipping (Kernel::step's).
-#include "kernel.hpp"
+#include "osc.hpp"
 
 namespace wbc {
 
 int AnalyticOSC::solve(Robot& robot, const Eigen::Ref<const Vec>& q,
                        const std::vector<std::vector<Task*>>& levels,
                        const Damping& singularity, Vec& tau, int& damped) {
-  const int nv = robot.model.nv;
+  const int nv = robot.nv;
   const Mat& Minv = robot.M_inv(q);
   const double d_sq = damping * damping, trace_M = robot.M.trace();
   tau.setZero(nv);

@@ -1,6 +1,6 @@
-// The weighted and hierarchical QPs of the compiled step: the methods of QPFormulation
-// (kernel.hpp), in a translation unit of their own.
-#include "kernel.hpp"
+// The weighted and hierarchical QPs of the compiled step: the methods of QPFormulation and
+// Spectrum (qp.hpp).
+#include "qp.hpp"
 
 namespace wbc {
 
@@ -267,7 +267,7 @@ void QPFormulation::compute_cost(Robot& robot, const Eigen::Ref<const Vec>& q, T
   const Term& term = task.term;
   const Mat& A = term.A;
   const Vec& b = term.lower;
-  const int m = int(A.rows()), nv = robot.model.nv;
+  const int m = int(A.rows()), nv = robot.nv;
   Cost& out = task.cost;
   out.damped = 0;
   out.support.clear();
