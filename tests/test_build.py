@@ -176,3 +176,15 @@ def test_the_controller_runs_without_the_optional_extras(formulation):
          str(shipped("robots") / "wam" / "wam.xml")],
         capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0 and proc.stdout.strip() == "ok", proc.stderr[-3000:]
+
+
+def test_only_the_identity_unit_carries_the_sources_digest():
+    """A change to one unit recompiles that unit and the identity unit (ccache hits the rest):
+    no other unit's command line or source depends on the digest."""
+    gnu = toolchain.Compiler(("g++",), "gnu")
+    digest = toolchain.source_digest()
+    assert not any(digest in flag for flag in toolchain.compile_flags(gnu, False))
+    assert any(digest in flag for flag in toolchain.identity_flags(gnu, False))
+    for source in toolchain.kernel_sources():
+        uses = "WBC_KERNEL_" in source.read_text()
+        assert uses == (source.name == toolchain.IDENTITY_UNIT), source.name

@@ -159,6 +159,29 @@ def test_a_step_the_kernel_refuses_is_counted_as_handed_over(wam) -> None:
     assert c.fallbacks["handed_over"] == 1 == sum(c.compiled.handed_over.values())
 
 
+def test_the_kernels_own_proxsuite_retries_are_counted(wam, monkeypatch) -> None:
+    """The kernel reports ProxSuite's cold retries of a step in ``info[6]`` (0 on a normal
+    step); each one is a ``solver_retry`` fallback of that step."""
+    pytest.importorskip("wbc.compiled._kernel")
+    c = wbc.load_controller("tasks/wam_tool_posture.yaml", wam, "ready", backend="compiled")
+    q, v = wam.keyframe("ready"), np.zeros(wam.nv)
+    assert c.step(0.0, q, v).fallbacks == () and c.compiled.info.shape == (7,)
+    assert c.compiled.info[6] == 0
+    kernel_step = c.compiled.step
+
+    def step_with_two_retries(*args):
+        status = kernel_step(*args)
+        info = np.array(c.compiled.kernel.outputs()[2])
+        info[6] = 2
+        monkeypatch.setattr(c.compiled, "info", info)
+        return status
+
+    monkeypatch.setattr(c.compiled, "step", step_with_two_retries)
+    out = c.step(0.001, q, v)
+    assert out.ok and out.fallbacks == ("solver_retry", "solver_retry")
+    assert c.fallbacks["solver_retry"] == 2
+
+
 SCENARIO = """\
 description: the tool holds its pose; the posture's reference is NaN for 10 steps (the test's)
 robot: robots/wam/wam.xml

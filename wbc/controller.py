@@ -28,7 +28,8 @@ readings unusable: the step is not solved (guard 1 above, the safe torque); miss
 **Fallbacks**, counted per run in `Controller.fallbacks` (reset by `initialize`) and listed per
 step in `ControlOutput.fallbacks`, by kind (`FALLBACKS`): ``handed_over`` (a compiled step run
 again by the Python path), ``pinned_retry`` (a hierarchy level solved again without its pinned
-rows), ``solver_retry`` (ProxSuite again, cold, with tightened infeasibility tests),
+rows), ``solver_retry`` (ProxSuite again, cold, with tightened infeasibility tests: the kernel's own
+retries too),
 ``solver_fallback`` (a QP handed to DAQP), ``partial`` (a hierarchy's failed level: the levels
 above it kept), ``safe`` (the safe torque of a failed step), ``safe_mode_steps`` (the safe torque
 of latched safe mode). A fault-free run has none: a scenario checks ``fallbacks.total`` ≤ 0
@@ -300,12 +301,14 @@ class Controller:
             compiled.follow_references(t)
         self.model.update(q, v)  # its terms are computed only if a Python-defined task reads them
         status = compiled.step(t, q, v, self.dt, sensors)
+        t_model, t_tasks, t_solve, damped, switched, clipped, retried = compiled.info.tolist()
+        for _ in range(int(retried)):  # ProxSuite's cold retries inside the kernel
+            self._fallback("solver_retry")
         if status:
             return self._hand_over(compiled.describe(status))
         # the kernel's copy of the solved state (read-only views, copied when used)
         self._last_finite = compiled.last_state
         self.consecutive_failures = 0
-        t_model, t_tasks, t_solve, damped, switched, clipped = compiled.info.tolist()
         if switched:  # a force task switched an axis between motion and force control
             compiled.mode_switched()
         tau = compiled.tau.copy()

@@ -864,7 +864,8 @@ class CompiledStep:
         self._kernel_step = kernel.step
         self._q, self._v = kernel.inputs()  # the next step's state, written by `step`
         #: views of the kernel's buffers, overwritten by each step: τ, x = (v̇, f) and info =
-        #: (model, tasks, solve µs, damped directions, force mode switches, clipped torques)
+        #: (model, tasks, solve µs, damped directions, force mode switches, clipped torques,
+        #: ProxSuite's cold retries)
         #: of the last step; (q, v) of the last solved step
         self.tau, self.x, self.info = kernel.outputs()
         if osc:

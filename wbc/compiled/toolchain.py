@@ -21,8 +21,16 @@ sources' digest from it to refuse a kernel built from other sources.
   kernel then records the Pinocchio version it was built against, and `wbc.compiled` refuses
   it beside another one. zig's libc++ cannot call into a libstdc++ library, so a zig build
   compiles the algorithms itself (header-only).
+- **Units.** Each header of ``src/`` declares and its unit defines (kernel.hpp lists them), so
+  that every body is compiled once, Pinocchio's headers only in the units that build or read
+  the model, pybind11's only in bindings.cpp. Measured on this 2-core AMD EPYC, g++ 12, both
+  builds in the same hour: the six units of before, 445 s wall, 765 s CPU, 3.3 GB summed peak;
+  these ten, 184 s, 290 s and 1.7 GB. GCC's default garbage collector: collecting at 10 % heap
+  growth (the earlier ``--param=ggc-min-expand=10``) cost qp.cpp 41 % more CPU for 17 % less
+  memory (80.5 against 57.1 s, 1.31 against 1.57 GB).
 - **ccache**, when it is on PATH and ``WBC_CCACHE`` is not ``0``, caches the objects of a
-  system compiler across rebuilds.
+  system compiler across rebuilds. Only `IDENTITY_UNIT` is compiled with the sources' digest,
+  so a change to one unit recompiles that unit and bindings.cpp.
 """
 
 from __future__ import annotations
@@ -162,10 +170,21 @@ def compile_flags(compiler: Compiler, native: bool) -> list[str]:
         # Pinocchio's Boost configuration (its CMake targets' compile definitions)
         "-DBOOST_MPL_LIMIT_LIST_SIZE=30", "-DBOOST_MPL_LIMIT_VECTOR_SIZE=30",
         "-DBOOST_MPL_CFG_NO_PREPROCESSED_HEADERS", "-DBOOST_FUSION_INVOKE_MAX_ARITY=12",
+        *linked,
+    ]
+
+
+#: the one unit that records what the kernel was built from (`identity_flags`): the others'
+#: command lines do not change with the sources, so that ccache recompiles only what changed
+IDENTITY_UNIT = "bindings.cpp"
+
+
+def identity_flags(compiler: Compiler, native: bool) -> list[str]:
+    """The sources' digest, the instruction set and the toolchain, for `IDENTITY_UNIT`."""
+    return [
         f'-DWBC_KERNEL_SOURCE_SHA256="{source_digest()}"',
         f'-DWBC_KERNEL_INSTRUCTION_SET="{"native" if native else "baseline"}"',
         f'-DWBC_KERNEL_COMPILER="{compiler.family}"',
-        *linked,
     ]
 
 
@@ -195,7 +214,8 @@ def build(output: Path, include_dirs: list[str], library_dir: str, build_dir: Pa
 
     def compile_one(source: Path) -> Path:
         obj = build_dir / (source.stem + ".o")
-        command = [*_with_ccache(compiler), *flags, "-c", str(source), "-o", str(obj)]
+        identity = identity_flags(compiler, native) if source.name == IDENTITY_UNIT else []
+        command = [*_with_ccache(compiler), *flags, *identity, "-c", str(source), "-o", str(obj)]
         start = time.monotonic()
         result = subprocess.run(command, capture_output=True, text=True)
         if result.returncode != 0:

@@ -520,7 +520,7 @@ void Kernel::finalize() {
   v_in_ = v_last_ = Vec::Zero(nv);
   tau_ = Vec::Zero(robot_.na());
   generalized_ = Vec::Zero(nv);
-  info_ = Vec::Zero(6);
+  info_ = Vec::Zero(7);
 }
 
 int Kernel::step(double t, double dt) {
@@ -532,6 +532,7 @@ int Kernel::step(double t, double dt) {
   culprit_.clear();
   int status = kSolved;
   info_.setZero();
+  const long retries = qp_.solver_retries;
   if (!(q.allFinite() && v.allFinite())) return kNonFiniteState;
   robot_.update(q, v);
   const auto t1 = Clock::now();
@@ -592,7 +593,7 @@ int Kernel::step(double t, double dt) {
   for (const ForceTask* f : force_tasks_) switches += f->n_switches;
   const auto t3 = Clock::now();
   info_ << micros(t0, t1), micros(t1, t2), micros(t2, t3), double(damped), double(switches),
-      double(clipped);
+      double(clipped), double(qp_.solver_retries - retries);
   return status;
 }
 

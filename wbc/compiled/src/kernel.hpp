@@ -212,9 +212,9 @@ class Kernel {
   // One control step at time t from the state written into the `inputs` arrays (q, v).
   // Returns the Status; the results are in the arrays of `outputs` (τ, x and, in `info`, the
   // model / tasks / solve times [µs], the number of damped directions, that of the force
-  // tasks' mode switches and that of the torques clipped to the actuator limits, by the
-  // analytic OSC; x = 0 there: it has no decision variables), overwritten by the next step. A solved step's state is copied to
-  // `last_state`; a step that does not solve leaves the force tasks' state as it was. The name
+  // tasks' mode switches, that of the torques clipped to the actuator limits by the analytic
+  // OSC (x = 0 there: it has no decision variables) and that of ProxSuite's cold retries),
+  // overwritten by the next step. A solved step's state is copied to `last_state`; a step that does not solve leaves the force tasks' state as it was. The name
   // of a task whose term was not finite is in `culprit`.
   int step(double t, double dt);
 

@@ -42,6 +42,7 @@ bool ProxQP::solve(const Settings& settings, const Eigen::MatrixXd& H, const Eig
   solver_->qp.solve();
   const auto first = solver_->qp.results.info.status;
   if (first != QPSolverOutput::PROXQP_SOLVED && first != QPSolverOutput::PROXQP_MAX_ITER_REACHED) {
+    ++retries_;
     init_cold(true);
     solver_->qp.solve();
     reset();  // the retry's settings are not for every step

@@ -37,10 +37,15 @@ class ProxQP {
   // the next solve starts cold
   void reset() { shape_ = {-1, -1, -1}; }
 
+  // the cold retries with tightened infeasibility tests so far (each one a fallback that
+  // wbc.controller counts as ``solver_retry``)
+  long retries() const { return retries_; }
+
  private:
   struct Solver;
   std::unique_ptr<Solver> solver_;
   std::array<int, 3> shape_{-1, -1, -1};
+  long retries_ = 0;
 };
 
 }  // namespace wbc

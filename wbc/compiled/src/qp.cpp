@@ -671,7 +671,10 @@ bool QPFormulation::primal_active_set(SolverState& state, const Mat& H, const Ve
 int QPFormulation::qp_solve(SolverState& state, const Mat& H, const Vec& g, const Mat& A, const Vec& b,
                const Mat& C, const Vec& l, const Vec& u, Vec& x) {
   const ProxQP::Settings settings{tolerance, max_iter, max_iter_in};
-  return state.proxqp.solve(settings, H, g, A, b, C, l, u, x) ? kSolved : kQPFailed;
+  const long before = state.proxqp.retries();
+  const bool solved = state.proxqp.solve(settings, H, g, A, b, C, l, u, x);
+  solver_retries += state.proxqp.retries() - before;
+  return solved ? kSolved : kQPFailed;
 }
 
 }  // namespace wbc

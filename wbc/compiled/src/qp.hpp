@@ -147,6 +147,7 @@ class QPFormulation {
   EqualityElimination elimination;
   int active_set_steps = 4;  // before ProxSuite (0: ProxSuite solves every QP)
   long solver_calls = 0;     // steps the active-set steps did not solve (ProxSuite did)
+  long solver_retries = 0;   // ProxSuite's cold retries (ProxQP::retries), over every level
   int failed_level = 0;      // the hierarchy's level (1, 2, …) whose QP was not solved, else 0
   int active_bounds() const { return int(main_.active.size()); }
 
