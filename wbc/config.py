@@ -750,7 +750,7 @@ def apply_reference(task: Task, node: Node, model: RobotModel, q0: np.ndarray) -
     if isinstance(task, FrameTask):
         task.set_reference(build_pose_reference(node, task, model, q0))
         return
-    if task.type_name == "com":
+    if task.type_name in ("com", "capture_point"):  # a CoM trajectory [m]
         model.update(q0, np.zeros(model.nv))
         task.set_reference(build_trajectory(node, model.com.copy()))
         return

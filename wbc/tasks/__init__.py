@@ -2,6 +2,7 @@
 
 from wbc.tasks import (  # noqa: F401  (imported for their registration)
     angular_momentum,
+    capture_point,
     com,
     contact_force_share,
     contact_wrench,

@@ -1,0 +1,21 @@
+description: >
+  Planar biped push recovery in place with a capture-point balance policy (issue 17): hard
+  contacts (heel, toe of each foot) with friction and torque limits; the CoM's acceleration
+  from the capture point's error with the CoP kept inside the feet (ankle strategy), the rest
+  asked of the centroidal angular momentum where the CoP saturates (hip strategy), integral
+  action on the CoM; torso pitch, angular momentum and posture below it; an equal share of
+  the weight between the contacts last.
+tasks:
+  - {name: left_heel,   type: point_contact, frame: left_heel,  friction: 0.9, fz_min: 5.0, level: 0}
+  - {name: left_toe,    type: point_contact, frame: left_toe,   friction: 0.9, fz_min: 5.0, level: 0}
+  - {name: right_heel,  type: point_contact, frame: right_heel, friction: 0.9, fz_min: 5.0, level: 0}
+  - {name: right_toe,   type: point_contact, frame: right_toe,  friction: 0.9, fz_min: 5.0, level: 0}
+  - {name: torques,     type: torque_limits, level: 0}
+  - {name: com,         type: capture_point, support: [left_heel, left_toe, right_heel, right_toe],
+     fz_min: 5.0, cop_margin: 0.005, k_xi: 3.0, kp: 30, ki: 0.0, hip_gain: 0.0,
+     mask: [true, false, true], level: 1, weight: 1.0}
+  - {name: torso,       type: frame_orientation, frame: torso, mask: [false, true, false],
+     kp: 25, level: 2, weight: 1.0e-2}
+  - {name: momentum,    type: angular_momentum, kp: 10, level: 2, weight: 1.0e-3}
+  - {name: posture,     type: posture, kp: 25, target: stand, level: 2, weight: 1.0e-3}
+  - {name: forces,      type: contact_force_share, level: 2, weight: 1.0e-5}

@@ -1,0 +1,201 @@
+"""Capture-point balance: the CoM acceleration from the divergent component of motion (issue 17).
+
+The linear inverted pendulum (LIP) on a flat floor at height z_f, with the CoM at height
+z = c_z − z_f and ω = √(g / z):
+
+    c̈_h = ω² (c_h − p),           ξ = c_h + ċ_h / ω  (capture point, horizontal axes h),
+    ξ̇ = ω (ξ − p),               ċ_h = −ω (c_h − ξ),
+
+so the CoM follows ξ stably and only ξ diverges; p is the centre of pressure (CoP). The task
+chooses the CoP from ξ's error, the capture-point law (Englsberger et al. 2011),
+
+    p* = ξ − ξ̇_d / ω + (k_ξ / ω) (ξ − ξ_d) − ν / ω²,     ξ_d = c_d + ċ_d / ω,
+
+which makes ξ̇ − ξ̇_d = −k_ξ (ξ − ξ_d) while p* is realisable, clips it to the CoP range the
+contacts can realise (below), and commands the CoM acceleration that CoP gives:
+
+    c̈_h* = ω_a² (c_h − p) + a_hip,     p = clip(p*, p_min, p_max),
+    a_hip = clip(hip_gain ω_a² (p − p*), ±hip_limit)                     (hip strategy),
+
+with ω_a² = (g + z̈*) / z (the LIP with the commanded vertical acceleration). Inside the support
+a_hip = 0 and the centroidal angular momentum is free to stay at zero (the `angular_momentum`
+task below this one); where the CoP saturates, a_hip asks the rest of the horizontal force of
+the centroidal moment, i.e. of a rate of angular momentum (the centroidal moment pivot leaves
+the support: torso pitch and hip torques), which the lower tasks (torso pitch, momentum)
+give back once ξ is inside again.
+
+The realisable CoP range. With n point contacts at x_i, each carrying at least f_min [N] of a
+total normal force F = m (g + z̈*) (the model's mass), the CoP Σ f_i x_i / F reaches at most
+
+    p_max = x_max − f_min Σ_i (x_max − x_i) / F,   p_min = x_min + f_min Σ_i (x_i − x_min) / F
+
+(every point but the edge one at f_min); the task keeps ``cop_margin`` [m] more inside.
+
+Vertical axis: c̈_z* = c̈_d + K_d (ċ_d − ċ) + K_p (c_d − c) + ν_z. Integral action on every
+selected axis, ν_k = clip(ν_{k−1} + K_i e_k Δt, ±integral_limit) with e = c_d − c, removes the
+CoM's steady error under model mismatch (wrong link masses: a weight the model does not know,
+or a CoM the model puts elsewhere); horizontally it shifts the CoP by −ν/ω², and it is held
+(not integrated) while the CoP is clipped (anti-windup).
+
+The term is the CoM task's: Σ (J_c v̇ + J̇_c v) = Σ c̈* over the selected world axes, so that it
+runs wherever the `com` task would (either QP formulation, on the compiled path as a
+Python-defined task: it reads q and v, the CoM Jacobian and the support frames' positions).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from wbc.model import RobotModel
+from wbc.references import SetPoint, Trajectory
+from wbc.tasks.base import LinearTerm, Task, TaskContext, as_gain, critical_damping, register_task
+
+GRAVITY = 9.81
+
+
+def capture_point(c: np.ndarray, cdot: np.ndarray, omega: float) -> np.ndarray:
+    """ξ = c + ċ / ω (horizontal components, or any)."""
+    return np.asarray(c, dtype=float) + np.asarray(cdot, dtype=float) / omega
+
+
+def cop_range(xs: np.ndarray, f_min: float, total: float) -> tuple[float, float]:
+    """(p_min, p_max) of Σ f_i x_i / F over f_i ≥ f_min, Σ f_i = F (see the module docstring).
+
+    Empty (p_min > p_max) when n f_min > F; the caller then keeps the middle.
+    """
+    xs = np.asarray(xs, dtype=float)
+    lo, hi = float(xs.min()), float(xs.max())
+    if total <= 0.0:
+        mid = 0.5 * (lo + hi)
+        return mid, mid
+    return (lo + f_min * float(np.sum(xs - lo)) / total,
+            hi - f_min * float(np.sum(hi - xs)) / total)
+
+
+@register_task("capture_point")
+class CapturePointTask(Task):
+    """CoM acceleration from the capture point's error, CoP kept in the support (module doc).
+
+    ``support``: the contact frames whose positions span the support (e.g. the four foot
+    corners); ``fz_min`` their normal-force floor [N] (the contacts' own); ``cop_margin`` [m];
+    ``k_xi`` [1/s] the capture-point gain; ``kp``, ``kd`` the vertical PD (and the horizontal
+    PD when the support is empty); ``ki`` [1/s³] and ``integral_limit`` [m/s²] per axis;
+    ``hip_gain`` (0: ankle strategy only, 1: the whole unrealisable CoP shift asked of the
+    angular momentum) and ``hip_limit`` [m/s²]; ``mask`` over (x, y, z) as for `com`.
+    """
+
+    def __init__(self, name: str, support: list[str], fz_min: float = 5.0,
+                 cop_margin: float = 0.005, k_xi: float = 3.0,
+                 kp: float | list[float] = 30.0, kd: float | list[float] | None = None,
+                 ki: float | list[float] = 0.0, integral_limit: float | list[float] = 3.0,
+                 hip_gain: float = 0.0, hip_limit: float = 2.0,
+                 mask: list[bool] | None = None, level: int = 1,
+                 weight: float | None = None) -> None:
+        super().__init__(name, level, weight)
+        if not support:
+            raise ValueError(f"{name}.support: name at least one contact frame")
+        self.support = [str(s) for s in support]
+        self.fz_min = float(fz_min)
+        self.cop_margin = float(cop_margin)
+        self.k_xi = float(k_xi)
+        for key, value in (("fz_min", self.fz_min), ("cop_margin", self.cop_margin),
+                           ("k_xi", self.k_xi), ("hip_gain", float(hip_gain)),
+                           ("hip_limit", float(hip_limit))):
+            if not (math.isfinite(value) and value >= 0.0):
+                raise ValueError(f"{name}.{key}: expected a finite number >= 0, got {value!r}")
+        self.kp = as_gain(kp, 3, f"{name}.kp")
+        self.kd = critical_damping(self.kp) if kd is None else as_gain(kd, 3, f"{name}.kd")
+        self.ki = as_gain(ki, 3, f"{name}.ki")
+        self.integral_limit = as_gain(integral_limit, 3, f"{name}.integral_limit")
+        self.hip_gain = float(hip_gain)
+        self.hip_limit = float(hip_limit)
+        self.mask = np.array([True, False, True] if mask is None else mask, dtype=bool)
+        if self.mask.shape != (3,) or not self.mask.any():
+            raise ValueError(f"{name}.mask: expected 3 booleans selecting at least one axis")
+        self.reference: Trajectory | None = None
+        #: ν [m/s²], the integral term per axis (world x, y, z)
+        self.integral = np.zeros(3)
+        self._last_t = -math.inf
+        #: the last step's quantities (for logs and tests): ξ, the CoP law's p* and the CoP
+        #: kept, the range, a_hip (horizontal components x, y; z unused) and ω
+        self.xi = np.zeros(3)
+        self.cop_desired = np.zeros(3)
+        self.cop = np.zeros(3)
+        self.cop_min = np.zeros(3)
+        self.cop_max = np.zeros(3)
+        self.hip_acceleration = np.zeros(3)
+        self.omega = 0.0
+
+    def initialize(self, model: RobotModel, q0: np.ndarray) -> None:
+        for frame in self.support:
+            if not model.has_frame(frame):
+                raise ValueError(f"task {self.name!r}: the robot has no frame {frame!r}")
+        if self.reference is None:
+            model.update(q0, np.zeros(model.nv))
+            self.reference = SetPoint(model.com.copy())
+        self.integral = np.zeros(3)
+        self._last_t = -math.inf
+
+    def set_reference(self, reference: Trajectory) -> None:
+        if reference.dim != 3:
+            raise ValueError(f"task {self.name!r}: a CoM reference has 3 components")
+        self.reference = reference
+
+    def desired_acceleration(self, model: RobotModel, t: float, dt: float,
+                             integrate: bool = True) -> np.ndarray:
+        """c̈* (world x, y, z) at the model's state; advances ν once per time t if
+        ``integrate`` (see the module docstring)."""
+        ref = self.reference.sample(t)
+        c, cdot = model.com, model.com_velocity
+        pts = np.array([model.frame_position(f) for f in self.support])
+        height = c[2] - float(pts[:, 2].mean())
+        omega = math.sqrt(GRAVITY / max(height, 1e-3))
+        err = ref.value - c
+        acc = np.zeros(3)
+        # vertical: PD (+ ν below)
+        acc[2] = (ref.acceleration[2] + self.kd[2] * (ref.velocity[2] - cdot[2])
+                  + self.kp[2] * err[2] + self.integral[2])
+        if not self.mask[2]:
+            acc[2] = 0.0
+        total = model.mass * max(GRAVITY + acc[2], 0.0)
+        w2 = max(GRAVITY + acc[2], 0.0) / max(height, 1e-3)
+        xi = capture_point(c, cdot, omega)
+        xi_d = capture_point(ref.value, ref.velocity, omega)
+        xi_d_dot = ref.velocity + ref.acceleration / omega
+        clipped = np.zeros(3, dtype=bool)
+        for k in (0, 1):
+            p_star = (xi[k] - xi_d_dot[k] / omega + self.k_xi / omega * (xi[k] - xi_d[k])
+                      - self.integral[k] / omega**2)
+            lo, hi = cop_range(pts[:, k], self.fz_min, total)
+            lo, hi = lo + self.cop_margin, hi - self.cop_margin
+            if lo > hi:
+                lo = hi = 0.5 * (lo + hi)
+            p = min(max(p_star, lo), hi)
+            clipped[k] = p != p_star
+            a_hip = max(-self.hip_limit, min(self.hip_limit, self.hip_gain * w2 * (p - p_star)))
+            acc[k] = w2 * (c[k] - p) + a_hip
+            self.cop_desired[k], self.cop[k] = p_star, p
+            self.cop_min[k], self.cop_max[k] = lo, hi
+            self.hip_acceleration[k] = a_hip
+        self.xi, self.omega = xi, omega
+        if integrate and t > self._last_t:
+            self._last_t = t
+            grow = self.mask & ~clipped
+            self.integral[grow] = np.clip(self.integral[grow] + self.ki[grow] * err[grow] * dt,
+                                          -self.integral_limit[grow],
+                                          self.integral_limit[grow])
+        return acc
+
+    def compute(self, ctx: TaskContext) -> LinearTerm:
+        model, layout = ctx.model, ctx.layout
+        acc = self.desired_acceleration(model, ctx.t, ctx.dt)
+        A = layout.zeros(int(self.mask.sum()))
+        A[:, layout.dv] = model.com_jacobian[self.mask]
+        return LinearTerm.eq(A, (acc - model.com_drift)[self.mask])
+
+    def tracking_errors(self, model: RobotModel, t: float) -> dict[str, float]:
+        """‖c_d − c‖ over the selected axes at the model's state [m] (as the `com` task's)."""
+        e = self.reference.sample(t).value - model.com
+        return {"position": float(np.linalg.norm(e[self.mask]))}
