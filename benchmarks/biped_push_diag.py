@@ -85,7 +85,7 @@ def main() -> None:
         if k.size:
             print(f"  {name}: no contact on {k.size} steps, t = {t[k[0]]:.3f} .. {t[k[-1]]:.3f}")
     print("  t      c_x      xi_x     cop_cmd  cop_pl   fz_cmd [N] (sites)          "
-          "max|tau|/lim(joint)  ankles [Nm]  touch ok")
+          "max|tau|/lim(joint)  ankles [Nm]  touch ok  z_c  pitch knees [rad]")
     ks = list(range(480, min(1100, len(t)), a.every)) + list(range(1100, len(t), 200))
     if a.window:
         ks = [k for k in range(len(t)) if a.window[0] <= t[k] <= a.window[1]]
@@ -95,7 +95,8 @@ def main() -> None:
         print(f"  {t[k]:.3f}  {c[k, 0]:+.4f}  {xi[k]:+.4f}  {cop_cmd[k]:+.4f}  {cop[k]:+.4f}  "
               f"{np.array2string(fz[k], precision=1, floatmode='fixed')}  "
               f"{r[j]:.2f}({model.actuated_names()[j]})  {tau[k, 2]:+.1f} {tau[k, 5]:+.1f}  "
-              f"{''.join(str(int(x)) for x in touch[k])} {int(ok[k])}")
+              f"{''.join(str(int(x)) for x in touch[k])} {int(ok[k])}  {c[k, 2]:.4f} "
+              f"{s['q'][k, 2]:+.3f} {s['q'][k, 4]:.3f} {s['q'][k, 7]:.3f}")
     r = np.abs(tau) / lim
     print(f"max |tau|/limit per joint: {np.array2string(r.max(axis=0), precision=2)}")
     print(f"xi range [{np.nanmin(xi):+.4f}, {np.nanmax(xi):+.4f}]; cop_cmd range "

@@ -1,18 +1,15 @@
 description: >
-  A horizontal push on the torso for 0.1 s at t = 0.5 s, forward (this file) or backward
-  (variant); the biped must stay in place: no fall, no step (no foot off the floor; rocking on toes or heels
-  is allowed), slip <= 5 mm,
-  CoM back within 5 mm of the middle of the feet 3 s after the push. The impulse here is the
-  largest survived in the push sweep `wbc sweep sweeps/biped_push_limit_formulations.yaml`
-  (bisection to 0.2 N·s; a run with a solver failure fails) minus a margin; the LIP in-place
-  bound is m·ω·d = 14.225·3.218·0.115 = 5.26 N·s each way. Measured: forward hierarchical
-  3.0 N·s (57 %), weighted 3.2 N·s (61 %); backward hierarchical 2.2 N·s (42 %), weighted
-  4.2 N·s (80 %). Set here: forward 2.6 / 3.0, backward 1.6 / 4.0 N·s (hierarchical /
-  weighted). What limits it: the CoM task is a PD
-  regulator, not a capture-point policy; fz_min = 5 N per point keeps the CoP 1.7 cm inside
-  the edge; the torque on the torso during the 0.1 s push (F·1.07 m) is unknown to the
-  controller and rocks the feet; the hierarchical QP's level-1 solve hits max_iter once the
-  CoP saturates.
+  biped_push with the capture-point balance policy (tasks/biped_capture_point.yaml, issue 17):
+  a horizontal push on the torso for 0.1 s at t = 0.5 s, forward (this file) or backward
+  (variants), hierarchical or weighted QP; the biped must stay in place: no fall, no step (no
+  foot entirely off the floor; rocking on toes or heels is allowed), slip <= 5 mm, no solver
+  failure, CoM back within 5 mm of the middle of the feet at the end. The push is the issue's
+  goal, 90 % of the LIP in-place bound m ω d = 5.26 N·s: 4.74 N·s (47.4 N over 0.1 s), in
+  every variant (not what a run reached). Measured largest survived 0.1 s push
+  (`wbc sweep sweeps/biped_capture_point_limit.yaml`, bisection to 0.2 N·s): forward
+  hierarchical 4.8, weighted >= 4.8; backward hierarchical 2.4 (fails this goal: the push's
+  moment on the torso pitches it back while the CoP is saturated, see notes-17.md), weighted
+  >= 4.8 N·s.
 robot: robots/planar_biped/planar_biped.xml
 scene: robots/planar_biped/scene.xml
 stack: tasks/biped_capture_point.yaml
@@ -21,7 +18,7 @@ initial: {q: stand}
 references:
   com: {type: setpoint, value: [0.0575, 0.0, 0.94725291]}
 disturbances:
-  - {body: torso, start: 0.5, duration: 0.1, force: [26.0, 0.0, 0.0]}
+  - {body: torso, start: 0.5, duration: 0.1, force: [47.4, 0.0, 0.0]}
 duration: 3.8
 metrics:
   - {type: contacts, sites: [left_heel, left_toe, right_heel, right_toe], torso: torso,
@@ -35,12 +32,10 @@ expect:
 variants:
   backward:
     disturbances:
-      - {body: torso, start: 0.5, duration: 0.1, force: [-16.0, 0.0, 0.0]}
+      - {body: torso, start: 0.5, duration: 0.1, force: [-47.4, 0.0, 0.0]}
   weighted:
     controller: {formulation: weighted}
-    disturbances:
-      - {body: torso, start: 0.5, duration: 0.1, force: [30.0, 0.0, 0.0]}
   weighted_backward:
     controller: {formulation: weighted}
     disturbances:
-      - {body: torso, start: 0.5, duration: 0.1, force: [-40.0, 0.0, 0.0]}
+      - {body: torso, start: 0.5, duration: 0.1, force: [-47.4, 0.0, 0.0]}

@@ -367,6 +367,53 @@ def check_com(robots: dict[str, RobotModel], rng: np.random.Generator) -> None:
                  ddc_d + kd * (dc_d - dc) + kp * (c_d - c), "com feedforward", rtol=1e-9)
 
 
+def check_capture_point(robots: dict[str, RobotModel], rng: np.random.Generator) -> None:
+    """A x − b = d/dt ċ − c̈* on the mask, with c̈* the LIP capture-point law's closed form
+    (ξ, the CoP range of the four feet points at f_min, the clip) from Pinocchio's CoM and
+    forward kinematics: inside the support and with the CoP clipped."""
+    biped = robots["planar_biped"]
+    data = biped.pin_model.createData()
+    pm = biped.pin_model
+
+    def com_velocity(q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        pin.centerOfMass(pm, data, q, v)
+        return data.vcom[0].copy()
+
+    layout = biped_layout(biped)
+    g, f_min, k_xi, kp, kd = 9.81, 5.0, 4.0, 30.0, 11.0
+    clipped = {}
+    for spread in (0.02, 0.3):  # near the stance (CoP inside) and far (clipped)
+        for _ in range(STATES):
+            q, v, dv = random_state(biped, rng, spread)
+            q = pin.integrate(pm, biped.keyframe("stand"), pin.difference(
+                pm, biped.keyframe("stagger"), q))
+            v = v * spread
+            task = make("capture_point", support=list(BIPED_CONTACTS), fz_min=f_min,
+                        cop_margin=0.0, k_xi=k_xi, kp=kp, kd=kd)
+            task.initialize(biped, biped.keyframe("stand"))
+            c_d = task.reference.sample(0.0).value
+            term = equality(task, biped, layout, q, v)
+            pin.centerOfMass(pm, data, q, v)
+            c, dc = data.com[0].copy(), data.vcom[0].copy()
+            pin.framesForwardKinematics(pm, data, q)
+            pts = np.array([data.oMf[pm.getFrameId(f)].translation for f in BIPED_CONTACTS])
+            z = c[2] - pts[:, 2].mean()
+            w = np.sqrt(g / z)
+            acc_z = kp * (c_d[2] - c[2]) - kd * dc[2]
+            total = biped.mass * (g + acc_z)
+            xs = pts[:, 0]
+            lo = xs.min() + f_min * np.sum(xs - xs.min()) / total
+            hi = xs.max() - f_min * np.sum(xs.max() - xs) / total
+            xi, xi_d = c[0] + dc[0] / w, c_d[0]
+            p = np.clip(xi + k_xi / w * (xi - xi_d), lo, hi)
+            acc = np.array([(g + acc_z) / z * (c[0] - p), acc_z])
+            x = random_x(layout, dv, rng)
+            expected = time_derivative(biped, q, v, dv, com_velocity)[[0, 2]] - acc
+            assert_close(residual(term, x), expected, f"capture_point spread {spread}")
+            clipped.setdefault(spread, []).append(task.cop[0] != task.cop_desired[0])
+    assert not any(clipped[0.02]) and any(clipped[0.3]), clipped
+
+
 def check_angular_momentum(robots: dict[str, RobotModel], rng: np.random.Generator) -> None:
     """A x − b = d/dt k_G (Pinocchio's computeCentroidalMomentum) on the mask; K_p (k_d − k_G)."""
     biped = robots["planar_biped"]
@@ -833,6 +880,7 @@ CASES: dict[str, Case] = {
     "frame_orientation": Case(frame_case("frame_orientation", ("angular",))),
     "swing_foot": Case(check_swing_foot),
     "com": Case(check_com),
+    "capture_point": Case(check_capture_point),
     "angular_momentum": Case(check_angular_momentum),
     "posture": Case(check_posture),
     "limit_margin": Case(check_limit_margin),
