@@ -15,6 +15,7 @@ import argparse
 from pathlib import Path
 
 import numpy as np
+import pinocchio as pin
 
 from wbc.config import load_scenario
 from wbc.scenario import run
@@ -43,7 +44,8 @@ def main() -> None:
     ctrl = sc.controller
     model = ctrl.model
     contacts = [tk for tk in ctrl.tasks if getattr(tk, "contact", None) is not None]
-    log: dict[str, list] = {k: [] for k in ("t", "c", "cd", "fz", "ok", "status")}
+    log: dict[str, list] = {k: [] for k in ("t", "c", "cd", "fz", "ok", "status", "kG")}
+    pdata = model.pin_model.createData()
 
     def on_step(t, plant, controller, out):
         m = controller.model
@@ -54,6 +56,8 @@ def main() -> None:
         log["fz"].append([x[controller.layout.force(tk.contact.name)][2] for tk in contacts]
                          if x is not None else [np.nan] * len(contacts))
         log["ok"].append(out.ok)
+        log["kG"].append(float(pin.computeCentroidalMomentum(
+            m.pin_model, pdata, m.q, m.v).angular[1]))
         log["status"].append(out.status + ("/" + ",".join(out.fallbacks) if out.fallbacks
                                            else ""))
 
@@ -85,7 +89,7 @@ def main() -> None:
         if k.size:
             print(f"  {name}: no contact on {k.size} steps, t = {t[k[0]]:.3f} .. {t[k[-1]]:.3f}")
     print("  t      c_x      xi_x     cop_cmd  cop_pl   fz_cmd [N] (sites)          "
-          "max|tau|/lim(joint)  ankles [Nm]  touch ok  z_c  pitch knees [rad]")
+          "max|tau|/lim(joint)  ankles [Nm]  touch ok  z_c  pitch knees [rad]  k_G,y")
     ks = list(range(480, min(1100, len(t)), a.every)) + list(range(1100, len(t), 200))
     if a.window:
         ks = [k for k in range(len(t)) if a.window[0] <= t[k] <= a.window[1]]
@@ -96,7 +100,8 @@ def main() -> None:
               f"{np.array2string(fz[k], precision=1, floatmode='fixed')}  "
               f"{r[j]:.2f}({model.actuated_names()[j]})  {tau[k, 2]:+.1f} {tau[k, 5]:+.1f}  "
               f"{''.join(str(int(x)) for x in touch[k])} {int(ok[k])}  {c[k, 2]:.4f} "
-              f"{s['q'][k, 2]:+.3f} {s['q'][k, 4]:.3f} {s['q'][k, 7]:.3f}")
+              f"{s['q'][k, 2]:+.3f} {s['q'][k, 4]:.3f} {s['q'][k, 7]:.3f}"
+              + f"  {log['kG'][k]:+.3f}")
     r = np.abs(tau) / lim
     print(f"max |tau|/limit per joint: {np.array2string(r.max(axis=0), precision=2)}")
     print(f"xi range [{np.nanmin(xi):+.4f}, {np.nanmax(xi):+.4f}]; cop_cmd range "

@@ -15,7 +15,7 @@ tasks:
      fz_min: 5.0, cop_margin: 0.0, k_xi: 10.0, kp: 30, ki: 0.0, hip_gain: 0.0,
      mask: [true, false, true], level: 1, weight: 1.0}
   - {name: torso,       type: frame_orientation, frame: torso, mask: [false, true, false],
-     kp: 25, level: 2, weight: 1.0e-2}
+     kp: 25, level: 1, weight: 1.0e-2}
   - {name: momentum,    type: angular_momentum, kp: 10, level: 2, weight: 1.0e-3}
   - {name: posture,     type: posture, kp: 25, target: stand, level: 2, weight: 1.0e-3}
   - {name: forces,      type: contact_force_share, level: 2, weight: 1.0e-5}
