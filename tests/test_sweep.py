@@ -25,7 +25,7 @@ import pytest
 from wbc.cases import run_case
 from wbc.config import ConfigError
 from wbc.resources import data_root
-from wbc.sweep import Axis, Search, evaluate, load_spec, substitute
+from wbc.sweep import Axis, Search, evaluate, load_spec, substitute, summary_table
 
 HERE = Path(__file__).parent
 SHORT = HERE / "sweep_specs" / "short.yaml"
@@ -121,6 +121,29 @@ def test_spec_error_exits_2_with_one_line(tmp_path):
     assert proc.returncode == 2
     assert proc.stderr.strip().count("\n") == 0 and "Traceback" not in proc.stderr
     assert f"{path}:2: axes.a.grid: found 3; expected a list" in proc.stderr
+
+
+def test_bounds_are_printed_with_the_limit_and_the_lowest_failure(tmp_path):
+    """A spec's ``bounds`` (expressions of the point axes, exp and sqrt allowed) are evaluated
+    per search; the summary prints each beside the limit with the limit's percentage, and the
+    lowest failed trial with why it failed."""
+    assert evaluate("2 * T / (1 - exp(-T))", {"T": math.log(2.0)}) == \
+        pytest.approx(4.0 * math.log(2.0))
+    assert evaluate("sqrt(a)", {"a": 9.0}) == 3.0
+    path = _spec(tmp_path, "scenario: SCENARIO\naxes:\n  T: {grid: [0.5]}\n"
+                           "  v: {bisect: {low: 0, high: 4, tolerance: 1}}\n"
+                           "bounds: {b: '4 * T'}\n")
+    assert load_spec(path).bounds == {"b": "4 * T"}
+    doc = {"axes": [{"name": "T", "kind": "grid"}, {"name": "v", "kind": "bisect"}],
+           "bounds": {"b": "4 * T"},
+           "searches": [{"values": {"T": 0.5}, "limit": 1.5, "bounds": {"b": 2.0},
+                         "trials": [[2.0, False], [1.0, True], [1.5, True], [1.75, False]],
+                         "failed": [[2.0, "contacts.falls"], [1.75, "3 solver failures"]]}]}
+    text = summary_table(doc)
+    assert "% of b" in text and "75 %" in text and "1.75: 3 solver failures" in text
+    bad = _spec(tmp_path, "scenario: SCENARIO\naxes: {a: {grid: [1]}}\nbounds: {b: '1'}\n")
+    with pytest.raises(ConfigError, match="bounds only with a bisect axis"):
+        load_spec(bad)
 
 
 def test_heatmap_cells_reduce_over_the_other_axes():

@@ -60,7 +60,7 @@ from wbc.report import column_value
 SCHEMA = "wbc.sweep/1"
 JOURNAL_SCHEMA = "wbc.sweep-journal/1"
 SPEC_KEYS = {"description", "scenario", "variant", "set", "expect", "duration", "quick", "axes",
-             "columns", "heatmaps"}
+             "columns", "heatmaps", "bounds"}
 AXIS_KEYS = {"key", "grid", "random", "bisect"}
 RANDOM_KEYS = {"count", "low", "high", "seed", "integer"}
 BISECT_KEYS = {"low", "high", "tolerance"}
@@ -71,6 +71,7 @@ _OPERATORS: dict[type, Callable] = {ast.Add: operator.add, ast.Sub: operator.sub
                                     ast.Mult: operator.mul, ast.Div: operator.truediv,
                                     ast.Pow: operator.pow, ast.USub: operator.neg,
                                     ast.UAdd: operator.pos}
+_FUNCTIONS: dict[str, Callable] = {"exp": math.exp, "sqrt": math.sqrt}
 
 
 # ---------------------------------------------------------------------------- the spec
@@ -111,6 +112,9 @@ class SweepSpec:
     columns: list[str]
     heatmaps: list[Heatmap]
     digest: str  # sha256 of the spec file's bytes
+    #: name → expression of the grid/random axes: a reference value (e.g. a physical bound)
+    #: each search's limit is printed against, with the limit's percentage of it
+    bounds: dict[str, str] = field(default_factory=dict)
 
     @property
     def points_axes(self) -> list[Axis]:
@@ -128,7 +132,8 @@ class SweepSpec:
 
 
 def evaluate(expression: str, variables: dict[str, Any]) -> Any:
-    """The value of an arithmetic expression (+ - * / **, numbers, names of ``variables``).
+    """The value of an arithmetic expression (+ - * / **, numbers, names of ``variables``,
+    the functions exp and sqrt).
 
     Raises `ValueError` naming what is not allowed.
     """
@@ -147,8 +152,11 @@ def evaluate(expression: str, variables: dict[str, Any]) -> Any:
             return _OPERATORS[type(node.op)](walk(node.left), walk(node.right))
         if isinstance(node, ast.UnaryOp) and type(node.op) in _OPERATORS:
             return _OPERATORS[type(node.op)](walk(node.operand))
+        if isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and \
+                node.func.id in _FUNCTIONS and len(node.args) == 1 and not node.keywords:
+            return _FUNCTIONS[node.func.id](walk(node.args[0]))
         raise ValueError(f"not allowed in an expression: {ast.unparse(node)!r} (numbers, axis "
-                         "names, + - * / ** and parentheses only)")
+                         "names, + - * / **, exp(), sqrt() and parentheses only)")
 
     try:
         tree = ast.parse(expression.strip(), mode="eval")
@@ -254,14 +262,26 @@ def load_spec(path: Path) -> SweepSpec:
                 node.child("reduce").string(REDUCTIONS) if node.has("reduce") else "mean",
                 split, node.child("title").string() if node.has("title") else ""))
     description = doc.child("description").string() if doc.has("description") else ""
+    bounds: dict[str, str] = {}
+    if doc.has("bounds"):
+        bounds_node = doc.child("bounds").mapping()
+        if not bisects:
+            raise bounds_node.fail("bounds only with a bisect axis (its limit is compared)")
+        bounds = {name: node.string() for name, node in bounds_node.items()}
     spec = SweepSpec(path, description, scenario, variant, settings, expect, duration, quick,
-                     axes, columns, heatmaps, hashlib.sha256(path.read_bytes()).hexdigest())
+                     axes, columns, heatmaps, hashlib.sha256(path.read_bytes()).hexdigest(),
+                     bounds)
     first = {**spec.points()[0], **({spec.bisect.name: spec.bisect.low} if spec.bisect else {})}
     for text, node in settings:
         try:
             substitute(text, first)
         except ValueError as exc:
             raise node.error(str(exc)) from None
+    for name, text in bounds.items():
+        try:
+            float(evaluate(text, spec.points()[0]))
+        except (ValueError, ArithmeticError) as exc:
+            raise doc.child("bounds").child(name).error(str(exc)) from None
     return spec
 
 
@@ -530,7 +550,11 @@ def _result(spec: SweepSpec, order: list[str], values_of: dict, records: dict,
     cases = [{"key": k, "values": values_of[k], "passed": case_passed(records[k]),
               "record": records[k]} for k in order if k in records]
     found = [{"values": s.point, "limit": s.limit if s.next_value() is None else None,
-              "trials": [[v, p] for v, p in s.trials]} for s in searches] if axis else []
+              "trials": [[v, p] for v, p in s.trials],
+              "bounds": {n: float(evaluate(e, s.point)) for n, e in spec.bounds.items()},
+              "failed": [[v, _why(records[k])] for v, p in s.trials if not p
+                         and (k := case_key({**s.point, axis.name: v})) in records]}
+             for s in searches] if axis else []
     return SweepResult(spec, cases, found, wall, ran)
 
 
@@ -550,6 +574,7 @@ def results_document(result: SweepResult, argv: list[str] | None = None) -> dict
                      if a.kind == "bisect" else {})} for a in spec.axes],
         "columns": spec.columns,
         "heatmaps": [vars(h) for h in spec.heatmaps],
+        "bounds": spec.bounds,
         "command": list(argv) if argv else None,
         "versions": versions(), "machine": machine(),
         "wall_time_s": result.wall_s, "cases_run": result.ran,
@@ -596,15 +621,26 @@ def summary_table(doc: dict) -> str:
     point_names = [a["name"] for a in doc["axes"] if a["kind"] != "bisect"]
     if doc["searches"]:
         bisect = next(a["name"] for a in doc["axes"] if a["kind"] == "bisect")
+        bound_names = list(doc.get("bounds") or {})
         rows = []
         for s in doc["searches"]:
             passed = [v for v, p in s["trials"] if p]
+            limit = s["limit"]
+            cells = []
+            for n in bound_names:
+                b = (s.get("bounds") or {}).get(n)
+                cells.append("-" if b is None else f"{b:.4g}")
+                cells.append("-" if b is None or limit is None or not b
+                             else f"{100.0 * limit / b:.0f} %")
+            failed = sorted(s.get("failed") or [], key=lambda f: f[0])
             rows.append([*(_fmt(s["values"][n]) for n in point_names),
-                         "-" if s["limit"] is None else f"{s['limit']:.4g}",
+                         "-" if limit is None else f"{limit:.4g}", *cells,
                          str(len(s["trials"])),
-                         "yes" if passed else "no (the limit is the low end)"])
-        return table(rows, [*point_names, f"largest {bisect} passed", "trials",
-                            "any trial passed"])
+                         "yes" if passed else "no (the limit is the low end)",
+                         f"{failed[0][0]:.4g}: {failed[0][1]}" if failed else "-"])
+        return table(rows, [*point_names, f"largest {bisect} passed",
+                            *(h for n in bound_names for h in (n, "% of " + n)), "trials",
+                            "any trial passed", "lowest failed trial: why"])
     rows = [[*(_fmt(c["values"][n]) for n in point_names),
              "PASS" if c["passed"] else "FAIL",
              *(fmt(column_value(c["record"], k)) for k in doc["columns"])]
