@@ -5,11 +5,12 @@ description: >
   foot entirely off the floor; rocking on toes or heels is allowed), slip <= 5 mm, no solver
   failure, CoM back within 5 mm of the middle of the feet at the end. The push is the issue's
   goal, 90 % of the LIP in-place bound m ω d = 5.26 N·s: 4.74 N·s (47.4 N over 0.1 s), in
-  every variant (not what a run reached). Measured largest survived 0.1 s push
-  (`wbc sweep sweeps/biped_capture_point_limit.yaml`, bisection to 0.2 N·s): forward
-  hierarchical 4.8, weighted >= 4.8; backward hierarchical 2.4 (fails this goal: the push's
-  moment on the torso pitches it back while the CoP is saturated, see notes-17.md), weighted
-  >= 4.8 N·s.
+  every variant (not what a run reached). Measured largest survived 0.1 s push (`wbc sweep
+  sweeps/biped_capture_point_limit.yaml --fresh -j 1`, bisection on [0, 6.4] to 0.2 N·s;
+  fallbacks count as failures), with the torso's pitch at level 1 (weight 1e-2, vertical kp 30,
+  ki 0: not re-measured with the integral gains of the stack now; see
+  notes-17.md): forward hierarchical 4.6 (4.8 fails: 19 steps with a whole foot off, no fall; this file's
+  4.74 passes), weighted 4.8; backward hierarchical 4.8, weighted 4.8 N·s (5.0 falls in all).
 robot: robots/planar_biped/planar_biped.xml
 scene: robots/planar_biped/scene.xml
 stack: tasks/biped_capture_point.yaml
