@@ -9,7 +9,7 @@ description: >
   sweeps/biped_capture_point_limit.yaml --fresh -j 1`, bisection on [0, 6.4] to 0.2 N·s;
   fallbacks count as failures), with the torso's pitch at level 1 (weight 1e-2, vertical kp 30,
   ki 0: not re-measured with the integral gains of the stack now; see
-  notes-17.md): forward hierarchical 4.6 (4.8 fails: 19 steps with a whole foot off, no fall; this file's
+  docs/capture_point_notes.md): forward hierarchical 4.6 (4.8 fails: 19 steps with a whole foot off, no fall; this file's
   4.74 passes), weighted 4.8; backward hierarchical 4.8, weighted 4.8 N·s (5.0 falls in all).
 robot: robots/planar_biped/planar_biped.xml
 scene: robots/planar_biped/scene.xml
