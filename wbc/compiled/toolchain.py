@@ -30,7 +30,7 @@ sources' digest from it to refuse a kernel built from other sources.
   memory (80.5 against 57.1 s, 1.31 against 1.57 GB).
 - **ccache**, when it is on PATH and ``WBC_CCACHE`` is not ``0``, caches the objects of a
   system compiler across rebuilds. Only `IDENTITY_UNIT` is compiled with the sources' digest,
-  so a change to one unit recompiles that unit and bindings.cpp.
+  so a change to one unit recompiles that unit and identity.cpp (three functions).
 """
 
 from __future__ import annotations
@@ -176,7 +176,7 @@ def compile_flags(compiler: Compiler, native: bool) -> list[str]:
 
 #: the one unit that records what the kernel was built from (`identity_flags`): the others'
 #: command lines do not change with the sources, so that ccache recompiles only what changed
-IDENTITY_UNIT = "bindings.cpp"
+IDENTITY_UNIT = "identity.cpp"
 
 
 def identity_flags(compiler: Compiler, native: bool) -> list[str]:

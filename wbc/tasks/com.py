@@ -38,11 +38,16 @@ class CoMTask(Task):
             raise ValueError(f"task {self.name!r}: a CoM reference has 3 components")
         self.reference = reference
 
+    def desired_acceleration(self, model: RobotModel, t: float, dt: float) -> np.ndarray:
+        """c̈* = c̈_d + K_d (ċ_d − ċ) + K_p (c_d − c) [m/s²], world x, y, z, at the model's state
+        (a subclass chooses it otherwise: `wbc.tasks.capture_point`)."""
+        ref = self.reference.sample(t)
+        return (ref.acceleration + self.kd * (ref.velocity - model.com_velocity)
+                + self.kp * (ref.value - model.com))
+
     def compute(self, ctx: TaskContext) -> LinearTerm:
         model, layout = ctx.model, ctx.layout
-        ref = self.reference.sample(ctx.t)
-        err = ref.value - model.com
-        acc = ref.acceleration + self.kd * (ref.velocity - model.com_velocity) + self.kp * err
+        acc = self.desired_acceleration(model, ctx.t, ctx.dt)
         A = layout.zeros(int(self.mask.sum()))
         A[:, layout.dv] = model.com_jacobian[self.mask]
         return LinearTerm.eq(A, (acc - model.com_drift)[self.mask])

@@ -1,4 +1,5 @@
 // The Python module wbc.compiled._kernel: the bindings of Kernel (kernel.hpp).
+#include "identity.hpp"
 #include "kernel.hpp"
 #include "tasks.hpp"
 
@@ -56,9 +57,9 @@ py::dict force_views(wbc::ForceTask& t, py::object self) {
 PYBIND11_MODULE(_kernel, m) {
   using wbc::Kernel;
   m.doc() = "The compiled control step of wbc (see wbc/compiled/__init__.py).";
-  m.attr("source_sha256") = WBC_KERNEL_SOURCE_SHA256;  // of the sources it was built from
-  m.attr("instruction_set") = WBC_KERNEL_INSTRUCTION_SET;  // "baseline" or "native"
-  m.attr("compiler") = WBC_KERNEL_COMPILER;  // the toolchain family: gnu, clang or zig
+  m.attr("source_sha256") = wbc::identity::source_sha256();  // of the sources it was built from
+  m.attr("instruction_set") = wbc::identity::instruction_set();  // "baseline" or "native"
+  m.attr("compiler") = wbc::identity::compiler();  // the toolchain family: gnu, clang or zig
 #ifdef PINOCCHIO_ENABLE_TEMPLATE_INSTANTIATION
   // the algorithms are the pin wheel's libpinocchio_default: that version must be installed
   m.attr("pinocchio_version") = PINOCCHIO_VERSION;

@@ -33,6 +33,7 @@
 //   osc.hpp/.cpp           the analytic OSC
 //   kernel.hpp/.cpp        Kernel: what Python calls
 //   bindings.cpp           the pybind11 module (the only unit with pybind11's headers)
+//   identity.hpp/.cpp      what the kernel was built from (the only unit given the digest)
 //
 // Status of a step (`Kernel.step`): 0 solved; anything else (a non-finite state or term, a
 // QP that did not solve, a non-finite solution) is reported to Python, which runs that step
