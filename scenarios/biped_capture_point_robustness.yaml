@@ -7,11 +7,13 @@ description: >
   3.218 /s, d = 0.115 m: links x0.8 4.21 N s, exact 5.26, links x1.2 6.31; the issue's goal
   under mismatch is 70 % of it, noise and delay are held at the exact plant's 90 % (4.74 N s).
   The integral action of the CoM task (ki, here on) removes the CoM's steady error that the
-  wrong mass leaves (the model's weight is carried, the rest sags or lifts). Not met, so not
-  here (issue 17 open; figures in docs/capture_point_notes.md): links x0.8 forward at 2.95 N s
-  survives with the CoM 5.71 mm off at the end (goal 5); links x1.2 backward at 4.42 N s
-  falls; encoder noise at 4.74 N s slips 12.0 mm forward and 10.1 mm backward (goal 5), with
-  21 steps of a foot lost backward.
+  wrong mass leaves (the model's weight is carried, the rest sags or lifts). The weight share
+  between the contacts sits at level 1 (weight 1e-5; at level 2 it had no freedom left): it
+  fixes the split between the two feet, which the CoM and torso rows leave free in the
+  sagittal plane, and without it encoder noise made the solution jump between "all the weight
+  on one heel" and the other (a foot lost, slip 10-12 mm). Not met, so not here (issue 17
+  open; figures in docs/capture_point_notes.md): links x0.8 forward at 2.95 N s survives with
+  the CoM 5.73 mm off at t >= 3.6 s (goal 5); links x1.2 backward at 4.42 N s falls.
 robot: robots/planar_biped/planar_biped.xml
 scene: robots/planar_biped/scene.xml
 stack: tasks/biped_capture_point.yaml
@@ -45,3 +47,9 @@ variants:
     # 70 % of 6.31 N s
     plant: {mass_scale: 1.2}
     disturbances: [{body: torso, start: 0.5, duration: 0.1, force: [44.2, 0.0, 0.0]}]
+  noise:
+    # 90 % of the exact plant's 5.26 N s
+    plant: {noise: {q: 1.0e-4, v: 1.0e-2}}
+  noise_backward:
+    plant: {noise: {q: 1.0e-4, v: 1.0e-2}}
+    disturbances: [{body: torso, start: 0.5, duration: 0.1, force: [-47.4, 0.0, 0.0]}]

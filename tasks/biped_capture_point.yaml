@@ -3,8 +3,9 @@ description: >
   contacts (heel, toe of each foot) with friction and torque limits; the CoM's acceleration
   from the capture point's error with the CoP kept inside the feet (ankle strategy), the rest
   asked of the centroidal angular momentum where the CoP saturates (hip strategy), integral
-  action on the CoM; torso pitch, angular momentum and posture below it; an equal share of
-  the weight between the contacts last.
+  action on the CoM; the torso's pitch and an equal share of the weight between the contacts
+  (which fixes the split between the feet, free in the sagittal plane) beside it; angular
+  momentum and posture below.
 tasks:
   - {name: left_heel,   type: point_contact, frame: left_heel,  friction: 0.9, fz_min: 5.0, level: 0}
   - {name: left_toe,    type: point_contact, frame: left_toe,   friction: 0.9, fz_min: 5.0, level: 0}
@@ -19,4 +20,4 @@ tasks:
      kp: 25, level: 1, weight: 1.0e-2}
   - {name: momentum,    type: angular_momentum, kp: 10, level: 2, weight: 1.0e-3}
   - {name: posture,     type: posture, kp: 25, target: stand, level: 2, weight: 1.0e-3}
-  - {name: forces,      type: contact_force_share, level: 2, weight: 1.0e-5}
+  - {name: forces,      type: contact_force_share, level: 1, weight: 1.0e-5}

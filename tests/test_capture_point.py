@@ -115,3 +115,18 @@ def test_integral_action_removes_a_constant_unknown_acceleration() -> None:
         finals.append(Z - c[2])
     assert finals[0] == pytest.approx(-d / 30.0, rel=1e-3)  # PD: the sag |d| / K_p
     assert abs(finals[1]) < 1e-4
+
+
+def test_velocity_filter_is_a_first_order_low_pass() -> None:
+    # a step of the measured CoM velocity at t = 0 (the filter starts at the first sample):
+    # after n steps ċ_f = v (1 − (1 − α)^n), α = Δt / (τ + Δt), advanced once per time t
+    tau, dt, v = 0.01, 1e-3, 0.1
+    task = make_task(velocity_filter=tau)
+    assert task.filtered_velocity(np.zeros(3), 0.0, dt)[0] == 0.0
+    for n in range(1, 21):
+        out = task.filtered_velocity(np.array([v, 0.0, 0.0]), n * dt, dt)
+        task.filtered_velocity(np.array([5.0, 0.0, 0.0]), n * dt, dt)  # same t: not advanced
+    alpha = dt / (tau + dt)
+    assert out[0] == pytest.approx(v * (1 - (1 - alpha) ** 20), rel=1e-12)
+    # τ = 0: the measurement itself
+    assert make_task().filtered_velocity(np.array([v, 0.0, 0.0]), 0.0, dt)[0] == v

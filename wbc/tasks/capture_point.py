@@ -40,6 +40,11 @@ or a CoM the model puts elsewhere); horizontally it shifts the CoP by −ν/ω²
 The term is the CoM task's: Σ (J_c v̇ + J̇_c v) = Σ c̈* over the selected world axes, so that it
 runs wherever the `com` task would (either QP formulation, on the compiled path as a
 Python-defined task: it reads q and v, the CoM Jacobian and the support frames' positions).
+
+Velocity filter: with ``velocity_filter`` = τ > 0 [s] the law (ξ and the vertical K_d term) uses
+a first-order low-pass of the measured CoM velocity, ċ_f ← ċ_f + Δt / (τ + Δt) (ċ − ċ_f),
+advanced once per time t (encoder noise on v enters ξ with a gain (1 + k_ξ/ω)/ω and c̈_z with
+K_d; the filter trades it for a lag ≈ τ). τ = 0 (default): the measured velocity.
 """
 
 from __future__ import annotations
@@ -83,7 +88,9 @@ class CapturePointTask(Task):
     ``k_xi`` [1/s] the capture-point gain; ``kp``, ``kd`` the vertical PD (and the horizontal
     PD when the support is empty); ``ki`` [1/s³] and ``integral_limit`` [m/s²] per axis;
     ``hip_gain`` (0: ankle strategy only, 1: the whole unrealisable CoP shift asked of the
-    angular momentum) and ``hip_limit`` [m/s²]; ``mask`` over (x, y, z) as for `com`.
+    angular momentum) and ``hip_limit`` [m/s²]; ``velocity_filter`` [s] the time constant of
+    the low-pass on the CoM velocity the law uses (0: none); ``mask`` over (x, y, z) as for
+    `com`.
     """
 
     def __init__(self, name: str, support: list[str], fz_min: float = 5.0,
@@ -91,7 +98,7 @@ class CapturePointTask(Task):
                  kp: float | list[float] = 30.0, kd: float | list[float] | None = None,
                  ki: float | list[float] = 0.0, integral_limit: float | list[float] = 3.0,
                  hip_gain: float = 0.0, hip_limit: float = 2.0,
-                 mask: list[bool] | None = None, level: int = 1,
+                 velocity_filter: float = 0.0, mask: list[bool] | None = None, level: int = 1,
                  weight: float | None = None) -> None:
         super().__init__(name, level, weight)
         if not support:
@@ -102,7 +109,8 @@ class CapturePointTask(Task):
         self.k_xi = float(k_xi)
         for key, value in (("fz_min", self.fz_min), ("cop_margin", self.cop_margin),
                            ("k_xi", self.k_xi), ("hip_gain", float(hip_gain)),
-                           ("hip_limit", float(hip_limit))):
+                           ("hip_limit", float(hip_limit)),
+                           ("velocity_filter", float(velocity_filter))):
             if not (math.isfinite(value) and value >= 0.0):
                 raise ValueError(f"{name}.{key}: expected a finite number >= 0, got {value!r}")
         self.kp = as_gain(kp, 3, f"{name}.kp")
@@ -111,6 +119,10 @@ class CapturePointTask(Task):
         self.integral_limit = as_gain(integral_limit, 3, f"{name}.integral_limit")
         self.hip_gain = float(hip_gain)
         self.hip_limit = float(hip_limit)
+        self.velocity_filter = float(velocity_filter)
+        #: the filtered CoM velocity (None until the first step) and the time it was advanced
+        self.com_velocity: np.ndarray | None = None
+        self._filter_t = -math.inf
         self.mask = np.array([True, False, True] if mask is None else mask, dtype=bool)
         if self.mask.shape != (3,) or not self.mask.any():
             raise ValueError(f"{name}.mask: expected 3 booleans selecting at least one axis")
@@ -137,6 +149,23 @@ class CapturePointTask(Task):
             self.reference = SetPoint(model.com.copy())
         self.integral = np.zeros(3)
         self._last_t = -math.inf
+        self.com_velocity = None
+        self._filter_t = -math.inf
+
+    def filtered_velocity(self, measured: np.ndarray, t: float, dt: float) -> np.ndarray:
+        """ċ_f: the measured CoM velocity through the first-order low-pass of time constant
+        ``velocity_filter`` (advanced once per time t; the measurement itself when 0)."""
+        measured = np.asarray(measured, dtype=float)
+        if self.velocity_filter <= 0.0:
+            return measured
+        if self.com_velocity is None:
+            self.com_velocity = measured.copy()
+            self._filter_t = t
+        elif t > self._filter_t:
+            alpha = dt / (self.velocity_filter + dt) if dt > 0.0 else 1.0
+            self.com_velocity = self.com_velocity + alpha * (measured - self.com_velocity)
+            self._filter_t = t
+        return self.com_velocity
 
     def set_reference(self, reference: Trajectory) -> None:
         if reference.dim != 3:
@@ -148,7 +177,8 @@ class CapturePointTask(Task):
         """c̈* (world x, y, z) at the model's state; advances ν once per time t if
         ``integrate`` (see the module docstring)."""
         ref = self.reference.sample(t)
-        c, cdot = model.com, model.com_velocity
+        c = model.com
+        cdot = self.filtered_velocity(model.com_velocity, t, dt)
         pts = np.array([model.frame_position(f) for f in self.support])
         height = c[2] - float(pts[:, 2].mean())
         omega = math.sqrt(GRAVITY / max(height, 1e-3))
