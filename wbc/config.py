@@ -49,6 +49,7 @@ from wbc.resources import data_root
 from wbc.scenario import METRIC_TYPES, Expectation, MetricProvider, Scenario
 from wbc.sim import Disturbance, Payload, Plant, PlantError, SensorNoise
 from wbc.tasks import TASK_TYPES, Task
+from wbc.tasks.com import CoMTask
 from wbc.tasks.frame import FrameTask, PoseReference
 
 
@@ -750,7 +751,7 @@ def apply_reference(task: Task, node: Node, model: RobotModel, q0: np.ndarray) -
     if isinstance(task, FrameTask):
         task.set_reference(build_pose_reference(node, task, model, q0))
         return
-    if task.type_name in ("com", "capture_point"):  # a CoM trajectory [m]
+    if isinstance(task, CoMTask):  # a CoM trajectory [m] (com, capture_point)
         model.update(q0, np.zeros(model.nv))
         task.set_reference(build_trajectory(node, model.com.copy()))
         return

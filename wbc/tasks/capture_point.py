@@ -54,8 +54,8 @@ import math
 import numpy as np
 
 from wbc.model import RobotModel
-from wbc.references import SetPoint, Trajectory
-from wbc.tasks.base import LinearTerm, Task, TaskContext, as_gain, critical_damping, register_task
+from wbc.tasks.base import as_gain, register_task
+from wbc.tasks.com import CoMTask
 
 GRAVITY = 9.81
 
@@ -80,7 +80,7 @@ def cop_range(xs: np.ndarray, f_min: float, total: float) -> tuple[float, float]
 
 
 @register_task("capture_point")
-class CapturePointTask(Task):
+class CapturePointTask(CoMTask):
     """CoM acceleration from the capture point's error, CoP kept in the support (module doc).
 
     ``support``: the contact frames whose positions span the support (e.g. the four foot
@@ -90,7 +90,8 @@ class CapturePointTask(Task):
     ``hip_gain`` (0: ankle strategy only, 1: the whole unrealisable CoP shift asked of the
     angular momentum) and ``hip_limit`` [m/s²]; ``velocity_filter`` [s] the time constant of
     the low-pass on the CoM velocity the law uses (0: none); ``mask`` over (x, y, z) as for
-    `com`.
+    `com`. A `CoMTask` whose desired acceleration is the law above: its term, reference and
+    tracking errors are the `com` task's.
     """
 
     def __init__(self, name: str, support: list[str], fz_min: float = 5.0,
@@ -100,7 +101,8 @@ class CapturePointTask(Task):
                  hip_gain: float = 0.0, hip_limit: float = 2.0,
                  velocity_filter: float = 0.0, mask: list[bool] | None = None, level: int = 1,
                  weight: float | None = None) -> None:
-        super().__init__(name, level, weight)
+        super().__init__(name, kp=kp, kd=kd, mask=[True, False, True] if mask is None else mask,
+                         level=level, weight=weight)
         if not support:
             raise ValueError(f"{name}.support: name at least one contact frame")
         self.support = [str(s) for s in support]
@@ -113,8 +115,6 @@ class CapturePointTask(Task):
                            ("velocity_filter", float(velocity_filter))):
             if not (math.isfinite(value) and value >= 0.0):
                 raise ValueError(f"{name}.{key}: expected a finite number >= 0, got {value!r}")
-        self.kp = as_gain(kp, 3, f"{name}.kp")
-        self.kd = critical_damping(self.kp) if kd is None else as_gain(kd, 3, f"{name}.kd")
         self.ki = as_gain(ki, 3, f"{name}.ki")
         self.integral_limit = as_gain(integral_limit, 3, f"{name}.integral_limit")
         self.hip_gain = float(hip_gain)
@@ -123,10 +123,6 @@ class CapturePointTask(Task):
         #: the filtered CoM velocity (None until the first step) and the time it was advanced
         self.com_velocity: np.ndarray | None = None
         self._filter_t = -math.inf
-        self.mask = np.array([True, False, True] if mask is None else mask, dtype=bool)
-        if self.mask.shape != (3,) or not self.mask.any():
-            raise ValueError(f"{name}.mask: expected 3 booleans selecting at least one axis")
-        self.reference: Trajectory | None = None
         #: ν [m/s²], the integral term per axis (world x, y, z)
         self.integral = np.zeros(3)
         self._last_t = -math.inf
@@ -144,9 +140,7 @@ class CapturePointTask(Task):
         for frame in self.support:
             if not model.has_frame(frame):
                 raise ValueError(f"task {self.name!r}: the robot has no frame {frame!r}")
-        if self.reference is None:
-            model.update(q0, np.zeros(model.nv))
-            self.reference = SetPoint(model.com.copy())
+        super().initialize(model, q0)
         self.integral = np.zeros(3)
         self._last_t = -math.inf
         self.com_velocity = None
@@ -166,11 +160,6 @@ class CapturePointTask(Task):
             self.com_velocity = self.com_velocity + alpha * (measured - self.com_velocity)
             self._filter_t = t
         return self.com_velocity
-
-    def set_reference(self, reference: Trajectory) -> None:
-        if reference.dim != 3:
-            raise ValueError(f"task {self.name!r}: a CoM reference has 3 components")
-        self.reference = reference
 
     def desired_acceleration(self, model: RobotModel, t: float, dt: float,
                              integrate: bool = True) -> np.ndarray:
@@ -217,15 +206,3 @@ class CapturePointTask(Task):
                                           -self.integral_limit[grow],
                                           self.integral_limit[grow])
         return acc
-
-    def compute(self, ctx: TaskContext) -> LinearTerm:
-        model, layout = ctx.model, ctx.layout
-        acc = self.desired_acceleration(model, ctx.t, ctx.dt)
-        A = layout.zeros(int(self.mask.sum()))
-        A[:, layout.dv] = model.com_jacobian[self.mask]
-        return LinearTerm.eq(A, (acc - model.com_drift)[self.mask])
-
-    def tracking_errors(self, model: RobotModel, t: float) -> dict[str, float]:
-        """‖c_d − c‖ over the selected axes at the model's state [m] (as the `com` task's)."""
-        e = self.reference.sample(t).value - model.com
-        return {"position": float(np.linalg.norm(e[self.mask]))}
