@@ -28,12 +28,11 @@ readings unusable: the step is not solved (guard 1 above, the safe torque); miss
 **Fallbacks**, counted per run in `Controller.fallbacks` (reset by `initialize`) and listed per
 step in `ControlOutput.fallbacks`, by kind (`FALLBACKS`): ``handed_over`` (a compiled step run
 again by the Python path), ``pinned_retry`` (a hierarchy level solved again without its pinned
-rows), ``solver_retry`` (ProxSuite again, cold, with tightened infeasibility tests: the kernel's own
-retries too),
-``solver_fallback`` (a QP handed to DAQP), ``partial`` (a hierarchy's failed level: the levels
-above it kept), ``safe`` (the safe torque of a failed step), ``safe_mode_steps`` (the safe torque
-of latched safe mode). A fault-free run has none: a scenario checks ``fallbacks.total`` ≤ 0
-unless it bounds it itself (`wbc.scenario`).
+rows), ``solver_retry`` (ProxSuite again, cold, with tightened infeasibility tests, the
+kernel's own retries included), ``solver_fallback`` (a QP handed to DAQP), ``partial`` (a
+hierarchy's failed level: the levels above it kept), ``safe`` (the safe torque of a failed
+step), ``safe_mode_steps`` (the safe torque of latched safe mode). A fault-free run has none: a
+scenario checks ``fallbacks.total`` ≤ 0 unless it bounds it itself (`wbc.scenario`).
 
 Backends (``backend``): by default (``"auto"``) the step runs in one C++ call (`wbc.compiled`:
 the same terms and torques in 15–30 µs instead of 250–500 µs on a 7-DOF arm), task types
