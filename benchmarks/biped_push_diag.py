@@ -19,6 +19,7 @@ import pinocchio as pin
 
 from wbc.config import load_scenario
 from wbc.scenario import run
+from wbc.tasks.capture_point import capture_point
 
 G = 9.81
 
@@ -67,7 +68,7 @@ def main() -> None:
     c, cd = np.asarray(log["c"]), np.asarray(log["cd"])
     z0 = c[0, 2]
     w = np.sqrt(G / z0)
-    xi = c[:, 0] + cd[:, 0] / w
+    xi = capture_point(c[:, 0], cd[:, 0], w)
     pos, fn = s["contacts.pos"], s["contacts.fn"]
     touch = s["contacts.touch"] > 0.5
     with np.errstate(invalid="ignore", divide="ignore"):
