@@ -188,3 +188,16 @@ def test_only_the_identity_unit_carries_the_sources_digest():
     for source in toolchain.kernel_sources():
         uses = "WBC_KERNEL_" in source.read_text()
         assert uses == (source.name == toolchain.IDENTITY_UNIT), source.name
+
+
+def test_the_start_order_names_existing_units_and_puts_them_first():
+    """`LONGEST_FIRST` is a measured order: a renamed or removed unit must not linger in it."""
+    names = [source.name for source in toolchain.kernel_sources()]
+    for family, longest in (("gnu", toolchain.LONGEST_FIRST),
+                            ("zig", toolchain.ZIG_LONGEST_FIRST)):
+        assert set(longest) <= set(names)
+        ordered = [s.name for s in sorted(toolchain.kernel_sources(),
+                                          key=lambda s: toolchain.start_order(s, family))]
+        assert ordered[:len(longest)] == list(longest)
+        assert sorted(ordered) == sorted(names)
+    assert toolchain.ZIG_LONGEST_FIRST[0] == "dynamics.cpp"

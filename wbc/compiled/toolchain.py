@@ -174,6 +174,27 @@ def compile_flags(compiler: Compiler, native: bool) -> list[str]:
     ]
 
 
+#: the units that take longest to compile, longest first, for a system compiler (g++ 12 -O2 on
+#: this 2-core AMD EPYC, 2026-12-22, seconds of CPU: qp 47, proxqp 43, elimination 40, bindings
+#: 35, kernel 27, dynamics 24, frame_tasks 24, contacts 21, osc 19). Started first, they do not
+#: leave one core finishing a long unit while the other idles: by file size, proxqp.cpp (60 lines
+#: of calls into ProxSuite) started last and the build took 20 s longer.
+LONGEST_FIRST = ("qp.cpp", "proxqp.cpp", "elimination.cpp", "bindings.cpp", "kernel.cpp",
+                 "dynamics.cpp", "frame_tasks.cpp", "contacts.cpp", "osc.cpp")
+#: the same for zig, which instantiates Pinocchio's algorithms in dynamics.cpp itself (156 s of
+#: the build's ~360 s of CPU, 2.5 GB; then proxqp 42, qp 40, kernel 30, elimination 30)
+ZIG_LONGEST_FIRST = ("dynamics.cpp", *(name for name in LONGEST_FIRST if name != "dynamics.cpp"))
+
+
+def start_order(source: Path, family: str = "gnu") -> tuple[int, int]:
+    """Sort key of the units for a compiler family: `LONGEST_FIRST` (`ZIG_LONGEST_FIRST` for
+    zig) in its order, then the units it does not list, largest file first."""
+    longest = ZIG_LONGEST_FIRST if family == "zig" else LONGEST_FIRST
+    if source.name in longest:
+        return longest.index(source.name), 0
+    return len(longest), -source.stat().st_size
+
+
 #: the one unit that records what the kernel was built from (`identity_flags`): the others'
 #: command lines do not change with the sources, so that ccache recompiles only what changed
 IDENTITY_UNIT = "identity.cpp"
@@ -224,8 +245,7 @@ def build(output: Path, include_dirs: list[str], library_dir: str, build_dir: Pa
         log(f"[wbc]   {source.name}: {time.monotonic() - start:.0f} s")
         return obj
 
-    # the largest unit first, so that it does not start last
-    sources.sort(key=lambda path: -path.stat().st_size)
+    sources.sort(key=lambda source: start_order(source, compiler.family))
     with ThreadPoolExecutor(max_workers=jobs) as pool:
         futures = [pool.submit(compile_one, source) for source in sources]
         try:
