@@ -257,7 +257,7 @@ def test_closed_loop_torques_as_exact_as_python(metric):
     3.8e-6 against 8.5e-4 N·m, dynamic metric)."""
     python, compiled, exact, plant, _ = wam_circle_trio(metric)
     assert_as_accurate(*exact_agreement(python, compiled, exact, plant, 0.0, 1500))
-    assert compiled.compiled.handed_over == {}
+    assert compiled.handed_over == {}
     # ProxSuite only on the start's few steps with an active bound (16 or 17 of 1500)
     assert compiled.compiled.kernel.solver_calls < 50
 
@@ -282,7 +282,7 @@ def test_active_bounds_as_exact_as_python(active_set_steps):
         plant.apply_torques(a.tau)
         plant.step(1)
     assert_as_accurate(*worst)
-    assert compiled.compiled.handed_over == {}
+    assert compiled.handed_over == {}
     assert held > 1000
     if active_set_steps:
         assert kernel.solver_calls < 20
@@ -316,7 +316,7 @@ def test_biped_scenarios_torques_equal_python(name):
     compiled, exact = others
     sc.plant.reset(sc.q0)
     assert_as_accurate(*exact_agreement(python, compiled, exact, sc.plant, 0.0, 2500))
-    assert compiled.compiled.handed_over == {}
+    assert compiled.handed_over == {}
 
 
 @pytest.mark.parametrize("name, steps", [("wam_circle", 1500), ("biped_sway", 1500),
@@ -352,7 +352,7 @@ def test_hierarchy_as_exact_as_python(name, steps):
         sc.plant.apply_torques(a.tau)
         sc.plant.step(substeps)
     assert_as_accurate(*worst)
-    assert compiled.compiled.handed_over == {}
+    assert compiled.handed_over == {}
     if name == "wam_singularity":
         assert damped > 0
 
@@ -405,7 +405,7 @@ def test_integral_action_as_exact_as_python(variant, monkeypatch):
         sc.plant.apply_torques(a.tau)
         sc.plant.step(1)
     assert_as_accurate(*worst)
-    assert compiled.compiled.handed_over == {STATUS[3]: 1,
+    assert compiled.handed_over == {STATUS[3]: 1,
                                              f"{STATUS[2]} (task 'posture')": 1}
 
 
@@ -436,12 +436,12 @@ def test_failed_steps_are_handed_to_python(wam):
     a, b = python.step(0.0, bad_q, v), compiled.step(0.0, bad_q, v)
     assert not b.ok and b.fallback == "safe" and b.status == a.status
     np.testing.assert_array_equal(a.tau, b.tau)
-    assert compiled.compiled.handed_over == {"non-finite state (q or v)": 1}
+    assert compiled.handed_over == {"non-finite state (q or v)": 1}
     for c in (python, compiled):  # a NaN gain target: the task is named
         c.task("posture").set_reference(SetPoint(np.full(wam.na, np.nan)))
     a, b = python.step(0.001, q0, v), compiled.step(0.001, q0, v)
     assert not b.ok and b.status == a.status and "posture" in b.status
-    assert "non-finite task term (task 'posture')" in compiled.compiled.handed_over
+    assert "non-finite task term (task 'posture')" in compiled.handed_over
     for c in (python, compiled):
         c.task("posture").set_reference(SetPoint(q0[wam.actuated]))
     a, b = python.step(0.002, q0, v), compiled.step(0.002, q0, v)  # back in the kernel
@@ -463,7 +463,7 @@ def test_infeasible_qp_is_handed_to_python(wam):
     (_, a), (compiled, b) = out
     assert not a.ok and not b.ok and b.status == a.status and b.fallback == "safe"
     np.testing.assert_array_equal(a.tau, b.tau)
-    assert list(compiled.compiled.handed_over) == ["QP not solved by the compiled ProxSuite"]
+    assert list(compiled.handed_over) == ["QP not solved by the compiled ProxSuite"]
 
 
 def test_replaced_references_are_followed(wam):
@@ -489,7 +489,7 @@ def test_replaced_references_are_followed(wam):
         c.task("tool").set_reference(SetPoint(p_new))
     a, b = python.step(0.8, q0, v), compiled.step(0.8, q0, v)
     np.testing.assert_allclose(b.tau, a.tau, atol=1e-8)
-    assert compiled.compiled.handed_over == {}
+    assert compiled.handed_over == {}
 
 
 # ---------------------------------------------------------------------------- contacts
@@ -538,7 +538,7 @@ def test_links_to_later_tasks_and_refused_tasks():
         model.update(q, v)
         ctx = TaskContext(model=model, layout=c.layout, t=t, dt=1e-3, bias=model.h.copy())
         assert_terms_equal(c, ctx, t, q, v)
-    assert c.step(0.05, q0, np.zeros(model.nv)).ok and c.compiled.handed_over == {}
+    assert c.step(0.05, q0, np.zeros(model.nv)).ok and c.handed_over == {}
 
     refused = biped_stack(model, q0)
     refused[6] = FrameOrientationTask("torso", "torso", mask=[False, True, False],
@@ -579,7 +579,7 @@ def test_biped_contacts_equal_python():
     plant = Plant(ROOT / "robots/planar_biped/scene.xml", model)
     plant.reset(q0)
     assert_as_accurate(*exact_agreement(python, compiled, exact, plant, 0.0, 1000))
-    assert compiled.compiled.handed_over == {}
+    assert compiled.handed_over == {}
 
 
 def test_switching_contact_terms_equal_python():
@@ -609,7 +609,7 @@ def test_switching_contact_terms_equal_python():
         out = c.step(t, q0, np.zeros(model.nv))
         assert out.ok and out.fallback is None
         phases.append((toe.contact.active, toe.contact.fz_max, heel.contact.active))
-    assert c.compiled.handed_over == {}
+    assert c.handed_over == {}
     nominal = toe.fz_max_nominal
     assert phases[0][0] and 0 < phases[0][1] < nominal       # the toe's release ramp
     assert not phases[2][0] and phases[3][2]                  # the toe released, the heel not
@@ -651,7 +651,7 @@ def test_foot_lift_as_exact_as_python(variant):
         sc.plant.step(substeps)
     assert switches == [True, False, True]  # released, then made again
     assert_as_accurate(*worst)
-    assert compiled.compiled.handed_over == {}
+    assert compiled.handed_over == {}
 
 
 def test_free_flyer_model_equals_pinocchio(tmp_path):
@@ -779,7 +779,7 @@ def test_force_scenarios_as_exact_as_python(name, formulation, variant):
     steps = round(sc.duration / python.dt)
     assert_as_accurate(*exact_agreement(python, compiled, exact, sc.plant, 0.0, steps,
                                         lambda: assert_force_state_equal(py_task, c_task, 1e-9)))
-    assert compiled.compiled.handed_over == {}
+    assert compiled.handed_over == {}
     assert c_task.switch_log == py_task.switch_log == force_task(exact).switch_log
     if py_task.contact_threshold is not None:
         assert [m for _, _, m in py_task.switch_log] == ["force", "motion"]
@@ -817,7 +817,7 @@ def test_force_rows_change_with_the_mode(wam, formulation):
         rows.add(int(np.sum(task.mask | task.in_force)))
     assert_as_accurate(*worst)
     assert rows == {1, 2, 3}
-    assert compiled.compiled.handed_over == {}
+    assert compiled.handed_over == {}
     log = force_task(python).switch_log
     assert force_task(compiled).switch_log == log == force_task(exact).switch_log
     assert len(log) >= 2
@@ -864,7 +864,7 @@ def test_force_state_continues_across_handed_over_steps(variant, monkeypatch):
 
     for k in range(2500):
         step_both(k * python.dt)
-    assert compiled.compiled.handed_over == {"non-finite task term (task 'posture')": 151}
+    assert compiled.handed_over == {"non-finite task term (task 'posture')": 151}
     switch_on, axis, mode = py_task.switch_log[0]
     assert 0.55 <= switch_on < 0.7 and (axis, mode) == (0, "force")
     assert py_task.in_force[0] and py_task.integral[0] != 0.0

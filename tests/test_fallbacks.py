@@ -156,7 +156,7 @@ def test_a_step_the_kernel_refuses_is_counted_as_handed_over(wam) -> None:
     nan_posture(c)
     out = c.step(0.001, q, v)
     assert out.fallbacks == ("handed_over", "safe")
-    assert c.fallbacks["handed_over"] == 1 == sum(c.compiled.handed_over.values())
+    assert c.fallbacks["handed_over"] == 1 == sum(c.handed_over.values())
 
 
 def test_the_kernels_own_proxsuite_retries_are_counted(wam, monkeypatch) -> None:

@@ -125,8 +125,11 @@ class Controller:
         self.not_compiled: str | None = None
         #: steps at which each sensor-monitor event was raised, by name
         self.events: dict[str, int] = {}
-        #: fallbacks taken since `initialize`, by kind (every key of `FALLBACKS`)
-        self.fallbacks: dict[str, int] = dict.fromkeys(FALLBACKS, 0)
+        #: fallbacks taken since `initialize`, by kind, but the hand-overs (`fallbacks`)
+        self._fallback_counts: dict[str, int] = dict.fromkeys(FALLBACKS, 0)
+        #: steps the compiled kernel handed to the Python path since `initialize`, by cause
+        #: (the one tally of them: ``fallbacks["handed_over"]`` is their sum)
+        self.handed_over: dict[str, int] = {}
         self._step_fallbacks: list[str] = []  # those of the step in progress
         self.monitor: SensorMonitor | None = None
         self._late_streak = 0
@@ -162,7 +165,8 @@ class Controller:
             task.initialize(self.model, q0)
         self._last_finite = (np.asarray(q0, float).copy(), np.zeros(self.model.nv))
         self.events = {}
-        self.fallbacks = dict.fromkeys(FALLBACKS, 0)
+        self._fallback_counts = dict.fromkeys(FALLBACKS, 0)
+        self.handed_over = {}
         self._late_streak = 0
         if self.monitor is not None:
             self.monitor.reset(q0)
@@ -227,9 +231,19 @@ class Controller:
         out.events = seen.events
         return self._with_fallbacks(out)
 
+    @property
+    def fallbacks(self) -> dict[str, int]:
+        """The fallbacks taken since `initialize`, by kind (every key of `FALLBACKS`, in its
+        order); ``handed_over`` is the sum of `handed_over`'s causes."""
+        counts = dict(self._fallback_counts)
+        counts["handed_over"] = sum(self.handed_over.values())
+        return counts
+
     def _fallback(self, kind: str) -> None:
-        """Count a fallback of the step in progress (a key of `FALLBACKS`)."""
-        self.fallbacks[kind] += 1
+        """Count a fallback of the step in progress (a key of `FALLBACKS`; a hand-over is
+        counted by `_hand_over`, by its cause)."""
+        if kind != "handed_over":
+            self._fallback_counts[kind] += 1
         self._step_fallbacks.append(kind)
 
     def _with_fallbacks(self, out: ControlOutput) -> ControlOutput:
@@ -326,8 +340,7 @@ class Controller:
         tasks the state the kernel advanced."""
         self.compiled.sync_tasks()
         self._fallback("handed_over")
-        handed_over = self.compiled.handed_over
-        handed_over[cause] = handed_over.get(cause, 0) + 1
+        self.handed_over[cause] = self.handed_over.get(cause, 0) + 1
 
     def _evaluate(self, ctx: TaskContext) -> StackTerms:
         hard: list[tuple[Task, LinearTerm]] = []

@@ -875,8 +875,6 @@ class CompiledStep:
         self.syncs = bool(self._syncs or self._contacts)
         self.follow_references(0.0)
         self.levels = len({t.level for t in controller.tasks if t.level > 0})
-        #: steps the kernel handed to the Python path, by cause
-        self.handed_over: dict[str, int] = {}
 
     def follow_references(self, t: float) -> None:
         """Bring time t into the kernel: the contacts' state (`PointContactTask.update_state`)
