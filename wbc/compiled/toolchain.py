@@ -245,22 +245,41 @@ def build(output: Path, include_dirs: list[str], library_dir: str, build_dir: Pa
         log(f"[wbc]   {source.name}: {time.monotonic() - start:.0f} s")
         return obj
 
+    def link(objects: list[Path], target: Path) -> None:
+        command = [*compiler.command, "-shared", *arch_flags(compiler, native), "-fPIC",
+                   *map(str, objects), "-o", str(target)]
+        if links_pinocchio(compiler):
+            command += [f"-L{library_dir}", "-lpinocchio_default",
+                        "-Wl,-rpath,$ORIGIN/../../cmeel.prefix/lib", "-Wl,--as-needed"]
+        start = time.monotonic()
+        result = subprocess.run(command, capture_output=True, text=True)
+        if result.returncode != 0:
+            raise BuildError(f"linking {target.name} failed:\n{shlex.join(command)}\n"
+                             f"{result.stdout}{result.stderr}")
+        log(f"[wbc]   linked {target.name}: {time.monotonic() - start:.0f} s")
+
+    def warm_up_zig() -> None:
+        # zig builds libc++, libc++abi and libunwind for the target at its first link on a
+        # machine (into its global cache), on one core: 169 s here. Linked first, beside the
+        # units rather than after them, a small library with the kernel's link command makes
+        # it part of the parallel build.
+        source = build_dir / "zig_warm_up.cpp"
+        source.write_text("#include <string>\n"
+                          'int wbc_zig_warm_up() { return int(std::string("wbc").size()); }\n')
+        link([source], build_dir / "zig_warm_up.so")
+
     sources.sort(key=lambda source: start_order(source, compiler.family))
     with ThreadPoolExecutor(max_workers=jobs) as pool:
-        futures = [pool.submit(compile_one, source) for source in sources]
+        futures = [pool.submit(warm_up_zig)] if compiler.family == "zig" else []
+        units = [pool.submit(compile_one, source) for source in sources]
+        futures += units
         try:
-            objects = [future.result() for future in futures]
+            for future in futures:
+                future.result()
         except BuildError:
             for future in futures:
                 future.cancel()
             raise
+        objects = [future.result() for future in units]
     output.parent.mkdir(parents=True, exist_ok=True)
-    command = [*compiler.command, "-shared", *arch_flags(compiler, native), "-fPIC",
-               *map(str, objects), "-o", str(output)]
-    if links_pinocchio(compiler):
-        command += [f"-L{library_dir}", "-lpinocchio_default",
-                    "-Wl,-rpath,$ORIGIN/../../cmeel.prefix/lib", "-Wl,--as-needed"]
-    result = subprocess.run(command, capture_output=True, text=True)
-    if result.returncode != 0:
-        raise BuildError(f"linking {output.name} failed:\n{shlex.join(command)}\n"
-                         f"{result.stdout}{result.stderr}")
+    link(objects, output)
