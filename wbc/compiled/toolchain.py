@@ -12,7 +12,8 @@ sources' digest from it to refuse a kernel built from other sources.
   the building machine (``-march=native``), which makes Eigen use AVX2/FMA where the CPU has
   them; a kernel built so may die with an illegal instruction on another CPU.
 - **Parallel translation units.** The sources are compiled side by side
-  (``WBC_BUILD_JOBS``, default: every core), then linked.
+  (``WBC_BUILD_JOBS``, default: every core), longest first (`LONGEST_FIRST`), then linked. A
+  zig build also links its libc++ (built on a machine's first zig link) beside them.
 - **Pinocchio's compiled algorithms.** With a system compiler (libstdc++, the ABI of the pin
   wheel) the kernel declares Pinocchio's algorithms as explicitly instantiated
   (``PINOCCHIO_ENABLE_TEMPLATE_INSTANTIATION``) and links the ``libpinocchio_default`` that the
@@ -25,7 +26,9 @@ sources' digest from it to refuse a kernel built from other sources.
   that every body is compiled once, Pinocchio's headers only in the units that build or read
   the model, pybind11's only in bindings.cpp. Measured on this 2-core AMD EPYC, g++ 12, both
   builds in the same hour: the six units of before, 445 s wall, 765 s CPU, 3.3 GB summed peak;
-  these ten, 184 s, 290 s and 1.7 GB. GCC's default garbage collector: collecting at 10 % heap
+  ten units, 184 s, 290 s and 1.7 GB (2026-12-17). The eleven of today, started in the order
+  of `LONGEST_FIRST`: 127 s wall, 251 s CPU, 1.95 GiB summed peak (1.05 GB the largest unit),
+  against 150 s started largest file first, in the same hour (2026-12-22). GCC's default garbage collector: collecting at 10 % heap
   growth (the earlier ``--param=ggc-min-expand=10``) cost qp.cpp 41 % more CPU for 17 % less
   memory (80.5 against 57.1 s, 1.31 against 1.57 GB).
 - **ccache**, when it is on PATH and ``WBC_CCACHE`` is not ``0``, caches the objects of a
