@@ -41,3 +41,39 @@ def test_running_rms_closed_form():
     r = _running_rms(t, e, 0.1)
     assert np.isnan(r[0])
     np.testing.assert_allclose(r[1:], [3.0, np.sqrt(12.5), np.sqrt(25 / 3), np.sqrt(12.5)])
+
+
+def test_centre_of_pressure_closed_form():
+    from wbc.metrics_contact import centre_of_pressure
+
+    fn = np.array([[10.0, 30.0, 5.0], [0.0, 0.0, 0.0], [8.0, 0.0, 0.0]])
+    x = np.array([[0.0, 0.2, 9.0], [0.0, 0.2, 9.0], [-0.1, 0.2, 9.0]])
+    touch = np.array([[1, 1, 0], [0, 0, 0], [1, 0, 0]], dtype=bool)  # site 3 not in touch
+    cop, low, high = centre_of_pressure(fn, x, touch)
+    np.testing.assert_allclose(cop[[0, 2]], [0.15, -0.1])
+    np.testing.assert_allclose(low[[0, 2]], [0.0, -0.1])
+    np.testing.assert_allclose(high[[0, 2]], [0.2, -0.1])
+    assert np.isnan(cop[1]) and np.isnan(low[1]) and np.isnan(high[1])
+
+
+def test_balance_panel_series_are_the_plants(tmp_path):
+    """A push on the biped: the recorded CoM velocity (MuJoCo's subtree velocity) is the
+    derivative of the recorded CoM (finite differences, independent of it), the capture point
+    drawn leaves the CoM during the push, and the plot is written with its balance panel."""
+    from wbc.tasks.capture_point import GRAVITY
+
+    scenario = load_scenario(ROOT / "scenarios/biped_capture_point.yaml", duration=0.9,
+                             settings=["expect=!replace {solver.failures: {max: 0}}"])
+    result = run(scenario)
+    s = result.series
+    t, c, cdot = s["t"], s["contacts.com"], s["contacts.com_velocity"]
+    fd = (c[2:] - c[:-2]) / (t[2:] - t[:-2])[:, None]
+    scale = np.max(np.abs(cdot[1:-1, 0]))
+    assert scale > 0.05  # the push moved the CoM
+    assert np.max(np.abs(fd[:, 0] - cdot[1:-1, 0])) < 0.02 * scale
+    omega = np.sqrt(GRAVITY / 0.95)  # the CoM's height, 0.947 m
+    during = (t > 0.5) & (t < 0.6)
+    assert np.max(np.abs(cdot[during, 0])) / omega > 0.01  # ξ − c: more than 1 cm
+    path = tmp_path / "push.png"
+    plot_result(scenario, result, path)
+    assert path.stat().st_size > 10_000

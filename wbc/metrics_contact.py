@@ -18,7 +18,7 @@ in the contact frame, normal first) and the site poses:
   lift-off);
 - ``contacts.cop_margin_min_mm``: distance from the centre of pressure
   x_cop = Σ f_n,i x_i / Σ f_n,i to the nearer edge of the support interval [min x_i, max x_i]
-  of the sites in touch [mm] (0 with a single point of support);
+  of the sites in touch [mm] (0 with a single point of support; `centre_of_pressure`);
 - ``contacts.lost_steps``: steps at which a site whose controller contact is active at full
   force bounds (not being released) has no MuJoCo contact: lift-off, rocking or a step;
 - ``contacts.feet_lost_steps``: steps at which *every* site of one body (a foot) has lost its
@@ -60,6 +60,24 @@ def contact_forces_world(plant, geom_names: list[str]) -> dict[str, tuple[np.nda
                 prev = out.get(ids[gid], (np.zeros(3), float(con.friction[0])))
                 out[ids[gid]] = (prev[0] + f_world, float(con.friction[0]))
     return out
+
+
+def centre_of_pressure(fn: np.ndarray, x: np.ndarray, touch: np.ndarray
+                       ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per step k: the centre of pressure x_cop = Σ f_n,i x_i / Σ f_n,i over the sites in touch
+    and their support interval [min x_i, max x_i] (NaN where no site touches).
+
+    fn, x, touch: (steps, sites) normal forces [N], site positions along x [m], touch flags."""
+    touch = np.asarray(touch, dtype=bool)
+    f = np.where(touch, fn, 0.0)
+    total = f.sum(axis=1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        cop = np.where(touch.any(axis=1), (f * x).sum(axis=1) / total, np.nan)
+    low = np.where(touch, x, np.inf).min(axis=1, initial=np.inf)
+    high = np.where(touch, x, -np.inf).max(axis=1, initial=-np.inf)
+    none = ~touch.any(axis=1)
+    low[none], high[none] = np.nan, np.nan
+    return cop, low, high
 
 
 @register_metric("contacts")
@@ -130,6 +148,10 @@ class ContactMetrics(MetricProvider):
         rec.put("contacts.expected", expected)
         rec.put("contacts.fall", 1.0 if (torso_z < self.min_torso_height or foreign) else 0.0)
 
+        # for the plot's balance panel (wbc.plot): the capture point from the true CoM
+        rec.put("contacts.com", plant.truth_com())
+        rec.put("contacts.com_velocity", plant.truth_com_velocity())
+
     def compute(self, series: dict[str, np.ndarray], sel: np.ndarray) -> dict[str, float]:
         touch = series["contacts.touch"] > 0.5
         pos = series["contacts.pos"]
@@ -146,15 +168,9 @@ class ContactMetrics(MetricProvider):
         fn = series["contacts.fn"][sel]
         t_sel = touch[sel]
         margin = series["contacts.friction_margin"][sel]
-        x = pos[sel][:, :, 0]
-        cop_margin = []
-        for k in range(fn.shape[0]):
-            on = t_sel[k]
-            if not on.any():
-                continue
-            xs, f = x[k, on], fn[k, on]
-            cop = float(f @ xs / f.sum())
-            cop_margin.append(min(cop - xs.min(), xs.max() - cop))
+        cop, low, high = centre_of_pressure(fn, pos[sel][:, :, 0], t_sel)
+        cop_margin = np.minimum(cop - low, high - cop)
+        cop_margin = cop_margin[np.isfinite(cop_margin)]
         fall = series["contacts.fall"]
         fall_idx = np.flatnonzero(fall > 0.5)
         lost = (series["contacts.expected"][sel] > 0.5) & ~t_sel
@@ -172,7 +188,7 @@ class ContactMetrics(MetricProvider):
                 np.isfinite(margin)) else math.nan,
             "contacts.normal_force_min_N": float(np.min(fn[t_sel])) if t_sel.any()
             else math.nan,
-            "contacts.cop_margin_min_mm": float(min(cop_margin) * 1e3) if cop_margin
+            "contacts.cop_margin_min_mm": float(cop_margin.min() * 1e3) if cop_margin.size
             else math.nan,
             "contacts.lost_steps": float(np.sum(np.any(lost, axis=1))),
             "contacts.feet_lost_steps": float(np.sum(feet_lost)),

@@ -8,8 +8,12 @@ Panels, top to bottom (a panel is left out when the run has nothing for it):
    ‖f − f_d‖ over the provider's force axes (``contact_force``: the task's force axes, up to
    its ``until_s``) from ``<name>.contact_force_task``/``<name>.force_reference``, the force
    part of ``<name>.wrench``/``<name>.wrench_reference``, or any 1-D ``*force_error*`` series;
-4. commanded joint torque over its limit, τ_i / τ_max,i (±1 = at the limit), per joint;
-5. controller time per step [µs], with solver failures marked.
+4. balance, where the run has the ``contacts`` metric (a biped): along x [m], the support
+   interval of the sites in touch (shaded), the plant's centre of pressure and the capture
+   point ξ = c + ċ/ω of the plant's CoM, ω = √(g / h) with h the CoM's height over the sites'
+   mean height (`wbc.tasks.capture_point.capture_point`), beside the CoM itself;
+5. commanded joint torque over its limit, τ_i / τ_max,i (±1 = at the limit), per joint;
+6. controller time per step [µs], with solver failures marked.
 
 Every threshold the run checks is drawn: a ``*_max_*`` bound as a dashed line over its error;
 an ``*_rms_*`` bound as a dotted line over the running RMS since ``after_s``,
@@ -40,8 +44,10 @@ def plot_result(scenario: Scenario, result: RunResult, path: Path) -> None:
     ori = {k.rpartition(".")[0]: np.rad2deg(v) for k, v in s.items()
            if k.endswith(".orientation")}
     force = _force_errors(s, scenario)
-    panels = [p for p in ("position", "orientation", "force", "torque", "timing")
-              if {"position": pos, "orientation": ori, "force": force}.get(p, True)]
+    balance = "contacts.com" in s and "contacts.pos" in s
+    panels = [p for p in ("position", "orientation", "force", "balance", "torque", "timing")
+              if {"position": pos, "orientation": ori, "force": force,
+                  "balance": balance}.get(p, True)]
     fig, axes = plt.subplots(len(panels), 1, figsize=(10, 2.3 * len(panels) + 0.8),
                              sharex=True, squeeze=False)
     axes = axes[:, 0]
@@ -64,6 +70,8 @@ def plot_result(scenario: Scenario, result: RunResult, path: Path) -> None:
         elif panel == "force":
             drawn |= _lines(ax, t, force, "force error [N]", checks,
                             ("force_max_error_N", "force_rms_error_N"))
+        elif panel == "balance":
+            _balance(ax, t, s)
         elif panel == "torque":
             _torques(ax, t, s["tau"], scenario, checks.get("torques.limit_ratio_max"))
             drawn.add("torques.limit_ratio_max")
@@ -132,6 +140,27 @@ def _running_rms(t: np.ndarray, values: np.ndarray, after_s: float) -> np.ndarra
         out = np.sqrt(squares / count)
     out[t < after_s - 1e-12] = np.nan
     return out
+
+
+def _balance(ax, t, s: dict[str, np.ndarray]) -> None:
+    from wbc.metrics_contact import centre_of_pressure
+    from wbc.tasks.capture_point import GRAVITY, capture_point
+
+    touch = s["contacts.touch"] > 0.5
+    pos = s["contacts.pos"]
+    cop, low, high = centre_of_pressure(s["contacts.fn"], pos[:, :, 0], touch)
+    c, cdot = s["contacts.com"], s["contacts.com_velocity"]
+    height = c[:, 2] - pos[:, :, 2].mean(axis=1)
+    xi = capture_point(c[:, 0], cdot[:, 0], np.sqrt(GRAVITY / np.maximum(height, 1e-3)))
+    ax.fill_between(t, low, high, color="tab:green", alpha=0.15, lw=0,
+                    label="support (sites in touch)")
+    for edge in (low, high):
+        ax.plot(t, edge, lw=0.6, color="tab:green", alpha=0.6)
+    ax.plot(t, cop, lw=0.9, color="tab:green", label="CoP (plant)")
+    ax.plot(t, xi, lw=1.1, color="tab:red", label="capture point ξ")
+    ax.plot(t, c[:, 0], lw=0.8, ls="--", color="tab:blue", label="CoM")
+    ax.set_ylabel("x [m]")
+    ax.legend(loc="upper right", fontsize=8, ncol=2)
 
 
 def _torques(ax, t, tau: np.ndarray, scenario: Scenario, check=None) -> None:

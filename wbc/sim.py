@@ -270,6 +270,12 @@ class Plant:
         """Centre of mass of the robot (the subtree of the world's first child) [m]."""
         return self.data.subtree_com[1].copy()
 
+    def truth_com_velocity(self) -> np.ndarray:
+        """Linear velocity of that centre of mass, world axes [m/s] (`mujoco.mj_subtreeVel`,
+        which writes only the subtree velocities and momenta)."""
+        mujoco.mj_subtreeVel(self.model, self.data)
+        return self.data.subtree_linvel[1].copy()
+
     def applied_torques(self) -> np.ndarray:
         """The torques the plant actually applied (after clamping), controller order."""
         return self.data.actuator_force[self._actuator_ids].copy()
