@@ -10,6 +10,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import secrets
 import shutil
 import signal
 import socket
@@ -33,8 +34,9 @@ SUPPORT = HERE / "config_errors" / "_support" / "scenario.yaml"
 ROOT = data_root()  # the shipped files (package data)
 
 
-def _wbc(*args: str, timeout: float = 300) -> subprocess.CompletedProcess:
-    env = {**os.environ, "PYTHONPATH": str(ROOT), "RAY_USAGE_STATS_ENABLED": "0"}
+def _wbc(*args: str, timeout: float = 300, env: dict | None = None
+         ) -> subprocess.CompletedProcess:
+    env = {**os.environ, "PYTHONPATH": str(ROOT), "RAY_USAGE_STATS_ENABLED": "0", **(env or {})}
     return subprocess.run([sys.executable, "-m", "wbc.cli", *args], capture_output=True,
                           text=True, timeout=timeout, env=env)
 
@@ -190,12 +192,17 @@ def _free_port() -> int:
 
 @pytest.fixture(scope="module")
 def ray_cluster():
-    """The address of a two-node Ray cluster on 127.0.0.1 (head + one worker process)."""
+    """(address, environment) of a two-node Ray cluster on 127.0.0.1 (head + one worker
+    process). Ray 2.61 starts a cluster with token authentication: the cluster and its
+    clients share a token file of the test's own, named by RAY_AUTH_TOKEN_PATH."""
     pytest.importorskip("ray", reason="ray is not installed (pip install 'wbc[sweep]')")
     ray_bin = Path(sys.executable).with_name("ray")
     port = _free_port()
     temp = tempfile.mkdtemp(prefix="wbcray-", dir="/tmp")  # Ray's socket paths must be short
-    env = {**os.environ, "PYTHONPATH": str(ROOT), "RAY_USAGE_STATS_ENABLED": "0"}
+    token = Path(temp) / "auth_token"
+    token.write_text(secrets.token_hex(32))
+    auth = {"RAY_AUTH_TOKEN_PATH": str(token)}
+    env = {**os.environ, "PYTHONPATH": str(ROOT), "RAY_USAGE_STATS_ENABLED": "0", **auth}
     common = ["--block", "--node-ip-address=127.0.0.1", "--num-cpus=1",
               "--object-store-memory=100000000", "--disable-usage-stats"]
     started: list[subprocess.Popen] = []
@@ -222,7 +229,7 @@ def ray_cluster():
             [str(ray_bin), "start", f"--address={address}", *common], env=env,
             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
         _wait_for_nodes(ray_bin, address, 2, env)
-        yield address
+        yield address, auth
     finally:
         stop()
 
@@ -242,8 +249,9 @@ def test_sweep_on_a_two_node_cluster_and_resume(ray_cluster, tmp_path):
     """tests/sweep_specs/short.yaml on the cluster; then, its journal cut to 12 cases (and a
     torn last line), the same sweep runs the other 8 only and gives the same table; the
     journal of another spec is refused. One test, so that pytest-xdist starts one cluster."""
+    address, auth = ray_cluster
     out = tmp_path / "out"
-    proc = _wbc("sweep", str(SHORT), "--address", ray_cluster, "--out", str(out))
+    proc = _wbc("sweep", str(SHORT), "--address", address, "--out", str(out), env=auth)
     assert proc.returncode == 0, proc.stdout + proc.stderr
     doc = json.loads((out / "results.json").read_text())
     assert doc["schema"] == "wbc.sweep/1" and len(doc["cases"]) == 20
@@ -269,12 +277,19 @@ def test_sweep_on_a_two_node_cluster_and_resume(ray_cluster, tmp_path):
     assert math.isclose(again.result.metrics["tool.position_max_mm"],
                         case["record"]["metrics"]["tool.position_max_mm"], rel_tol=1e-9)
 
+    # a client with another token: a clear refusal, exit 2, no traceback
+    (tmp_path / "other_token").write_text(secrets.token_hex(32))
+    proc = _wbc("sweep", str(SHORT), "--address", address, "--out", str(tmp_path / "no"),
+                env={"RAY_AUTH_TOKEN_PATH": str(tmp_path / "other_token")})
+    assert proc.returncode == 2 and "cannot join the Ray cluster" in proc.stderr, proc.stderr
+    assert "Traceback" not in proc.stderr
+
     resumed = tmp_path / "resumed"
     shutil.copytree(out, resumed)
     journal = resumed / "cases.jsonl"
     lines = journal.read_text().splitlines()
     journal.write_text("\n".join(lines[:13]) + "\n" + lines[13][:40])
-    proc = _wbc("sweep", str(SHORT), "--address", ray_cluster, "--out", str(resumed))
+    proc = _wbc("sweep", str(SHORT), "--address", address, "--out", str(resumed), env=auth)
     assert proc.returncode == 0, proc.stdout + proc.stderr
     assert "12 cases from" in proc.stderr and "(8 run now)" in proc.stdout
     second = json.loads((resumed / "results.json").read_text())

@@ -403,8 +403,12 @@ def _init_ray(address: str | None, jobs: int | None):
     env = {"PYTHONPATH": os.environ["PYTHONPATH"]} if os.environ.get("PYTHONPATH") else {}
     runtime_env = {"env_vars": env} if env else None
     if address:
-        ray.init(address=address, runtime_env=runtime_env, log_to_driver=False,
-                 logging_level="warning")
+        try:
+            ray.init(address=address, runtime_env=runtime_env, log_to_driver=False,
+                     logging_level="warning")
+        except ConnectionError as exc:  # no cluster there, or its token is not ours
+            raise ConfigError("--address", None, "",
+                              f"cannot join the Ray cluster at {address}: {exc}") from None
     else:
         ray.init(num_cpus=jobs or os.cpu_count(), include_dashboard=False,
                  object_store_memory=100_000_000, _node_ip_address="127.0.0.1",
