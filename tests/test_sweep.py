@@ -117,6 +117,20 @@ def test_spec_errors_name_file_line_key(tmp_path, body, where, message):
     assert f"{path}{where}" in str(info.value) and message in str(info.value)
 
 
+def test_validate_reads_a_sweep_spec_as_wbc_sweep_does(tmp_path):
+    """`wbc validate` takes sweep specs too: OK with the scenario validated, or the sweep's own
+    file:line: key error (not a complaint that a scenario has no key 'scenario')."""
+    good = _spec(tmp_path, "scenario: SCENARIO\naxes: {a: {grid: [1, 2]}}\n")
+    proc = _wbc("validate", str(good))
+    assert proc.returncode == 0 and f"{good}: OK (sweep of {SUPPORT.name}, 1 axis)" in \
+        proc.stdout, proc.stdout + proc.stderr
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("scenario: nowhere.yaml\naxes: {a: {grid: [1]}}\n")
+    proc = _wbc("validate", str(bad))
+    assert proc.returncode == 2 and f"{bad}:1: scenario: file not found" in proc.stderr, \
+        proc.stderr
+
+
 def test_spec_error_exits_2_with_one_line(tmp_path):
     path = _spec(tmp_path, "scenario: SCENARIO\naxes: {a: {grid: 3}}\n")
     proc = _wbc("sweep", str(path), "--out", str(tmp_path / "out"))

@@ -179,28 +179,41 @@ def cmd_report(args: argparse.Namespace) -> int:
 
 
 def file_kind(path: Path) -> str:
-    """'stack' or 'scenario', by content: a scenario names a robot, a stack lists tasks."""
+    """'stack', 'sweep' or 'scenario', by content: a scenario names a robot, a stack lists
+    tasks, a sweep spec names a scenario and its axes."""
     doc = root(Path(path))
     data = doc.value
     if not isinstance(data, dict):
-        raise doc.fail("a mapping: a scenario (robot, stack, duration, …) or a task stack "
-                       "(description, tasks)")
+        raise doc.fail("a mapping: a scenario (robot, stack, duration, …), a task stack "
+                       "(description, tasks) or a sweep spec (scenario, axes, …)")
     if "tasks" in data and not set(data) & (SCENARIO_KEYS - {"description"}):
         return "stack"
+    if {"scenario", "axes"} <= set(data) and "robot" not in data:
+        return "sweep"
     return "scenario"
 
 
 def validate_file(path: Path) -> str:
-    """Check a stack or scenario file; the OK line. Raises `ConfigError` on the first mistake.
+    """Check a stack, scenario or sweep file; the OK line. Raises `ConfigError` on the first
+    mistake. A sweep spec is read as `wbc sweep` reads it (its ``set`` templates evaluated on
+    the first point) and the scenario it names is validated too.
 
     A scenario's base and every variant are built, every name resolved against the robot and
     the plant, and each dry-run for a few control steps (`wbc.config.load_scenario`'s
     ``dry_run``: metric providers see the plant, thresholds name metrics that exist).
     """
     path = Path(path)
-    if file_kind(path) == "stack":
+    kind = file_kind(path)
+    if kind == "stack":
         tasks = check_stack(path)
         return f"{path}: OK (stack, {len(tasks)} tasks)"
+    if kind == "sweep":
+        from wbc.sweep import load_spec
+
+        spec = load_spec(path)
+        validate_file(spec.scenario)
+        axes = f"{len(spec.axes)} ax{'is' if len(spec.axes) == 1 else 'es'}"
+        return f"{path}: OK (sweep of {spec.scenario.name}, {axes})"
     variants = scenario_variants(path)
     for v in [None, *variants]:
         load_scenario(path, v, max_steps=MAX_RECORDED_STEPS, dry_run=True)

@@ -236,16 +236,20 @@ def build(output: Path, include_dirs: list[str], library_dir: str, build_dir: Pa
         f"{'native' if native else 'portable'} instruction set; {len(sources)} units, "
         f"{jobs} at a time)")
 
-    def compile_one(source: Path) -> Path:
-        obj = build_dir / (source.stem + ".o")
-        identity = identity_flags(compiler, native) if source.name == IDENTITY_UNIT else []
-        command = [*_with_ccache(compiler), *flags, *identity, "-c", str(source), "-o", str(obj)]
+    def run(command: list[str], what: str) -> None:
+        """Runs one compiler command; logs its wall time, or raises `BuildError` with its output."""
         start = time.monotonic()
         result = subprocess.run(command, capture_output=True, text=True)
         if result.returncode != 0:
-            raise BuildError(f"compiling {source.name} failed:\n{shlex.join(command)}\n"
+            raise BuildError(f"{what} failed:\n{shlex.join(command)}\n"
                              f"{result.stdout}{result.stderr}")
-        log(f"[wbc]   {source.name}: {time.monotonic() - start:.0f} s")
+        log(f"[wbc]   {what}: {time.monotonic() - start:.0f} s")
+
+    def compile_one(source: Path) -> Path:
+        obj = build_dir / (source.stem + ".o")
+        identity = identity_flags(compiler, native) if source.name == IDENTITY_UNIT else []
+        run([*_with_ccache(compiler), *flags, *identity, "-c", str(source), "-o", str(obj)],
+            f"compiling {source.name}")
         return obj
 
     def link(objects: list[Path], target: Path) -> None:
@@ -254,12 +258,7 @@ def build(output: Path, include_dirs: list[str], library_dir: str, build_dir: Pa
         if links_pinocchio(compiler):
             command += [f"-L{library_dir}", "-lpinocchio_default",
                         "-Wl,-rpath,$ORIGIN/../../cmeel.prefix/lib", "-Wl,--as-needed"]
-        start = time.monotonic()
-        result = subprocess.run(command, capture_output=True, text=True)
-        if result.returncode != 0:
-            raise BuildError(f"linking {target.name} failed:\n{shlex.join(command)}\n"
-                             f"{result.stdout}{result.stderr}")
-        log(f"[wbc]   linked {target.name}: {time.monotonic() - start:.0f} s")
+        run(command, f"linking {target.name}")
 
     def warm_up_zig() -> None:
         # zig builds libc++, libc++abi and libunwind for the target at its first link on a
