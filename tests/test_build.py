@@ -201,3 +201,23 @@ def test_the_start_order_names_existing_units_and_puts_them_first():
         assert ordered[:len(longest)] == list(longest)
         assert sorted(ordered) == sorted(names)
     assert toolchain.ZIG_LONGEST_FIRST[0] == "dynamics.cpp"
+
+
+def test_build_jobs_fit_the_cores_and_the_available_memory(monkeypatch):
+    """Every core, as long as the memory holds that many of the largest unit; WBC_BUILD_JOBS
+    overrides, and a bad value is refused by name."""
+    gnu, zig = toolchain.UNIT_PEAK_BYTES["gnu"], toolchain.UNIT_PEAK_BYTES["zig"]
+    assert toolchain.build_jobs("gnu", cpus=2, available=24e9, setting="") == 2
+    assert toolchain.build_jobs("gnu", cpus=8, available=3.5 * gnu, setting="") == 3
+    assert toolchain.build_jobs("gnu", cpus=2, available=1.5 * gnu, setting="") == 1
+    assert toolchain.build_jobs("gnu", cpus=2, available=0.2e9, setting="") == 1  # at least one
+    assert toolchain.build_jobs("zig", cpus=4, available=2.5 * zig, setting="") == 2
+    monkeypatch.setattr(toolchain, "available_memory", lambda: None)  # unknown: every core
+    assert toolchain.build_jobs("gnu", cpus=3, setting="") == 3
+    monkeypatch.undo()
+    assert toolchain.build_jobs("gnu", cpus=2, available=0.2e9, setting="4") == 4
+    for bad in ("0", "two", "-1"):
+        with pytest.raises(toolchain.BuildError, match="WBC_BUILD_JOBS: found"):
+            toolchain.build_jobs("gnu", cpus=2, available=24e9, setting=bad)
+    if Path("/proc/meminfo").exists():
+        assert toolchain.available_memory() > 0

@@ -69,10 +69,13 @@ def assert_as_accurate(python_err: float, compiled_err: float) -> None:
     assert compiled_err <= 1.5 * python_err + 1e-9, (python_err, compiled_err)
 
 
-def wam_stack(model: RobotModel, q0: np.ndarray, frame_task=FramePoseTask, mask=None):
+def wam_stack(model: RobotModel, q0: np.ndarray, frame_task=FramePoseTask, mask=None,
+              task_frame: str = "world", kp: float | list[float] = 400.0,
+              ki: float | list[float] = 0.0):
     model.update(q0, np.zeros(model.nv))
     p0, R0 = model.frame_position("ee").copy(), model.frame_rotation("ee").copy()
-    tool = frame_task("tool", "ee", kp=400.0, kd=40.0, level=1, mask=mask)
+    tool = frame_task("tool", "ee", kp=kp, kd=40.0, level=1, mask=mask, task_frame=task_frame,
+                      ki=ki)
     if frame_task is FrameOrientationTask:
         tool.set_reference(FixedOrientation(R0))
     else:
@@ -141,11 +144,19 @@ def test_kernel_model_equals_pinocchio(robot: str):
 
 
 # ---------------------------------------------------------------------------- the tasks
+@pytest.mark.parametrize("task_frame", ["world", "local", "wam_link4"])
 @pytest.mark.parametrize("frame_task", [FramePoseTask, FramePositionTask, FrameOrientationTask])
-def test_kernel_task_terms_equal_python(wam, frame_task):
+def test_kernel_task_terms_equal_python(wam, frame_task, task_frame):
+    """In world axes, the frame's own or another frame's (mask, per-axis gains and the
+    integral in those axes: wrong axes would give other rows and other right-hand sides)."""
     q0 = wam.keyframe("ready")
+    size = 6 if frame_task is FramePoseTask else 3
     mask = None if frame_task is FramePoseTask else [True, False, True]
-    _, compiled = pair(wam, q0, frame_task=frame_task, mask=mask)
+    kp = [400.0, 100.0, 25.0, 300.0, 200.0, 50.0][:size]
+    ki = [5.0, 0.0, 2.0, 1.0, 3.0, 0.0][:size] if task_frame != "world" else 0.0
+    _, compiled = pair(wam, q0, frame_task=frame_task, mask=mask, task_frame=task_frame,
+                       kp=kp, ki=ki)
+    assert compiled.path == "compiled", compiled.not_compiled
     model = compiled.model
     layout = compiled.layout
     # random states, and states at and beyond the joint limits (the viability branches)
@@ -541,8 +552,8 @@ def test_links_to_later_tasks_and_refused_tasks():
     assert c.step(0.05, q0, np.zeros(model.nv)).ok and c.handed_over == {}
 
     refused = biped_stack(model, q0)
-    refused[6] = FrameOrientationTask("torso", "torso", mask=[False, True, False],
-                                      task_frame="local", level=1)
+    refused[6] = ForceTask("torso", "torso", force_axes=[True] + [False] * 5,
+                           task_frame="local", level=1)
     c = Controller(model, [swing, *refused], make_formulation("weighted"), backend="compiled")
     with pytest.raises(NotCompilableError, match="'torso': task_frame 'local'"):
         c.initialize(q0)
@@ -900,10 +911,10 @@ def test_uncompilable_stacks_say_why(wam):
     c = Controller(wam, lowered, make_formulation("hierarchical"), backend="compiled")
     with pytest.raises(NotCompilableError, match="'limits': an inequality at level 1"):
         c.initialize(q0)
-    tasks[2].task_frame = "local"
+    tasks[2].task_frame = "local"  # compiled: a frame task's axes may be any frame's
     c = Controller(wam, tasks, make_formulation("weighted"), backend="compiled")
-    with pytest.raises(NotCompilableError, match="'tool': task_frame 'local'"):
-        c.initialize(q0)
+    c.initialize(q0)
+    assert c.path == "compiled"
     pushes = [ForceTask("local", "tool_tip", force_axes=[True] + [False] * 5,
                         task_frame="local", level=2)]
     c = Controller(wam, wam_stack(wam, q0) + pushes, make_formulation("weighted"),

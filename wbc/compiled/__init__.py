@@ -33,8 +33,9 @@ What it covers (anything else is refused with the reason, `NotCompilableError`):
   levels, the posture at the lowest level as Nᵀ (M v̇* + h), the constant ``damping`` and the
   singularity damping (the QPs' spectrum code), the force tasks' τ_F; inequality tasks ignored
   (reported once, at the build), torques clipped and the clipped joints counted (``info``);
-- tasks ``frame_pose``, ``frame_position``, ``frame_orientation`` and ``swing_foot`` (world
-  task axes; with their integral action), ``posture``, ``com``, ``angular_momentum``,
+- tasks ``frame_pose``, ``frame_position``, ``frame_orientation`` and ``swing_foot`` (in any
+  ``task_frame``: world, local or another frame's axes; with their integral action),
+  ``posture``, ``com``, ``angular_momentum``,
   ``joint_limits``, ``torque_limits``, ``contact_wrench``, ``contact_force_share``,
   ``regularization``, and ``point_contact`` at level 0 with the world z normal, switching
   included (``release_at`` / ``contact_at``, `PointContactTask.release` / ``make_contact``);
@@ -239,9 +240,6 @@ def _register_frame_tasks() -> None:
     @compiles(FramePoseTask, FramePositionTask, FrameOrientationTask, SwingFootTask)
     def frame_task(build, index, task):
         kernel = build.kernel
-        if task.task_frame != "world":
-            raise NotCompilableError(f"task {task.name!r}: task_frame {task.task_frame!r} "
-                                     "(only 'world' is compiled)")
         if isinstance(task, SwingFootTask):
             contacts = _contact_tasks(build, task, task.contacts)
             build.deferred.append(lambda: kernel.set_frame_gate(
@@ -250,6 +248,10 @@ def _register_frame_tasks() -> None:
         linear, angular = "linear" in task.components, "angular" in task.components
         kernel.add_frame_task(task.name, task.level, task.weight, slot, linear, angular,
                               np.flatnonzero(task.mask).tolist(), task.kp, task.kd)
+        if task.task_frame in ("world", "local"):
+            kernel.set_frame_task_axes(index, task.task_frame, -1)
+        else:
+            kernel.set_frame_task_axes(index, "frame", build.frame_slot(task.task_frame))
         make_live(task, live_gains(kernel, index, task))
         integral = _IntegralExchange(kernel, index, task) if np.any(task.ki) else None
         if integral is not None:

@@ -11,9 +11,12 @@ sources' digest from it to refuse a kernel built from other sources.
   ARMv8-A), so that one wheel runs on every CPU of its architecture. ``WBC_NATIVE=1`` tunes for
   the building machine (``-march=native``), which makes Eigen use AVX2/FMA where the CPU has
   them; a kernel built so may die with an illegal instruction on another CPU.
-- **Parallel translation units.** The sources are compiled side by side
-  (``WBC_BUILD_JOBS``, default: every core), longest first (`LONGEST_FIRST`), then linked. A
-  zig build also links its libc++ (built on a machine's first zig link) beside them.
+- **Parallel translation units.** The sources are compiled side by side, longest first
+  (`LONGEST_FIRST`), then linked. A zig build also links its libc++ (built on a machine's
+  first zig link) beside them. How many at once (`build_jobs`): ``WBC_BUILD_JOBS`` when set,
+  else every core as long as the memory the system has available holds that many of the
+  largest unit (`UNIT_PEAK_BYTES`), so that a small board builds one unit at a time instead of
+  running out of memory.
 - **Pinocchio's compiled algorithms.** With a system compiler (libstdc++, the ABI of the pin
   wheel) the kernel declares Pinocchio's algorithms as explicitly instantiated
   (``PINOCCHIO_ENABLE_TEMPLATE_INSTANTIATION``) and links the ``libpinocchio_default`` that the
@@ -200,6 +203,46 @@ def start_order(source: Path, family: str = "gnu") -> tuple[int, int]:
     return len(longest), -source.stat().st_size
 
 
+#: the most memory one unit takes to compile, per compiler family [bytes] (measured 2026-12-22:
+#: g++ 12 -O2, qp.cpp 1.05 GB, proxqp.cpp 1.04 GB; zig, dynamics.cpp with Pinocchio's
+#: algorithms, 2.47 GB), rounded up: what `build_jobs` budgets per unit compiled at once
+UNIT_PEAK_BYTES = {"gnu": 1.2e9, "clang": 1.2e9, "zig": 2.7e9}
+
+
+def available_memory() -> float | None:
+    """The memory the system can give without swapping [bytes] (Linux's MemAvailable), or
+    None where unknown."""
+    try:
+        for line in Path("/proc/meminfo").read_text().splitlines():
+            if line.startswith("MemAvailable:"):
+                return float(line.split()[1]) * 1024.0
+    except OSError:
+        pass
+    return None
+
+
+def build_jobs(family: str, cpus: int | None = None, available: float | None = None,
+               setting: str | None = None) -> int:
+    """Units compiled at once: ``WBC_BUILD_JOBS`` (``setting``) when set, an integer >= 1;
+    else min(cores, available memory / `UNIT_PEAK_BYTES` of the family), at least 1. Without
+    arguments, reads the environment, the cores and `available_memory`."""
+    setting = os.environ.get("WBC_BUILD_JOBS", "") if setting is None else setting
+    if setting.strip():
+        try:
+            jobs = int(setting)
+        except ValueError:
+            jobs = 0
+        if jobs < 1:
+            raise BuildError(f"WBC_BUILD_JOBS: found {setting!r}; expected an integer >= 1 "
+                             "(the translation units compiled at once)")
+        return jobs
+    cpus = cpus or os.cpu_count() or 1
+    available = available_memory() if available is None else available
+    if available is None:
+        return cpus
+    return max(1, min(cpus, int(available // UNIT_PEAK_BYTES.get(family, UNIT_PEAK_BYTES["gnu"]))))
+
+
 #: the one unit that records what the kernel was built from (`identity_flags`): the others'
 #: command lines do not change with the sources, so that ccache recompiles only what changed
 IDENTITY_UNIT = "identity.cpp"
@@ -233,10 +276,12 @@ def build(output: Path, include_dirs: list[str], library_dir: str, build_dir: Pa
     flags = compile_flags(compiler, native) + [f"-I{d}" for d in include_dirs]
     build_dir.mkdir(parents=True, exist_ok=True)
     sources = kernel_sources()
-    jobs = int(os.environ.get("WBC_BUILD_JOBS", "0")) or os.cpu_count() or 1
+    jobs = build_jobs(compiler.family)
+    available = available_memory()
+    memory = f", {available / 1e9:.1f} GB of memory available" if available else ""
     log(f"[wbc] building the kernel with {compiler.describe()} ({compiler.family}; "
         f"{'native' if native else 'portable'} instruction set; {len(sources)} units, "
-        f"{jobs} at a time)")
+        f"{jobs} at a time: {os.cpu_count()} cores{memory})")
 
     def run(command: list[str], what: str) -> None:
         """Runs one compiler command; logs its wall time, or raises `BuildError` with its output."""

@@ -102,6 +102,7 @@ PYBIND11_MODULE(_kernel, m) {
       .def("set_weight", &Kernel::set_weight)
       .def("set_task_metric", &Kernel::set_task_metric)
       .def("set_frame_gate", &Kernel::set_frame_gate)
+      .def("set_frame_task_axes", &Kernel::set_frame_task_axes)
       .def("set_frame_integral", &Kernel::set_frame_integral)
       .def("frame_integral_state", &Kernel::frame_integral_state)
       .def("set_frame_integral_state", &Kernel::set_frame_integral_state)

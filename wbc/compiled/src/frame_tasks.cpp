@@ -113,6 +113,22 @@ void FrameTask::reference_errors(StepContext& ctx) {
   }
 }
 
+void FrameTask::rotate_to_task_axes(StepContext& ctx) {
+  if (axes == Axes::world) return;
+  Mat3 Rt;
+  Vec3 origin;
+  if (axes == Axes::local) Rt = ctx.robot.frame(slot).R;
+  else ctx.robot.placement(task_frame_slot, Rt, origin);
+  const Mat3 RtT = Rt.transpose();
+  for (Eigen::Index k = 0; k < err.size(); k += 3) {
+    err.segment<3>(k) = RtT * err.segment<3>(k);
+    derr.segment<3>(k) = RtT * derr.segment<3>(k);
+    ff.segment<3>(k) = RtT * ff.segment<3>(k);
+    drift.segment<3>(k) = RtT * drift.segment<3>(k);
+    J6.middleRows<3>(k) = RtT * J6.middleRows<3>(k);  // a product: evaluated before assigning
+  }
+}
+
 void FrameTask::advance_integral(double t, double dt) {
   if (t == integral_t) return;
   integral_t = t;
@@ -124,6 +140,7 @@ void FrameTask::advance_integral(double t, double dt) {
 
 void FrameTask::compute(StepContext& ctx) {
   reference_errors(ctx);
+  rotate_to_task_axes(ctx);
   b6 = ff + kd.cwiseProduct(derr) + kp.cwiseProduct(err) - drift;
   if (integrating) {
     advance_integral(ctx.t, ctx.dt);

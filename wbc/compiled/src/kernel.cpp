@@ -336,6 +336,19 @@ void Kernel::set_frame_gate(int task, const std::vector<int>& contact_tasks) {
   for (int i : contact_tasks) t.gate_sites.push_back(task_as<PointContactTask>(i).site);
 }
 
+void Kernel::set_frame_task_axes(int task, const std::string& axes, int frame_slot) {
+  auto& t = task_as<FrameTask>(task);
+  if (axes == "world") t.axes = FrameTask::Axes::world;
+  else if (axes == "local") t.axes = FrameTask::Axes::local;
+  else if (axes == "frame" && frame_slot >= 0 && frame_slot < int(robot_.frames.size()))
+    t.axes = FrameTask::Axes::frame;
+  else
+    throw std::invalid_argument("task " + t.name + ": task axes 'world', 'local' or 'frame' "
+                                "with a frame slot, got '" + axes + "' and slot " +
+                                std::to_string(frame_slot));
+  t.task_frame_slot = t.axes == FrameTask::Axes::frame ? frame_slot : -1;
+}
+
 void Kernel::set_frame_integral(int task, const Vec& ki, const Vec& limit) {
   auto& t = task_as<FrameTask>(task);
   t.ki = ki;

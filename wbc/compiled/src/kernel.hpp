@@ -152,6 +152,10 @@ class Kernel {
   // a swing foot (SwingFootTask): the frame task's rows are zero while a contact is active
   void set_frame_gate(int task, const std::vector<int>& contact_tasks);
 
+  // a frame task's axes (FrameTask.task_frame): "world", "local" (the task's own frame), or
+  // "frame" with the slot of the frame whose axes they are
+  void set_frame_task_axes(int task, const std::string& axes, int frame_slot);
+
   // a frame task's integral action: K_i, ν_max (3 per component; all zero: off)
   void set_frame_integral(int task, const Vec& ki, const Vec& limit);
 

@@ -37,9 +37,11 @@ struct OrientationWaypoints {
   void sample(double t, Mat3& R, Vec3& w, Vec3& a) const;
 };
 
-// wbc.tasks.frame.FrameTask.compute, world task axes:
-//   A = J[rows] (v̇ columns), b = (ẍ_d + K_d (ẋ_d − ẋ) + K_p e − J̇ v + ν)[rows],
-//   e = (p_d − p; log3(R_d Rᵀ)), ν the integral term (FrameTask.advance_integral, K_i > 0).
+// wbc.tasks.frame.FrameTask.compute, in task axes R_t (world, the frame's own or another
+// frame's; each 3-block of J, e, ė, ẍ_d, J̇ v rotated by R_tᵀ):
+//   A = (R_tᵀ J)[rows] (v̇ columns), b = (R_tᵀ (ẍ_d + K_d (ẋ_d − ẋ) + K_p e − J̇ v) + ν)[rows],
+//   e = (p_d − p; log3(R_d Rᵀ)), ν the integral term (FrameTask.advance_integral, K_i > 0),
+//   gains per task axis.
 // With `gate_sites` it is wbc.tasks.swing.SwingFootTask: rows of zeros (0 · x = 0) while any
 // of those contacts is active.
 struct FrameTask : Task {
@@ -71,6 +73,10 @@ struct FrameTask : Task {
   Vec ki, ki_limit, integral;
   double integral_t = std::numeric_limits<double>::quiet_NaN();  // t of the last advance
   std::vector<char> in_mask;
+  // the task axes (FrameTask.task_frame): world (R_t = I), the frame's own (R_t = R) or
+  // another frame's, whose slot is task_frame_slot
+  enum class Axes { world, local, frame } axes = Axes::world;
+  int task_frame_slot = -1;
 
   void setup(const Layout& layout) override;
 
@@ -78,7 +84,10 @@ struct FrameTask : Task {
   // err = e, derr = ė, ff = ẍ_d, drift = J̇ v, J6 = J
   void reference_errors(StepContext& ctx);
 
-  // FrameTask.advance_integral (world task axes: e_t = e)
+  // err, derr, ff, drift and J6 from world into task axes, block by block: x ← R_tᵀ x
+  void rotate_to_task_axes(StepContext& ctx);
+
+  // FrameTask.advance_integral, on the error in task axes
   void advance_integral(double t, double dt);
 
   void compute(StepContext& ctx) override;
