@@ -42,6 +42,14 @@ expect:
   solver.failures: {max: 0}
 variants:
   weighted: {controller: {formulation: weighted}}
+  ft_sensor_ati_gamma:
+    # the wrist F/T sensor as a real one reads (wbc/sensor_model.py): an ATI Gamma SI-65-5's
+    # resolution as its noise (1/80 N, 1/40 N, 1/1333 N m per reading) and one control period of
+    # delay; the metrics read MuJoCo's contact force
+    plant:
+      sensors:
+        ft_force: {preset: ati_gamma_si_65_5_force, delay_steps: 1}
+        ft_torque: {preset: ati_gamma_si_65_5_torque, delay_steps: 1}
   osc:
     controller: {formulation: osc}
     expect:

@@ -47,6 +47,8 @@ from wbc.model import ModelError, RobotModel
 from wbc.qp import available_solvers
 from wbc.resources import data_root
 from wbc.scenario import METRIC_TYPES, Expectation, MetricProvider, Scenario
+from wbc.sensor_model import SensorModel, SensorModelError
+from wbc.sensor_model import from_preset as sensor_model_from_preset
 from wbc.sim import Disturbance, Payload, Plant, PlantError, SensorNoise
 from wbc.tasks import TASK_TYPES, Task
 from wbc.tasks.com import CoMTask
@@ -775,7 +777,8 @@ REGRESSION_KEYS = {"duration"}
 CONTROLLER_KEYS = {"formulation", "solver", "rate_hz", "metric", "safe_damping", "osc_damping",
                    "safe_mode_after", "singularity_threshold", "singularity_damping", "backend"}
 PLANT_KEYS = {"payload", "mass_scale", "timestep", "noise", "delay_steps", "joint_damping",
-              "joint_friction"}
+              "joint_friction", "sensors"}
+SENSOR_MODEL_KEYS = {"preset", "noise", "bias", "drift", "bandwidth_hz", "delay_steps"}
 
 
 def merge(base: Any, override: Any) -> Any:
@@ -1052,8 +1055,10 @@ def _build_scenario(doc: Node, name: str, quick: bool = False,
         nn = plant_node.child("noise").mapping({"q", "v"})
         noise = SensorNoise(q=_opt(nn, "q", lambda n: n.number(0.0), 0.0),
                             v=_opt(nn, "v", lambda n: n.number(0.0), 0.0))
+    sensors = _sensor_models(plant_node.child("sensors")) \
+        if plant_node is not None and plant_node.has("sensors") else {}
     plant_options = dict(
-        mass_scale=mass_scale, timestep=timestep, noise=noise, seed=seed,
+        sensors=sensors, mass_scale=mass_scale, timestep=timestep, noise=noise, seed=seed,
         delay_steps=_opt(plant_node, "delay_steps", lambda n: n.integer(0), 0),
         joint_damping=_opt(plant_node, "joint_damping", _number_or_vector, 0.0),
         joint_friction=_opt(plant_node, "joint_friction", _number_or_vector, 0.0))
@@ -1069,6 +1074,14 @@ def _build_scenario(doc: Node, name: str, quick: bool = False,
                              f"{', '.join(bodies)}{did_you_mean(payload.body, bodies)}") from None
         key = next((k for k in ("joint_damping", "joint_friction") if message.startswith(k)),
                    None)
+        if message.startswith("the plant has no sensor"):  # a name under plant.sensors
+            (name,) = [n for n in sensors if f"'{n}'" in message]
+            raise plant_node.child("sensors").child(name).error(message) from None
+        if message.startswith("sensors."):  # sensors.NAME.KEY: …
+            name, key_and_message = message.removeprefix("sensors.").split(".", 1)
+            sensor_key, text = key_and_message.split(": ", 1)
+            raise plant_node.child("sensors").child(name).child(sensor_key).error(text) \
+                from None
         node = plant_node.child(key) if key and plant_node is not None else scene_node
         raise node.error(message.removeprefix(f"{key}: ") if key else message) from None
     except ValueError as exc:  # MuJoCo's compile errors
@@ -1238,6 +1251,32 @@ def _plant_names(plant: Plant, kind: str) -> list[str]:
     count = {"body": plant.model.nbody, "geom": plant.model.ngeom, "site": plant.model.nsite}
     names = (mujoco.mj_id2name(plant.model, obj, i) for i in range(count[kind]))
     return [n for n in names if n]
+
+
+def _sensor_models(node: Node) -> dict[str, SensorModel]:
+    """``plant.sensors``: MJCF sensor name → its `wbc.sensor_model.SensorModel` (a ``preset``
+    and/or the fields; a scalar or one value per component)."""
+    out = {}
+    for name, entry in node.mapping().items():
+        entry.mapping(SENSOR_MODEL_KEYS)
+        fields: dict[str, Any] = {}
+        for key in ("noise", "bias", "drift"):
+            if entry.has(key):
+                child = entry.child(key)
+                minimum = 0.0 if key == "noise" else None
+                fields[key] = tuple(child.vector(minimum=minimum)) \
+                    if isinstance(child.value, list) else child.number(minimum)
+        if entry.has("bandwidth_hz"):
+            fields["bandwidth_hz"] = entry.child("bandwidth_hz").number(0.0, strict_min=True)
+        if entry.has("delay_steps"):
+            fields["delay_steps"] = entry.child("delay_steps").integer(0)
+        preset = entry.child("preset").string() if entry.has("preset") else None
+        try:
+            out[name] = sensor_model_from_preset(preset, **fields)
+        except SensorModelError as exc:
+            key, text = str(exc).split(": ", 1)
+            raise (entry.child(key) if entry.has(key) else entry).error(text) from None
+    return out
 
 
 def _number_or_vector(node: Node) -> float | np.ndarray:

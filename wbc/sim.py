@@ -9,8 +9,10 @@ poses are read only by the metrics (`Plant.truth_*`).
 Everything that differs between the plant and the controller's model lives here and changes only
 the plant: disturbances (a wrench on a body over a time window), an unmodelled payload on a
 body, scaled link masses, joint viscous damping and dry friction, encoder noise and measurement
-delay, and the faults of `wbc.faults` (encoder dropouts and spikes, stale or NaN sensors, weak or
-saturating actuators: `Plant.faults`, applied to what the plant reports and what it is sent).
+delay, the imperfections of the F/T and joint-torque sensors (`wbc.sensor_model`: bandwidth,
+bias, drift, noise, delay; ``sensors``), and the faults of `wbc.faults` (encoder dropouts and
+spikes, stale or NaN sensors, weak or saturating actuators: `Plant.faults`, applied to what the
+plant reports and what it is sent).
 
 Joint friction (``joint_damping`` b [N·m·s/rad], ``joint_friction`` τ_c [N·m], each a scalar for
 every actuated joint or one value per actuated joint in the actuators' order) is added to what
@@ -38,6 +40,7 @@ import numpy as np
 from wbc.errors import WbcError
 from wbc.faults import FaultSet
 from wbc.model import RobotModel
+from wbc.sensor_model import SensorChannel, SensorModel, SensorModelError
 
 
 @dataclass(frozen=True)
@@ -99,7 +102,8 @@ class Plant:
                  mass_scale: float = 1.0, timestep: float | None = None,
                  noise: SensorNoise | None = None, delay_steps: int = 0,
                  joint_damping: float | Sequence[float] = 0.0,
-                 joint_friction: float | Sequence[float] = 0.0, seed: int = 0) -> None:
+                 joint_friction: float | Sequence[float] = 0.0, seed: int = 0,
+                 sensors: dict[str, SensorModel] | None = None) -> None:
         spec = mujoco.MjSpec.from_file(str(scene))
         bodies = {b.name: b for b in spec.bodies}
         actuated = robot.actuated_names()
@@ -153,6 +157,10 @@ class Plant:
                                == 1}
         self._actuator_index = {name: i for i, name in enumerate(robot.actuated_names())}
         self._last_readings: dict[str, np.ndarray] = {}
+        #: what each MJCF sensor named here does to its true value (`wbc.sensor_model`)
+        self.sensor_models = dict(sensors or {})
+        self._seed = seed
+        self._reset_sensor_channels()
 
     def _id(self, kind, name: str) -> int:
         i = mujoco.mj_name2id(self.model, kind, name)
@@ -178,8 +186,19 @@ class Plant:
             self._body_ids[name] = self._id(mujoco.mjtObj.mjOBJ_BODY, name)
         return self._body_ids[name]
 
+    def _reset_sensor_channels(self) -> None:
+        # a noise stream of their own: adding a sensor model leaves the encoders' noise as it was
+        rng = np.random.default_rng([self._seed, 1])
+        self._channels: dict[str, SensorChannel] = {}
+        for name, sensor_model in self.sensor_models.items():
+            try:
+                self._channels[name] = SensorChannel(sensor_model, self.sensor(name).size, rng)
+            except SensorModelError as exc:
+                raise PlantError(f"sensors.{name}.{exc}") from None
+
     def reset(self, q: np.ndarray, v: np.ndarray | None = None) -> None:
         self._history.clear()
+        self._reset_sensor_channels()
         self.faults.reset()
         self._last_readings.clear()
         mujoco.mj_resetData(self.model, self.data)
@@ -220,18 +239,24 @@ class Plant:
         return self.data.qpos.copy(), self.data.qvel.copy()
 
     def sensor(self, name: str) -> np.ndarray:
-        """The current reading of a sensor declared in the MJCF."""
+        """The current value of a sensor declared in the MJCF, as MuJoCo computes it (the
+        true value: metrics only; the controller gets `sensor_readings`)."""
         sid = self._id(mujoco.mjtObj.mjOBJ_SENSOR, name)
         adr, dim = self.model.sensor_adr[sid], self.model.sensor_dim[sid]
         return self.data.sensordata[adr:adr + dim].copy()
 
     def sensor_readings(self, names: list[str], t: float | None = None
                         ) -> dict[str, np.ndarray]:
-        """The readings of the named sensors as the controller gets them: with the sensor
-        faults active at loop time ``t`` (default: the simulation time) applied."""
-        out = {name: self.sensor(name) for name in names}
+        """The readings of the named sensors as the controller gets them, at loop time ``t``
+        (default: the simulation time): through the sensor's model (`sensor_models`), then
+        with the sensor faults active at t applied. Call it once per control step."""
+        t = self.data.time if t is None else t
+        out = {}
+        for name in names:
+            channel = self._channels.get(name)
+            out[name] = self.sensor(name) if channel is None else channel.read(t,
+                                                                              self.sensor(name))
         if self.faults:
-            t = self.data.time if t is None else t
             for name in names:
                 out[name] = self.faults.sensor(t, name, out[name], self._last_readings.get(name))
                 self._last_readings[name] = out[name]
