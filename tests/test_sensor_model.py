@@ -120,3 +120,25 @@ def test_yaml_sensor_models_and_their_mistakes(tmp_path):
         with pytest.raises(ConfigError) as info:
             load_scenario(path, settings=[setting])
         assert f"{where}: " in str(info.value) and message in str(info.value), str(info.value)
+
+
+def test_the_estimation_metric_reads_the_sensors_as_the_robot_does():
+    """wrench_estimation runs its estimators on what the plant reported: a bias b on one joint
+    torque sensor (the controller does not read them here, so the motion is the same) moves the
+    static estimate by exactly −(J Jᵀ + λ² I)⁻¹ J (b e_j), J at the (noise-free) measured q."""
+    from wbc.cases import run_case
+
+    path = ROOT / "scenarios" / "wam_force_estimation_hold.yaml"
+    plain = run_case(path, duration=0.6).result
+    biased = run_case(path, duration=0.6,
+                      settings=["plant.sensors={tau_wam_j2: {bias: 0.5}}"]).result
+    np.testing.assert_array_equal(plain.series["q"], biased.series["q"])
+    robot = load_robot_model(ROOT / "robots" / "wam" / "wam.xml")
+    k = 400
+    robot.update(plain.series["q"][k], plain.series["v"][k])
+    J = robot.frame_jacobian("tool_tip")
+    tau_bias = np.zeros(robot.nv)
+    tau_bias[robot.actuated[robot.actuated_names().index("wam_j2")]] = 0.5
+    expected = -np.linalg.solve(J @ J.T + 1e-6 * np.eye(6), J @ tau_bias)
+    np.testing.assert_allclose(biased.series["est.static"][k] - plain.series["est.static"][k],
+                               expected, rtol=1e-6, atol=1e-9)

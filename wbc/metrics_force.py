@@ -8,7 +8,9 @@ when `wbc.config` imports this module):
 - ``constraint_wrench``: the wrench a welded tool applies to its fixture (from MuJoCo's
   constraint forces) against a force task's reference, and the seeds' example-2 law as baseline.
 They read the plant's internals (judging, not controlling); the estimators they judge are
-`wbc.estimation`'s, run on the truth model from the measured joint torques.
+`wbc.estimation`'s, run as a robot would run them: on the controller's model, from what the
+plant reported at the step (the encoders' q and v, the joint torque sensors through their
+`wbc.sensor_model`), judged against the plant's true wrench.
 """
 
 from __future__ import annotations
@@ -23,16 +25,19 @@ from wbc.model import RobotModel
 from wbc.scenario import MetricProvider, Recorder, register_metric
 
 
-def _joint_torques(plant, robot: RobotModel, sensors: list[str] | None) -> np.ndarray:
-    """Measured joint torques (nv): the named sensors, else every jointactuatorfrc sensor."""
+def _joint_torques(plant, robot: RobotModel, sensors: list[str] | None, t: float
+                   ) -> np.ndarray:
+    """Measured joint torques (nv) as the plant reports them at t (`Plant.sensor_readings`,
+    the controller's readings if it read them): the named sensors, else every
+    jointactuatorfrc sensor."""
     names = sensors or [s.name for s in robot.sensors.values()
                         if s.kind.lower() in ("jointactfrc", "jointactuatorfrc")]
     if len(names) != robot.na:
         raise ValueError(f"wrench_estimation: need {robot.na} joint torque sensors, found "
                          f"{names}; name them with torque_sensors")
     tau = np.zeros(robot.nv)
-    values = np.array([plant.sensor(n)[0] for n in names])
-    tau[robot.actuated] = values
+    readings = plant.sensor_readings(names, t)
+    tau[robot.actuated] = np.array([readings[n][0] for n in names])
     return tau
 
 
@@ -57,10 +62,12 @@ def _rel_norm_err(est: np.ndarray, ref: np.ndarray) -> np.ndarray:
 class WrenchEstimationMetric(MetricProvider):
     """Static and momentum-observer estimates of the external force on ``frame``, vs truth.
 
-    Truth: the plant's disturbances (`wbc.sim.Disturbance`), transported to the frame origin.
-    Both estimators read the measured joint torques (``torque_sensors``, default all
-    ``jointactuatorfrc`` sensors) and the measured state; the plant's applied torque at a step
-    is the one held over the interval the observer integrates next. Metrics (``name`` prefix):
+    Truth: the plant's disturbances (`wbc.sim.Disturbance`), transported to the frame origin
+    at the true state. Both estimators run on the controller's model at the measured state
+    (the encoders' q and v as the plant reported them) from the measured joint torques
+    (``torque_sensors``, default all ``jointactuatorfrc`` sensors, through their sensor
+    models); the plant's applied torque at a step is the one held over the interval the
+    observer integrates next. Metrics (``name`` prefix):
 
     - ``.static_rel_error_max``: max |F̂_s − F| / |F| over the samples at rest (‖v‖ < ``rest_speed``)
       with a disturbance active for at least ``settle_s``;
@@ -79,19 +86,23 @@ class WrenchEstimationMetric(MetricProvider):
         self.damping, self.torque_sensors = float(damping), torque_sensors
         self.rest_speed, self.settle_s = float(rest_speed), float(settle_s)
         self.observer: MomentumObserver | None = None
+        self._sensed: RobotModel | None = None  # the controller's model at the measured state
         self._since: float | None = None
         self._last_truth = None
 
     def record(self, t, plant, truth: RobotModel, controller, output, rec: Recorder) -> None:
         if self.observer is None:
-            self.observer = MomentumObserver(truth, self.gain)
-        q, v = truth.q, truth.v
-        tau = _joint_torques(plant, truth, self.torque_sensors)
+            self._sensed = truth.copy()
+            self.observer = MomentumObserver(self._sensed, self.gain)
+        sensed = self._sensed
+        q, v = plant.reported_joint_state or (truth.q, truth.v)
+        sensed.update(q, v)
+        tau = _joint_torques(plant, truth, self.torque_sensors, t)
         # the torque sensors report the torque applied in the step that just ended
         r = self.observer.update(q, v, tau, controller.dt)
-        J = truth.frame_jacobian(self.frame)
+        J = sensed.frame_jacobian(self.frame)
         F_obs = wrench_from_joint_torque(J, r, self.damping)
-        F_static = static_external_wrench(truth, self.frame, tau, self.damping)
+        F_static = static_external_wrench(sensed, self.frame, tau, self.damping)
         # truth over the last interval: the disturbances active during it
         F_true = _disturbance_wrench(plant, truth, self.frame, max(t - controller.dt, 0.0))
         key = tuple(np.round(F_true[:3], 9))
@@ -100,7 +111,7 @@ class WrenchEstimationMetric(MetricProvider):
         rec.put(f"{self.name}.truth", F_true)
         rec.put(f"{self.name}.static", F_static)
         rec.put(f"{self.name}.observer", F_obs)
-        rec.put(f"{self.name}.speed", float(np.linalg.norm(v)))
+        rec.put(f"{self.name}.speed", float(np.linalg.norm(truth.v)))
         rec.put(f"{self.name}.settled", float(np.linalg.norm(F_true[:3]) > 0
                                               and t - self._since >= self.settle_s))
 

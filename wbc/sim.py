@@ -30,6 +30,7 @@ turns it by 0.4 rad in 0.2 s). Where the plant adds friction it sets d = 0.99
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -161,6 +162,8 @@ class Plant:
         self.sensor_models = dict(sensors or {})
         self._seed = seed
         self._reset_sensor_channels()
+        #: (q, v) as the last `joint_state` reported them (what the controller read)
+        self.reported_joint_state: tuple[np.ndarray, np.ndarray] | None = None
 
     def _id(self, kind, name: str) -> int:
         i = mujoco.mj_name2id(self.model, kind, name)
@@ -188,6 +191,7 @@ class Plant:
 
     def _reset_sensor_channels(self) -> None:
         # a noise stream of their own: adding a sensor model leaves the encoders' noise as it was
+        self._reported_t, self._reported = math.nan, {}  # the readings made at that time
         rng = np.random.default_rng([self._seed, 1])
         self._channels: dict[str, SensorChannel] = {}
         for name, sensor_model in self.sensor_models.items():
@@ -199,6 +203,7 @@ class Plant:
     def reset(self, q: np.ndarray, v: np.ndarray | None = None) -> None:
         self._history.clear()
         self._reset_sensor_channels()
+        self.reported_joint_state = None
         self.faults.reset()
         self._last_readings.clear()
         mujoco.mj_resetData(self.model, self.data)
@@ -220,6 +225,7 @@ class Plant:
         if self.faults:
             t = self.data.time if t is None else t
             q, v = self.faults.encoders(t, q.copy(), v.copy(), self._encoder_index)
+        self.reported_joint_state = (q.copy(), v.copy())
         return q, v
 
     def _encoder_readings(self) -> tuple[np.ndarray, np.ndarray]:
@@ -251,16 +257,18 @@ class Plant:
         (default: the simulation time): through the sensor's model (`sensor_models`), then
         with the sensor faults active at t applied. Call it once per control step."""
         t = self.data.time if t is None else t
-        out = {}
-        for name in names:
+        if t != self._reported_t:
+            self._reported_t, self._reported = t, {}
+        for name in names:  # each made once per t: a metric asking again gets the same reading
+            if name in self._reported:
+                continue
             channel = self._channels.get(name)
-            out[name] = self.sensor(name) if channel is None else channel.read(t,
-                                                                              self.sensor(name))
-        if self.faults:
-            for name in names:
-                out[name] = self.faults.sensor(t, name, out[name], self._last_readings.get(name))
-                self._last_readings[name] = out[name]
-        return out
+            value = self.sensor(name) if channel is None else channel.read(t, self.sensor(name))
+            if self.faults:
+                value = self.faults.sensor(t, name, value, self._last_readings.get(name))
+                self._last_readings[name] = value
+            self._reported[name] = value
+        return {name: self._reported[name].copy() for name in names}
 
     # ------------------------------------------------------------------ actuation and time
     def apply_torques(self, tau: np.ndarray, t: float | None = None) -> None:
