@@ -33,4 +33,13 @@ expect:
   solver.failures: {max: 0}
 variants:
   weighted: {controller: {formulation: weighted}}
+  links_1.1_identified:
+    # the plant's links 10 % heavier than the controller's nominal model; the controller and the
+    # estimators use the model identified on that plant (robots/wam/identified_links_1.1.yaml:
+    # wbc identify scenarios/wam_force_estimation_hold.yaml --set plant.mass_scale=1.1 --out …;
+    # its g(q) within 0.002 %, M(q) within 0.18 % of MuJoCo's at 50 random states). With the
+    # nominal model on this plant the hold gives static 30.7 % and observer 14.5 %, the circle
+    # observer 15.4 % (2026-12-22): both fail.
+    plant: {mass_scale: 1.1}
+    controller: {model_parameters: robots/wam/identified_links_1.1.yaml}
   osc: {controller: {formulation: osc}}

@@ -416,6 +416,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--out", metavar="DIR", required=True, help="output directory")
     p.set_defaults(func=cmd_report)
 
+    from wbc import identify
+
+    p = sub.add_parser("identify", help="fit the robot's inertial parameters and friction",
+                       description=identify.__doc__.split("\n\n")[0] + " See wbc/identify.py.")
+    identify.add_arguments(p)
+    p.set_defaults(func=identify.cmd_identify)
+
     from wbc import bench
 
     p = sub.add_parser("bench", help="controller time per step, phase by phase",

@@ -775,7 +775,12 @@ SCENARIO_KEYS = {
 }
 REGRESSION_KEYS = {"duration"}
 CONTROLLER_KEYS = {"formulation", "solver", "rate_hz", "metric", "safe_damping", "osc_damping",
-                   "safe_mode_after", "singularity_threshold", "singularity_damping", "backend"}
+                   "safe_mode_after", "singularity_threshold", "singularity_damping", "backend",
+                   "model_parameters"}
+MODEL_PARAMETER_KEYS = {"description", "bodies", "scenario", "variant", "settings", "duration_s",
+                        "condition_number", "residual_rms_Nm", "gravity_rel_error_max",
+                        "mass_matrix_rel_error_max"}
+BODY_KEYS = {"mass", "com", "inertia", "viscous_friction", "coulomb_friction"}
 PLANT_KEYS = {"payload", "mass_scale", "timestep", "noise", "delay_steps", "joint_damping",
               "joint_friction", "sensors"}
 SENSOR_MODEL_KEYS = {"preset", "noise", "bias", "drift", "bandwidth_hz", "delay_steps"}
@@ -1101,9 +1106,12 @@ def _build_scenario(doc: Node, name: str, quick: bool = False,
         raise node.fail(f"a control rate whose period is a multiple of the plant timestep "
                         f"{plant.timestep:g} s")
     safe_mode_after = _opt(ctrl, "safe_mode_after", lambda n: n.integer(1), 200)
+    controller_model = model
+    if ctrl is not None and ctrl.has("model_parameters"):
+        controller_model = _model_with_parameters(model, ctrl.child("model_parameters"))
     try:
         form = make_formulation(formulation, solver, metric, osc_damping, singularity)
-        controller = Controller(model, tasks, form, dt=dt, safe_damping=safe_damping,
+        controller = Controller(controller_model, tasks, form, dt=dt, safe_damping=safe_damping,
                                 safe_mode_after=safe_mode_after, backend=backend)
         controller.initialize(q0)
     except NotCompilableError as exc:
@@ -1251,6 +1259,26 @@ def _plant_names(plant: Plant, kind: str) -> list[str]:
     count = {"body": plant.model.nbody, "geom": plant.model.ngeom, "site": plant.model.nsite}
     names = (mujoco.mj_id2name(plant.model, obj, i) for i in range(count[kind]))
     return [n for n in names if n]
+
+
+def _model_with_parameters(model: RobotModel, node: Node) -> RobotModel:
+    """``controller.model_parameters: FILE`` (written by ``wbc identify``): the controller's
+    model with those bodies (`RobotModel.with_inertias`); the plant and the metrics keep theirs.
+    Per joint: ``mass`` [kg], ``com`` [m] and ``inertia`` [kg·m²] (xx, xy, yy, xz, yz, zz, about
+    the centre of mass) in the joint's frame; the friction entries are recorded, not used."""
+    doc = root(resolve_path(node)).mapping(MODEL_PARAMETER_KEYS, {"bodies"})
+    bodies = {}
+    for name, entry in doc.child("bodies").mapping().items():
+        entry.mapping(BODY_KEYS, {"mass", "com", "inertia"})
+        xx, xy, yy, xz, yz, zz = entry.child("inertia").vector(6)
+        inertia = np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
+        bodies[name] = (entry.child("mass").number(0.0, strict_min=True),
+                        entry.child("com").vector(3), inertia)
+        try:
+            model.with_inertias({name: bodies[name]})
+        except ModelError as exc:
+            raise entry.error(str(exc)) from None
+    return model.with_inertias(bodies)
 
 
 def _sensor_models(node: Node) -> dict[str, SensorModel]:

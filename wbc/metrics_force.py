@@ -92,7 +92,7 @@ class WrenchEstimationMetric(MetricProvider):
 
     def record(self, t, plant, truth: RobotModel, controller, output, rec: Recorder) -> None:
         if self.observer is None:
-            self._sensed = truth.copy()
+            self._sensed = controller.model.copy()
             self.observer = MomentumObserver(self._sensed, self.gain)
         sensed = self._sensed
         q, v = plant.reported_joint_state or (truth.q, truth.v)

@@ -171,6 +171,33 @@ class RobotModel:
         return RobotModel(self.pin_model, self.actuators, list(self.sensors.values()),
                           self.q_min, self.q_max, self.v_max, self.source, self.keyframes)
 
+    def with_inertias(self, bodies: dict[str, tuple[float, np.ndarray, np.ndarray]]
+                      ) -> RobotModel:
+        """A model of the same robot whose joints' bodies have other inertial parameters
+        (e.g. identified ones, `wbc.identify`): joint name → (mass m [kg], centre of mass c [m],
+        rotational inertia about c, 3 × 3 [kg·m²]), in the joint's frame. The kinematics, the
+        armature and the limits are this model's; joints not named keep their bodies. Raises
+        `ModelError` for an unknown joint or a physically impossible body (m ≤ 0, an inertia
+        with a negative principal moment or breaking the triangle inequalities; ~0 is allowed,
+        a slender rod's smallest moment)."""
+        pin_model = self.pin_model.copy()
+        for name, (mass, com, inertia) in bodies.items():
+            if not pin_model.existJointName(name) or name == "universe":
+                raise ModelError(f"no joint {name!r} in the model; it has: "
+                                 f"{', '.join(list(pin_model.names)[1:])}")
+            I = np.asarray(inertia, dtype=float)
+            eig = np.linalg.eigvalsh(0.5 * (I + I.T)) if I.shape == (3, 3) else None
+            tol = 1e-9 * abs(eig[2]) if eig is not None else 0.0  # a slender rod's ~0
+            if not (mass > 0 and eig is not None and eig[0] >= -tol
+                    and eig[0] + eig[1] >= eig[2] - tol):
+                raise ModelError(f"joint {name!r}: a body needs mass > 0 and a positive "
+                                 f"semidefinite 3 × 3 inertia meeting the triangle "
+                                 f"inequalities, got mass {mass!r}, inertia eigenvalues {eig}")
+            pin_model.inertias[pin_model.getJointId(name)] = pin.Inertia(
+                float(mass), np.asarray(com, dtype=float), I)
+        return RobotModel(pin_model, self.actuators, list(self.sensors.values()),
+                          self.q_min, self.q_max, self.v_max, self.source, self.keyframes)
+
     # ---------------------------------------------------------------- per-step update
     def update(self, q: np.ndarray, v: np.ndarray) -> None:
         """Make (q, v) the model's state; the terms of one control step follow on first use.
