@@ -41,4 +41,14 @@ variants:
     # observer 15.4 % (2026-12-22): both fail.
     plant: {mass_scale: 1.1}
     controller: {model_parameters: robots/wam/identified_links_1.1.yaml}
+  links_1.1_friction_identified:
+    # links 10 % heavier and joint friction (viscous 0.2 N m s/rad, Coulomb 0.5 N m on every
+    # joint); the model identified on that plant (robots/wam/identified_links_1.1_friction.yaml,
+    # wbc identify … --set plant.joint_friction=0.5 --set plant.joint_damping=0.2: g within
+    # 0.73 %, M within 1.05 %, friction found on joints 1-6, not on joint 7), whose friction the
+    # observer takes out of the measured torques: observer 3.7 % (nominal model: 24.1 %). The
+    # hold (wam_force_estimation_hold.yaml) on that plant gives 6.7 % (nominal 17.5 %): at rest
+    # the Coulomb friction is anywhere in ±0.5 N m, which no model knows; not a variant there.
+    plant: {mass_scale: 1.1, joint_friction: 0.5, joint_damping: 0.2}
+    controller: {model_parameters: robots/wam/identified_links_1.1_friction.yaml}
   osc: {controller: {formulation: osc}}

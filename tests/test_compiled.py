@@ -699,15 +699,20 @@ TRIO = (("proxsuite", "python"), ("proxsuite", "compiled"), ("daqp", "python"))
 
 
 def scenario_controllers(name: str, *backends: tuple[str, str], formulation: str | None = None,
-                         variant: str | None = None):
+                         variant: str | None = None, friction: tuple[float, float] | None = None):
     """A scenario's stack once per (solver, backend), each with its own task objects, in the
-    scenario's formulation (or ``formulation``); and the scenario, its plant reset to q0."""
+    scenario's formulation (or ``formulation``), on the controller's model (with ``friction``
+    (b, τ_c) on every joint: a model that knows its joints' friction); and the scenario, its
+    plant reset to q0."""
     path = ROOT / "scenarios" / f"{name}.yaml"
     controllers = []
     for solver, backend in backends:
         sc = load_scenario(path, variant=variant)
         own = sc.controller.formulation
-        c = Controller(sc.model, sc.controller.tasks,
+        model = sc.controller.model
+        if friction is not None:
+            model = model.with_parameters({}, {n: friction for n in model.joint_names})
+        c = Controller(model, sc.controller.tasks,
                        make_formulation(formulation or own.name, solver, own.metric),
                        dt=sc.controller.dt, backend=backend)
         c.initialize(sc.q0)
@@ -775,24 +780,28 @@ def test_force_task_terms_equal_python(name):
         assert {m for _, _, m in py_task.switch_log} == {"force", "motion"}
 
 
-@pytest.mark.parametrize("name, formulation, variant", [
-    ("wam_wall_push", "hierarchical", None), ("wam_wall_push", "weighted", None),
-    ("wam_wall_push", "hierarchical", "observer_feedback"),
-    ("wam_wrench", "hierarchical", None), ("wam_wrench", "hierarchical", "baseline")])
-def test_force_scenarios_as_exact_as_python(name, formulation, variant):
+@pytest.mark.parametrize("name, formulation, variant, friction", [
+    ("wam_wall_push", "hierarchical", None, None), ("wam_wall_push", "weighted", None, None),
+    ("wam_wall_push", "hierarchical", "observer_feedback", None),
+    ("wam_wall_push", "hierarchical", "observer_feedback", (0.2, 0.3)),
+    ("wam_wrench", "hierarchical", None, None), ("wam_wrench", "hierarchical", "baseline", None)])
+def test_force_scenarios_as_exact_as_python(name, formulation, variant, friction):
     """The force scenarios in the plant, every step in the kernel (F/T feedback, the momentum
-    observer's, or open loop; the wall push's contact switch, ramp, sliding and release):
-    torques as close to the exact (DAQP) ones as the Python path's, the same force state
-    (measured wrench included) and the same mode switches at the same steps."""
+    observer's, with or without the model's joint friction, or open loop; the wall push's
+    contact switch, ramp, sliding and release): torques as close to the exact (DAQP) ones as
+    the Python path's, the same force state (measured wrench included) and the same mode
+    switches at the same steps."""
     (python, compiled, exact), sc = scenario_controllers(name, *TRIO, formulation=formulation,
-                                                         variant=variant)
+                                                         variant=variant, friction=friction)
     py_task, c_task = force_task(python), force_task(compiled)
     steps = round(sc.duration / python.dt)
     assert_as_accurate(*exact_agreement(python, compiled, exact, sc.plant, 0.0, steps,
                                         lambda: assert_force_state_equal(py_task, c_task, 1e-9)))
     assert compiled.handed_over == {}
     assert c_task.switch_log == py_task.switch_log == force_task(exact).switch_log
-    if py_task.contact_threshold is not None:
+    # (with friction the model's b, τ_c are not the plant's, which has none: its estimate, and so
+    # its switching, is off; what is checked then is that both paths compute the same)
+    if py_task.contact_threshold is not None and friction is None:
         assert [m for _, _, m in py_task.switch_log] == ["force", "motion"]
 
 

@@ -85,3 +85,36 @@ def test_observer_first_order_response_in_motion():
     late = times > t_on + 10.0 / K
     err = np.linalg.norm(F_hat[late] - F, axis=1) / np.linalg.norm(F)
     assert err.max() < 0.02               # O(dt) error of the rectangle-rule integral
+
+
+def test_observer_takes_the_models_joint_friction_out():
+    """A plant with joint friction (MuJoCo's damping b and frictionloss τ_c) and no external
+    force, coasting under gravity compensation: the observer on a model that knows b and τ_c
+    reads ~0; on the frictionless model it reads the friction, ≈ b v + τ_c sgn(v) per joint."""
+    model = load_robot_model(WAM)
+    b, tau_c = 0.4, 0.6
+    plant = Plant(ROOT / "robots/wam/scene.xml", model, joint_damping=b, joint_friction=tau_c)
+    q0 = model.keyframe("ready")
+    plant.reset(q0, np.array([0.5, -0.4, 0.6, 0.7, -0.8, 0.9, 0.6]))
+    names = model.joint_names
+    knowing = model.with_parameters({}, {n: (b, tau_c) for n in names})
+    observers = {"frictionless": MomentumObserver(model, 100.0),
+                 "knowing": MomentumObserver(knowing, 100.0)}
+    dt, tau = plant.timestep, np.zeros(7)
+    residual = {name: [] for name in observers}
+    moving = []
+    for _ in range(150):
+        q, v = plant.joint_state()
+        model.update(q, v)
+        for name, obs in observers.items():
+            residual[name].append(obs.update(q, v, tau, dt))
+        moving.append(np.abs(v) > 0.05)
+        tau = model.g.copy()
+        plant.apply_torques(tau)
+        plant.step()
+    late = slice(60, None)  # 10 observer time constants after the start
+    r_know = np.array(residual["knowing"])[late]
+    r_none = np.array(residual["frictionless"])[late]
+    mask = np.array(moving)[late]  # joints sliding (sgn(v) defined): where τ_c acts as modelled
+    assert np.abs(r_know[mask]).max() < 0.05 * tau_c
+    assert np.abs(r_none[mask]).min() > 0.5 * tau_c  # without it, friction reads as a force

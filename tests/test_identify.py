@@ -105,9 +105,9 @@ def test_identify_command_writes_what_a_scenario_loads(tmp_path):
 
 def test_bad_bodies_are_refused(wam, tmp_path):
     with pytest.raises(ModelError, match="no joint 'wam_j9'"):
-        wam.with_inertias({"wam_j9": (1.0, np.zeros(3), np.eye(3))})
+        wam.with_parameters({"wam_j9": (1.0, np.zeros(3), np.eye(3))})
     with pytest.raises(ModelError, match="triangle inequalities"):
-        wam.with_inertias({"wam_j2": (1.0, np.zeros(3), np.diag([1.0, 1.0, 3.0]))})
+        wam.with_parameters({"wam_j2": (1.0, np.zeros(3), np.diag([1.0, 1.0, 3.0]))})
     params = tmp_path / "bad.yaml"
     params.write_text("bodies:\n  j2: {mass: 1.0, com: [0, 0, 0],\n"
                       "       inertia: [1, 0, 1, 0, 0, 3]}\n")

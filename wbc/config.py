@@ -1263,22 +1263,26 @@ def _plant_names(plant: Plant, kind: str) -> list[str]:
 
 def _model_with_parameters(model: RobotModel, node: Node) -> RobotModel:
     """``controller.model_parameters: FILE`` (written by ``wbc identify``): the controller's
-    model with those bodies (`RobotModel.with_inertias`); the plant and the metrics keep theirs.
-    Per joint: ``mass`` [kg], ``com`` [m] and ``inertia`` [kg·m²] (xx, xy, yy, xz, yz, zz, about
-    the centre of mass) in the joint's frame; the friction entries are recorded, not used."""
+    model with those bodies and that joint friction (`RobotModel.with_parameters`); the plant
+    and the metrics keep theirs. Per joint: ``mass`` [kg], ``com`` [m] and ``inertia`` [kg·m²]
+    (xx, xy, yy, xz, yz, zz, about the centre of mass) in the joint's frame; optionally
+    ``viscous_friction`` [N·m·s/rad] and ``coulomb_friction`` [N·m] (the momentum observer
+    takes them out of the measured torques)."""
     doc = root(resolve_path(node)).mapping(MODEL_PARAMETER_KEYS, {"bodies"})
-    bodies = {}
+    bodies, friction = {}, {}
     for name, entry in doc.child("bodies").mapping().items():
         entry.mapping(BODY_KEYS, {"mass", "com", "inertia"})
         xx, xy, yy, xz, yz, zz = entry.child("inertia").vector(6)
         inertia = np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
         bodies[name] = (entry.child("mass").number(0.0, strict_min=True),
                         entry.child("com").vector(3), inertia)
+        friction[name] = tuple(entry.child(k).number(0.0) if entry.has(k) else 0.0
+                               for k in ("viscous_friction", "coulomb_friction"))
         try:
-            model.with_inertias({name: bodies[name]})
+            model.with_parameters({name: bodies[name]}, {name: friction[name]})
         except ModelError as exc:
             raise entry.error(str(exc)) from None
-    return model.with_inertias(bodies)
+    return model.with_parameters(bodies, friction)
 
 
 def _sensor_models(node: Node) -> dict[str, SensorModel]:

@@ -76,8 +76,9 @@ class MomentumObserver:
         """Advance to the sample (q, v), given the torques τ applied over the interval that
         just ended (nv, zeros on unactuated joints); returns r [N·m].
 
-        integral += (τ + Cᵀ v − g + r)|previous sample · dt (explicit Euler, τ held over the
-        interval), then r = K_O (M v − p0 − integral).
+        integral += (τ + Cᵀ v − g − τ_f(v) + r)|previous sample · dt (explicit Euler, τ held
+        over the interval; τ_f the model's joint friction, `RobotModel.friction_torque`, zero
+        unless identified), then r = K_O (M v − p0 − integral).
         """
         model, data = self.model.pin_model, self._data
         M = pin.crba(model, data, q)
@@ -91,5 +92,6 @@ class MomentumObserver:
         C = pin.computeCoriolisMatrix(model, data, q, v)
         g = pin.computeGeneralizedGravity(model, data, q)
         self.r = self.gain * (p - self.p0 - self.integral)
-        self._state_term = C.T @ v - g
+        # the joints' friction the model knows is taken out of the measured torque
+        self._state_term = C.T @ v - g - self.model.friction_torque(v)
         return self.r.copy()

@@ -44,7 +44,7 @@ was held for.
 
 The identified parameters are written as a YAML file (`write_parameters`) that a scenario's
 ``controller: {model_parameters: FILE}`` applies to the controller's model
-(`wbc.model.RobotModel.with_inertias`); the command is ``wbc identify``.
+(`wbc.model.RobotModel.with_parameters`); the command is ``wbc identify``.
 """
 
 from __future__ import annotations
@@ -341,12 +341,14 @@ def write_parameters(path: Path, model: RobotModel, result: Identified,
 
 
 def identified_model(model: RobotModel, result: Identified) -> RobotModel:
-    """The model with the fitted bodies (`RobotModel.with_inertias`)."""
-    bodies = {}
+    """The model with the fitted bodies and friction (`RobotModel.with_parameters`)."""
+    bodies, friction = {}, {}
     for j, pi in enumerate(result.parameters, start=1):
         inertia = pin.Inertia.FromDynamicParameters(pi)
-        bodies[model.pin_model.names[j]] = (inertia.mass, inertia.lever, inertia.inertia)
-    return model.with_inertias(bodies)
+        name = model.pin_model.names[j]
+        bodies[name] = (inertia.mass, inertia.lever, inertia.inertia)
+        friction[name] = (float(result.viscous[j - 1]), float(result.coulomb[j - 1]))
+    return model.with_parameters(bodies, friction)
 
 
 def cmd_identify(args: argparse.Namespace) -> int:

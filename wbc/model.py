@@ -106,6 +106,10 @@ class RobotModel:
         #: array): ``x[model.actuated_rows]`` equals ``x[model.actuated]`` without a gather
         self.actuated_rows: slice | np.ndarray = contiguous_slice(self.actuated)
         self.mass = float(sum(inertia.mass for inertia in pin_model.inertias))
+        #: the joints' friction the model knows, τ_f(v) = b ∘ v + τ_c ∘ sgn(v) (`friction_torque`;
+        #: n_v each, zero unless identified: `with_parameters`) [N·m·s/rad, N·m]
+        self.viscous_friction = np.zeros(self.nv)
+        self.coulomb_friction = np.zeros(self.nv)
         self._frame_ids = {f.name: i for i, f in enumerate(pin_model.frames)}
         self._frame_parents = {f.name: int(f.parentJoint) for f in pin_model.frames}
         # strictly lower triangle: Pinocchio fills only the upper triangle of M and M⁻¹
@@ -168,15 +172,25 @@ class RobotModel:
 
     def copy(self) -> RobotModel:
         """A second model of the same robot with its own Pinocchio data (e.g. for metrics)."""
-        return RobotModel(self.pin_model, self.actuators, list(self.sensors.values()),
-                          self.q_min, self.q_max, self.v_max, self.source, self.keyframes)
+        other = RobotModel(self.pin_model, self.actuators, list(self.sensors.values()),
+                           self.q_min, self.q_max, self.v_max, self.source, self.keyframes)
+        other.viscous_friction = self.viscous_friction.copy()
+        other.coulomb_friction = self.coulomb_friction.copy()
+        return other
 
-    def with_inertias(self, bodies: dict[str, tuple[float, np.ndarray, np.ndarray]]
-                      ) -> RobotModel:
+    def friction_torque(self, v: np.ndarray) -> np.ndarray:
+        """τ_f(v) = b ∘ v + τ_c ∘ sgn(v) [N·m]: the part of the joint torque the joints' friction
+        takes at velocity v (sgn(0) = 0: at rest dry friction holds any torque up to τ_c, which
+        the model cannot know)."""
+        return self.viscous_friction * v + self.coulomb_friction * np.sign(v)
+
+    def with_parameters(self, bodies: dict[str, tuple[float, np.ndarray, np.ndarray]],
+                        friction: dict[str, tuple[float, float]] | None = None) -> RobotModel:
         """A model of the same robot whose joints' bodies have other inertial parameters
         (e.g. identified ones, `wbc.identify`): joint name → (mass m [kg], centre of mass c [m],
-        rotational inertia about c, 3 × 3 [kg·m²]), in the joint's frame. The kinematics, the
-        armature and the limits are this model's; joints not named keep their bodies. Raises
+        rotational inertia about c, 3 × 3 [kg·m²]), in the joint's frame; and ``friction``,
+        joint name → (viscous b [N·m·s/rad], Coulomb τ_c [N·m]), both ≥ 0. The kinematics, the
+        armature and the limits are this model's; joints not named keep theirs. Raises
         `ModelError` for an unknown joint or a physically impossible body (m ≤ 0, an inertia
         with a negative principal moment or breaking the triangle inequalities; ~0 is allowed,
         a slender rod's smallest moment)."""
@@ -195,8 +209,20 @@ class RobotModel:
                                  f"inequalities, got mass {mass!r}, inertia eigenvalues {eig}")
             pin_model.inertias[pin_model.getJointId(name)] = pin.Inertia(
                 float(mass), np.asarray(com, dtype=float), I)
-        return RobotModel(pin_model, self.actuators, list(self.sensors.values()),
-                          self.q_min, self.q_max, self.v_max, self.source, self.keyframes)
+        other = RobotModel(pin_model, self.actuators, list(self.sensors.values()),
+                           self.q_min, self.q_max, self.v_max, self.source, self.keyframes)
+        other.viscous_friction = self.viscous_friction.copy()
+        other.coulomb_friction = self.coulomb_friction.copy()
+        for name, (viscous, coulomb) in (friction or {}).items():
+            if name not in other.joint_names:
+                raise ModelError(f"no joint {name!r} in the model; it has: "
+                                 f"{', '.join(other.joint_names)}")
+            if not (viscous >= 0 and coulomb >= 0 and np.isfinite(viscous + coulomb)):
+                raise ModelError(f"joint {name!r}: friction b, τ_c must be finite and >= 0, "
+                                 f"got {viscous!r}, {coulomb!r}")
+            j = other.pin_model.joints[other.pin_model.getJointId(name)].idx_v
+            other.viscous_friction[j], other.coulomb_friction[j] = viscous, coulomb
+        return other
 
     # ---------------------------------------------------------------- per-step update
     def update(self, q: np.ndarray, v: np.ndarray) -> None:

@@ -559,7 +559,8 @@ def _register_force_task() -> None:
                                        task.ramp_time)
         observer = task._observer
         if observer is not None:
-            kernel.set_force_observer(index, observer.gain)
+            kernel.set_force_observer(index, observer.gain, observer.model.viscous_friction,
+                                      observer.model.coulomb_friction)
         views = kernel.force_views(index)
         state = [(name, views[name]) for name in FORCE_STATE]
         reference, reading = views["reference"], views["reading"]

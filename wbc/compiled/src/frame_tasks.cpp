@@ -183,6 +183,9 @@ void ForceTask::observe(StepContext& ctx, const FrameSlot& f) {
   s.obs_r = observer_gain.cwiseProduct(p_ - s.obs_p0 - s.obs_integral);
   s.obs_state_term.noalias() = C.transpose() * ctx.v;
   s.obs_state_term -= g;
+  if (friction_known)  // the model's joint friction, out of the measured torque
+    s.obs_state_term -= viscous_friction.cwiseProduct(ctx.v) +
+                        coulomb_friction.cwiseProduct(Vec(ctx.v.array().sign()));
   Eigen::Matrix<double, 6, 6> JJt = f.J * f.J.transpose();
   JJt.diagonal().array() += 1e-6;  // λ² (wrench_from_joint_torque's damping 1e-3)
   JR_.noalias() = f.J * s.obs_r;

@@ -405,13 +405,18 @@ void Kernel::set_force_sensor(int task, int site_slot, bool torque_sensor, doubl
   t.tool_com = tool_com;
 }
 
-void Kernel::set_force_observer(int task, const Vec& gain) {
+void Kernel::set_force_observer(int task, const Vec& gain, const Vec& viscous,
+                                const Vec& coulomb) {
   auto& t = task_as<ForceTask>(task);
   const int nv = robot_.model.nv;
-  if (gain.size() != nv)
-    throw std::invalid_argument("observer gain: expected " + std::to_string(nv) + " values");
+  if (gain.size() != nv || viscous.size() != nv || coulomb.size() != nv)
+    throw std::invalid_argument("observer gain and friction: expected " + std::to_string(nv) +
+                                " values each");
   t.observer = true;
   t.observer_gain = gain;
+  t.viscous_friction = viscous;
+  t.coulomb_friction = coulomb;
+  t.friction_known = (viscous.array() != 0.0).any() || (coulomb.array() != 0.0).any();
   t.joint_torques = Vec::Zero(nv);
   for (Vec* x : {&t.state.obs_integral, &t.state.obs_r, &t.state.obs_p0,
                  &t.state.obs_state_term})

@@ -176,8 +176,9 @@ class Kernel {
   void set_force_sensor(int task, int site_slot, bool torque_sensor, double tool_mass,
                         const Vec3& tool_com);
 
-  // feedback: observer, gain K_O per joint (the state views come with force_views)
-  void set_force_observer(int task, const Vec& gain);
+  // feedback: observer, gain K_O per joint and the model's joint friction b, τ_c
+  // (RobotModel.friction_torque; the state views come with force_views)
+  void set_force_observer(int task, const Vec& gain, const Vec& viscous, const Vec& coulomb);
 
   void set_force_switching(int task, double contact_threshold, double release_threshold,
                            double ramp_time);

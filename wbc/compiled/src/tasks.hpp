@@ -137,6 +137,9 @@ struct ForceTask : FrameTask {
   // feedback: observer (wbc.estimation.MomentumObserver on the joint torque readings)
   bool observer = false;
   Vec observer_gain;  // K_O [1/s] per joint
+  // the model's joint friction τ_f = b ∘ v + τ_c ∘ sgn(v) (RobotModel.friction_torque), nv each
+  bool friction_known = false;
+  Vec viscous_friction, coulomb_friction;
   Vec joint_torques;  // τ measured over the last period (nv, 0 on unactuated rows), from Python
   dynamics::DataPtr observer_data;  // the observer's own Data, as in Python
   Vec p_, JR_;
