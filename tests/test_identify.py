@@ -117,3 +117,11 @@ def test_bad_bodies_are_refused(wam, tmp_path):
     params.write_text("bodies:\n  j2: {mass: 1.0, com: [0, 0, 0], inertia: [1, 0, 1]}\n")
     with pytest.raises(ConfigError, match=r"bodies\.j2\.inertia: found"):
         load_scenario(TWO_LINK, settings=[f"controller.model_parameters={params}"])
+
+
+def test_identify_refuses_a_floating_base_by_name():
+    path = ROOT / "scenarios" / "biped_stand.yaml"
+    proc = subprocess.run([sys.executable, "-m", "wbc.cli", "identify", str(path)],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr
+    assert f"{path}: robot: wbc identify needs a fixed-base robot" in proc.stderr, proc.stderr

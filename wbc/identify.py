@@ -360,6 +360,9 @@ def cmd_identify(args: argparse.Namespace) -> int:
     start = time.perf_counter()
     scenario = load_scenario(Path(args.scenario), args.variant, settings=args.set or [])
     model, plant = scenario.model, scenario.plant
+    if model.nq != model.nv or model.unactuated.size:
+        raise ConfigError(args.scenario, None, "robot", "wbc identify needs a fixed-base robot "
+                          "whose every joint is actuated, with one coordinate each (an arm)")
     plant.disturbances = []  # the excitation alone: no pushes
     motion, cond = excitation(model, period=args.period, candidates=args.candidates,
                               seed=args.seed)
