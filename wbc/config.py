@@ -1269,8 +1269,9 @@ def _model_with_parameters(model: RobotModel, node: Node) -> RobotModel:
     ``viscous_friction`` [N·m·s/rad] and ``coulomb_friction`` [N·m] (the momentum observer
     takes them out of the measured torques)."""
     doc = root(resolve_path(node)).mapping(MODEL_PARAMETER_KEYS, {"bodies"})
+    entries = doc.child("bodies").mapping().items()
     bodies, friction = {}, {}
-    for name, entry in doc.child("bodies").mapping().items():
+    for name, entry in entries:
         entry.mapping(BODY_KEYS, {"mass", "com", "inertia"})
         xx, xy, yy, xz, yz, zz = entry.child("inertia").vector(6)
         inertia = np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
@@ -1278,11 +1279,11 @@ def _model_with_parameters(model: RobotModel, node: Node) -> RobotModel:
                         entry.child("com").vector(3), inertia)
         friction[name] = tuple(entry.child(k).number(0.0) if entry.has(k) else 0.0
                                for k in ("viscous_friction", "coulomb_friction"))
-        try:
-            model.with_parameters({name: bodies[name]}, {name: friction[name]})
-        except ModelError as exc:
-            raise entry.error(str(exc)) from None
-    return model.with_parameters(bodies, friction)
+    try:
+        return model.with_parameters(bodies, friction)
+    except ModelError as exc:  # it names the joint: point at that body's entry
+        named = [entry for name, entry in entries if f"joint {name!r}" in str(exc)]
+        raise (named[0] if named else doc.child("bodies")).error(str(exc)) from None
 
 
 def _sensor_models(node: Node) -> dict[str, SensorModel]:

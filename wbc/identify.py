@@ -58,6 +58,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 import yaml
+from scipy.linalg import qr
 from scipy.optimize import least_squares
 
 from wbc.config import ConfigError, load_scenario
@@ -91,10 +92,12 @@ class Excitation:
         return q, v, acc
 
 
-def regressor(model: RobotModel, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> np.ndarray:
-    """Y(q, v, a) (n_v × 10 n_bodies): τ − I_a a = Y π for the model's π (module doc)."""
-    return pin.computeJointTorqueRegressor(model.pin_model, model.pin_model.createData(),
-                                           q, v, a).copy()
+def stacked_regressor(model: RobotModel, samples) -> np.ndarray:
+    """Y(q, v, a) (n_v × 10 n_bodies, τ − I_a a = Y π for the model's π; module doc) of each
+    sample (q, v, a), stacked."""
+    data = model.pin_model.createData()
+    return np.vstack([pin.computeJointTorqueRegressor(model.pin_model, data, q, v, a).copy()
+                      for q, v, a in samples])
 
 
 def nominal_parameters(model: RobotModel) -> np.ndarray:
@@ -108,18 +111,12 @@ def _base_condition(Y: np.ndarray) -> tuple[float, int]:
     norms = np.linalg.norm(Y, axis=0)
     keep = norms > 1e-9 * max(norms.max(), 1e-300)
     Ys = Y[:, keep] / norms[keep]
-    _, r, perm = _pivoted_qr(Ys)
+    _, r, perm = qr(Ys, mode="economic", pivoting=True)
     diag = np.abs(np.diag(r))
     rank = int(np.sum(diag > 1e-8 * diag[0]))
     base = Ys[:, perm[:rank]]
     s = np.linalg.svd(base, compute_uv=False)
     return float(s[0] / s[-1]), rank
-
-
-def _pivoted_qr(A: np.ndarray):
-    from scipy.linalg import qr
-
-    return qr(A, mode="economic", pivoting=True)
 
 
 def excitation(model: RobotModel, period: float = 10.0, harmonics: int = 5,
@@ -133,8 +130,8 @@ def excitation(model: RobotModel, period: float = 10.0, harmonics: int = 5,
     rng = np.random.default_rng(seed)
     lo, hi = model.q_min + margin, model.q_max - margin
     bounded = np.isfinite(lo) & np.isfinite(hi)
-    middle = np.where(bounded, 0.5 * (np.where(bounded, lo, 0.0) + np.where(bounded, hi, 0.0)),
-                      model.neutral())
+    middle = model.neutral().copy()
+    middle[bounded] = 0.5 * (lo[bounded] + hi[bounded])
     q0 = middle if center is None else np.clip(np.asarray(center, float), lo, hi)
     reach = np.where(bounded, np.minimum(q0 - lo, hi - q0), UNBOUNDED_REACH)
     v_cap = 0.6 * np.where(np.isfinite(model.v_max), model.v_max, 2.0)
@@ -150,7 +147,7 @@ def excitation(model: RobotModel, period: float = 10.0, harmonics: int = 5,
         dv = np.max(np.abs(traj[:, n:2 * n]), axis=0)
         scale = np.minimum(reach / np.maximum(dq, 1e-12), v_cap / np.maximum(dv, 1e-12))
         trial = Excitation(q0, a * scale[:, None], b * scale[:, None], period)
-        Y = np.vstack([regressor(model, *trial.sample(t)) for t in times])
+        Y = stacked_regressor(model, (trial.sample(t) for t in times))
         cond, _ = _base_condition(Y)
         if cond < best_cond:
             best, best_cond = trial, cond
@@ -238,7 +235,7 @@ def fit(model: RobotModel, rec: Recording, v_min: float = 0.1, prior: float = 1e
     ``every``-th sample."""
     n, bodies = model.nv, model.pin_model.njoints - 1
     index = np.arange(0, len(rec.t), every)
-    Y = np.vstack([regressor(model, rec.q[k], rec.v[k], rec.a[k]) for k in index])
+    Y = stacked_regressor(model, ((rec.q[k], rec.v[k], rec.a[k]) for k in index))
     armature = np.asarray(model.pin_model.armature, float)
     target = np.concatenate([rec.tau[k] - armature * rec.a[k] for k in index])
     v = np.concatenate([rec.v[k] for k in index])

@@ -69,13 +69,12 @@ def centre_of_pressure(fn: np.ndarray, x: np.ndarray, touch: np.ndarray
 
     fn, x, touch: (steps, sites) normal forces [N], site positions along x [m], touch flags."""
     touch = np.asarray(touch, dtype=bool)
+    none = ~touch.any(axis=1)
     f = np.where(touch, fn, 0.0)
-    total = f.sum(axis=1)
     with np.errstate(invalid="ignore", divide="ignore"):
-        cop = np.where(touch.any(axis=1), (f * x).sum(axis=1) / total, np.nan)
+        cop = np.where(none, np.nan, (f * x).sum(axis=1) / f.sum(axis=1))
     low = np.where(touch, x, np.inf).min(axis=1, initial=np.inf)
     high = np.where(touch, x, -np.inf).max(axis=1, initial=-np.inf)
-    none = ~touch.any(axis=1)
     low[none], high[none] = np.nan, np.nan
     return cop, low, high
 

@@ -275,8 +275,8 @@ def build(output: Path, include_dirs: list[str], library_dir: str, build_dir: Pa
     flags = compile_flags(compiler, native) + [f"-I{d}" for d in include_dirs]
     build_dir.mkdir(parents=True, exist_ok=True)
     sources = kernel_sources()
-    jobs = build_jobs(compiler.family)
     available = available_memory()
+    jobs = build_jobs(compiler.family, available=available)
     memory = f", {available / 1e9:.1f} GB of memory available" if available else ""
     log(f"[wbc] building the kernel with {compiler.describe()} ({compiler.family}; "
         f"{'native' if native else 'portable'} instruction set; {len(sources)} units, "
