@@ -6,8 +6,8 @@ description: >
   The wall's face is a compliant low-friction pad (robots/wam/scene_wall.xml: mu = 0.1, ~3.5e3 N/m
   here, 2.85 mm at 10 N): with MuJoCo's default contact and mu = 0.5 the sliding contact lifts off
   (MuJoCo's convex friction model pushes sliding surfaces apart) and the 10 N push chatters:
-  on robots/wam/scene_wall_stiff.xml (that wall, elliptic cones) 5.50 N RMS, contact open on
-  985 steps, with every MuJoCo remedy tried; a bare slider with no controller chatters there
+  on robots/wam/scene_wall_stiff.xml (that wall, elliptic cones) 4.61 N RMS, contact open on
+  364 steps (t >= 1.5 s), with every MuJoCo remedy tried; a bare slider with no controller chatters there
   too (benchmarks/sliding_contact.py). This pad is the softened setting, named for what it is.
 robot: robots/wam/wam.xml
 scene: robots/wam/scene_wall.xml

@@ -8,11 +8,11 @@
        the plant alone: benchmarks/sliding_contact.py, a 3 kg slider pressed with 10 N):
        - elliptic cones (below): kept, pyramidal ones chatter more (6.0 against 5.4 N RMS on
          the slider at 0.05 m/s);
-       - impratio 10: no better (5.6 N on the slider; 5.53 N RMS closed loop, 994 lost steps);
-       - the noslip solver (noslip_iterations 10 or 50): no change (5.50 N, 984 lost steps);
+       - impratio 10: no better (5.6 N on the slider; 4.68 N RMS closed loop, 373 lost steps);
+       - the noslip solver (noslip_iterations 10 or 50): no change (4.60 N, 363 lost steps);
        - a timestep of 0.25 ms, or the Newton solver at tolerance 1e-12: no change on the slider.
-       Closed loop on this wall: 5.50 N RMS force error at 10 N and contact open on 985 steps
-       (2026-12-22), against the goal of 0.5 N and none. The slider alone, with no controller,
+       Closed loop on this wall: 4.61 N RMS force error at 10 N and contact open on 364 steps
+       over t >= 1.5 s as the scenario judges it (2026-12-22), against the goal of 0.5 N and none. The slider alone, with no controller,
        opens the contact on 22 % of its steps at 0.05 m/s and 80 % at 0.375 m/s (the push's
        peak sliding speed): the artefact is the simulator's. -->
   <include file="wam.xml"/>
