@@ -32,7 +32,7 @@ sources' digest from it to refuse a kernel built from other sources.
   ten units, 184 s, 290 s and 1.7 GB (2026-12-17). The eleven of today, started in the order
   of `LONGEST_FIRST`: 127 s wall, 251 s CPU, 1.95 GiB summed peak (1.05 GB the largest unit),
   against 150 s started largest file first, in the same hour (2026-12-22); on a 2-core Intel
-  Xeon @ 2.60GHz the same build took 70 s wall, 133 s CPU, 1998 MiB summed peak. GCC's default
+  Xeon @ 2.60GHz the same build took 73 s wall, 136 s CPU, 1968 MiB summed peak. GCC's default
   garbage collector: collecting at 10 % heap growth (the earlier ``--param=ggc-min-expand=10``)
   cost qp.cpp 41 % more CPU for 17 % less memory (80.5 against 57.1 s, 1.31 against 1.57 GB).
 - **ccache**, when it is on PATH and ``WBC_CCACHE`` is not ``0``, caches the objects of a
