@@ -41,3 +41,72 @@ variants:
       tool.position_max_mm: {max: 10.0, after_s: 1.0}
       # the goal of the issue "Tracking when limits bind" (it was 5° with PD alone: 3.1°)
       tool.orientation_rms_deg: {max: 1.0, after_s: 1.0}
+  # ------------------------------------------------------------- unknown payloads, estimated
+  # An unknown 2 kg payload on wam_tool (beyond the wrist F/T sensor), in the plant only; the
+  # controller estimates it online (controller.payload_estimation, wbc/payload.py) and carries
+  # the estimate in its model (and the kernel's). Truth for the payload metric: the plant's
+  # bodies beyond ft_site less the model's tool. Thresholds: the issue's goals (0.5 mm, 0.5 deg
+  # RMS; mass 2 %, centre of mass 5 mm) once converged, judged from t = 1 s.
+  payload_2kg_ft:
+    # on the tool axis, 5 cm beyond the flange; the F/T sensor reads as an ATI Gamma SI-65-5
+    # (wbc/sensor_model.py)
+    plant:
+      payload: {body: wam_tool, mass: 2.0, offset: [0.0, 0.0, 0.05]}
+      sensors:
+        ft_force: {preset: ati_gamma_si_65_5_force}
+        ft_torque: {preset: ati_gamma_si_65_5_torque}
+    controller:
+      payload_estimation: {frame: ft_site, source: ft, force_sensor: ft_force,
+                           torque_sensor: ft_torque}
+    metrics: [{type: payload_estimation, name: payload}]
+    expect:
+      payload.mass_rel_error_max: {max: 0.02, after_s: 1.0}
+      payload.com_error_max_mm: {max: 5.0, after_s: 1.0}
+  payload_2kg_off_axis_ft:
+    # 5 cm off the tool axis (and 5 cm beyond the flange)
+    plant:
+      payload: {body: wam_tool, mass: 2.0, offset: [0.05, 0.0, 0.05]}
+      sensors:
+        ft_force: {preset: ati_gamma_si_65_5_force}
+        ft_torque: {preset: ati_gamma_si_65_5_torque}
+    controller:
+      payload_estimation: {frame: ft_site, source: ft, force_sensor: ft_force,
+                           torque_sensor: ft_torque}
+    metrics: [{type: payload_estimation, name: payload}]
+    expect:
+      payload.mass_rel_error_max: {max: 0.02, after_s: 1.0}
+      payload.com_error_max_mm: {max: 5.0, after_s: 1.0}
+  payload_2kg_joint_torques:
+    # on the tool axis, estimated from the joint torque sensors (noise 0.02 N m each) through a
+    # momentum observer on the model without the payload
+    plant:
+      payload: {body: wam_tool, mass: 2.0, offset: [0.0, 0.0, 0.05]}
+      sensors: {tau_wam_j1: {noise: 0.02}, tau_wam_j2: {noise: 0.02}, tau_wam_j3: {noise: 0.02},
+                tau_wam_j4: {noise: 0.02}, tau_wam_j5: {noise: 0.02}, tau_wam_j6: {noise: 0.02},
+                tau_wam_j7: {noise: 0.02}}
+    controller:
+      payload_estimation: {frame: ft_site, source: joint_torques, noise: 0.02}
+    metrics: [{type: payload_estimation, name: payload}]
+    expect:
+      payload.mass_rel_error_max: {max: 0.02, after_s: 1.0}
+      payload.com_error_max_mm: {max: 5.0, after_s: 1.0}
+  payload_2kg_off_axis_joint_torques:
+    plant:
+      payload: {body: wam_tool, mass: 2.0, offset: [0.05, 0.0, 0.05]}
+      sensors: {tau_wam_j1: {noise: 0.02}, tau_wam_j2: {noise: 0.02}, tau_wam_j3: {noise: 0.02},
+                tau_wam_j4: {noise: 0.02}, tau_wam_j5: {noise: 0.02}, tau_wam_j6: {noise: 0.02},
+                tau_wam_j7: {noise: 0.02}}
+    controller:
+      payload_estimation: {frame: ft_site, source: joint_torques, noise: 0.02}
+    metrics: [{type: payload_estimation, name: payload}]
+    expect:
+      payload.mass_rel_error_max: {max: 0.02, after_s: 1.0}
+      payload.com_error_max_mm: {max: 5.0, after_s: 1.0}
+  payload_2kg_off_axis_identified:
+    # the same payload identified beforehand from the F/T sensor during a 5 s motion of the
+    # wrist (robots/wam/identified_payload_2kg_off_axis.yaml: wbc identify scenarios/wam_circle.yaml
+    # --variant payload_2kg_off_axis_ft --payload ft_site --out …; mass 0.00 %, centre of mass
+    # 0.01 mm off) and loaded as the controller's model parameters: no estimation while running
+    plant:
+      payload: {body: wam_tool, mass: 2.0, offset: [0.05, 0.0, 0.05]}
+    controller: {model_parameters: robots/wam/identified_payload_2kg_off_axis.yaml}

@@ -44,6 +44,7 @@ from wbc.formulations import (
 )
 from wbc.mjcf import load_robot_model
 from wbc.model import ModelError, RobotModel
+from wbc.payload import IDENTIFIED, PayloadBody, PayloadError, PayloadEstimator
 from wbc.qp import available_solvers
 from wbc.resources import data_root
 from wbc.scenario import METRIC_TYPES, Expectation, MetricProvider, Scenario
@@ -776,10 +777,15 @@ SCENARIO_KEYS = {
 REGRESSION_KEYS = {"duration"}
 CONTROLLER_KEYS = {"formulation", "solver", "rate_hz", "metric", "safe_damping", "osc_damping",
                    "safe_mode_after", "singularity_threshold", "singularity_damping", "backend",
-                   "model_parameters"}
+                   "model_parameters", "payload_estimation"}
+PAYLOAD_ESTIMATION_KEYS = {"frame", "source", "force_sensor", "torque_sensor",
+                           "joint_torque_sensors", "observer_gain", "bandwidth_hz", "memory_s",
+                           "noise", "delay_steps", "apply_time_s"}
 MODEL_PARAMETER_KEYS = {"description", "bodies", "scenario", "variant", "settings", "duration_s",
                         "condition_number", "residual_rms_Nm", "gravity_rel_error_max",
-                        "mass_matrix_rel_error_max"}
+                        "mass_matrix_rel_error_max", "payloads", "mass_rel_error",
+                        "com_error_mm"}
+PAYLOAD_KEYS = {"mass", "com", "inertia"}
 BODY_KEYS = {"mass", "com", "inertia", "viscous_friction", "coulomb_friction"}
 PLANT_KEYS = {"payload", "mass_scale", "timestep", "noise", "delay_steps", "joint_damping",
               "joint_friction", "sensors"}
@@ -1109,10 +1115,15 @@ def _build_scenario(doc: Node, name: str, quick: bool = False,
     controller_model = model
     if ctrl is not None and ctrl.has("model_parameters"):
         controller_model = _model_with_parameters(model, ctrl.child("model_parameters"))
+    payload_estimator = None
+    if ctrl is not None and ctrl.has("payload_estimation"):
+        payload_estimator = _payload_estimator(ctrl.child("payload_estimation"),
+                                               controller_model, dt)
     try:
         form = make_formulation(formulation, solver, metric, osc_damping, singularity)
         controller = Controller(controller_model, tasks, form, dt=dt, safe_damping=safe_damping,
-                                safe_mode_after=safe_mode_after, backend=backend)
+                                safe_mode_after=safe_mode_after, backend=backend,
+                                payload_estimator=payload_estimator)
         controller.initialize(q0)
     except NotCompilableError as exc:
         raise ctrl.child("backend").error(str(exc)) from None
@@ -1263,13 +1274,18 @@ def _plant_names(plant: Plant, kind: str) -> list[str]:
 
 def _model_with_parameters(model: RobotModel, node: Node) -> RobotModel:
     """``controller.model_parameters: FILE`` (written by ``wbc identify``): the controller's
-    model with those bodies and that joint friction (`RobotModel.with_parameters`); the plant
-    and the metrics keep theirs. Per joint: ``mass`` [kg], ``com`` [m] and ``inertia`` [kg·m²]
-    (xx, xy, yy, xz, yz, zz, about the centre of mass) in the joint's frame; optionally
-    ``viscous_friction`` [N·m·s/rad] and ``coulomb_friction`` [N·m] (the momentum observer
-    takes them out of the measured torques)."""
-    doc = root(resolve_path(node)).mapping(MODEL_PARAMETER_KEYS, {"bodies"})
-    entries = doc.child("bodies").mapping().items()
+    model with those bodies and that joint friction (`RobotModel.with_parameters`) and those
+    payloads (`RobotModel.set_payload`); the plant and the metrics keep theirs. Per joint
+    (``bodies``): ``mass`` [kg], ``com`` [m] and ``inertia`` [kg·m²] (xx, xy, yy, xz, yz, zz,
+    about the centre of mass) in the joint's frame; optionally ``viscous_friction``
+    [N·m·s/rad] and ``coulomb_friction`` [N·m] (the momentum observer takes them out of the
+    measured torques). Per frame (``payloads``, ``wbc identify --payload``): the same three
+    keys in the frame's axes."""
+    doc = root(resolve_path(node)).mapping(MODEL_PARAMETER_KEYS)
+    if not (doc.has("bodies") or doc.has("payloads")):
+        raise doc.error("expected 'bodies' (wbc identify) and/or 'payloads' (wbc identify "
+                        "--payload)")
+    entries = doc.child("bodies").mapping().items() if doc.has("bodies") else []
     bodies, friction = {}, {}
     for name, entry in entries:
         entry.mapping(BODY_KEYS, {"mass", "com", "inertia"})
@@ -1280,10 +1296,59 @@ def _model_with_parameters(model: RobotModel, node: Node) -> RobotModel:
         friction[name] = tuple(entry.child(k).number(0.0) if entry.has(k) else 0.0
                                for k in ("viscous_friction", "coulomb_friction"))
     try:
-        return model.with_parameters(bodies, friction)
+        identified = model.with_parameters(bodies, friction) if bodies else \
+            model.copy(own_parameters=True)
     except ModelError as exc:  # it names the joint: point at that body's entry
         named = [entry for name, entry in entries if f"joint {name!r}" in str(exc)]
         raise (named[0] if named else doc.child("bodies")).error(str(exc)) from None
+    for frame, entry in (doc.child("payloads").mapping().items() if doc.has("payloads")
+                         else []):
+        entry.mapping(PAYLOAD_KEYS, PAYLOAD_KEYS)
+        if not identified.has_frame(frame):
+            raise entry.error(f"no frame {frame!r} in the robot"
+                              f"{did_you_mean(frame, identified.frame_names())}")
+        xx, xy, yy, xz, yz, zz = entry.child("inertia").vector(6)
+        body = PayloadBody(entry.child("mass").number(0.0, strict_min=True),
+                           entry.child("com").vector(3),
+                           np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]]))
+        if not body.is_physical():
+            raise entry.child("inertia").error(
+                "a rotational inertia about the centre of mass that is positive semidefinite "
+                "and meets the triangle inequalities")
+        identified.set_payload(frame, body.inertia_about_origin(), IDENTIFIED)
+    return identified
+
+
+def _payload_estimator(node: Node, model: RobotModel, dt: float) -> PayloadEstimator:
+    """``controller.payload_estimation``: the keys of `wbc.payload.PayloadEstimator` (``frame``
+    required; ``memory_s: null`` keeps every sample)."""
+    node.mapping(PAYLOAD_ESTIMATION_KEYS, {"frame"})
+    options: dict[str, Any] = {}
+    for key in ("frame", "source", "force_sensor", "torque_sensor"):
+        if node.has(key):
+            options[key] = node.child(key).string()
+    if node.has("joint_torque_sensors"):
+        options["joint_torque_sensors"] = [n.string() for n in
+                                           node.child("joint_torque_sensors").sequence()]
+    for key in ("observer_gain", "bandwidth_hz", "apply_time_s"):
+        if node.has(key):
+            options[key] = node.child(key).number(0.0, strict_min=True)
+    if node.has("memory_s"):
+        memory = node.child("memory_s")
+        options["memory_s"] = None if memory.value is None else memory.number(0.0,
+                                                                               strict_min=True)
+    if node.has("noise"):
+        options["noise"] = tuple(np.ravel(_number_or_vector(node.child("noise"))))
+    if node.has("delay_steps"):
+        options["delay_steps"] = node.child("delay_steps").integer(0)
+    try:
+        return PayloadEstimator(model, dt=dt, **options)
+    except PayloadError as exc:
+        message = str(exc)
+        key = message.partition(":")[0]
+        if key in PAYLOAD_ESTIMATION_KEYS and node.has(key):
+            raise node.child(key).error(message.partition(": ")[2]) from None
+        raise node.error(message) from None
 
 
 def _sensor_models(node: Node) -> dict[str, SensorModel]:

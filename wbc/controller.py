@@ -55,6 +55,7 @@ from wbc.constraints import base_dynamics
 from wbc.formulations.base import Formulation, Solution, StackTerms
 from wbc.model import RobotModel
 from wbc.monitor import MonitorSettings, SensorMonitor
+from wbc.payload import ESTIMATED, PayloadEstimator
 from wbc.tasks.base import Contact, LinearTerm, Task, TaskContext, VariableLayout, all_finite
 
 log = logging.getLogger("wbc.controller")
@@ -67,7 +68,6 @@ BACKENDS = ("auto", "compiled", "python")
 #: the kinds of fallback a step can take (module docstring), the keys of `Controller.fallbacks`
 FALLBACKS = ("handed_over", "pinned_retry", "solver_retry", "solver_fallback", "partial", "safe",
              "safe_mode_steps")
-
 
 @dataclass
 class ControlOutput:
@@ -91,7 +91,8 @@ class Controller:
     def __init__(self, model: RobotModel, tasks: list[Task], formulation: Formulation,
                  dt: float = 1e-3, safe_damping: float | np.ndarray = 1.0,
                  safe_mode_after: int | None = 200, backend: str = "auto",
-                 monitor: bool | MonitorSettings = False) -> None:
+                 monitor: bool | MonitorSettings = False,
+                 payload_estimator: PayloadEstimator | None = None) -> None:
         if backend not in BACKENDS:
             raise ValueError(f"backend must be one of {', '.join(BACKENDS)}, got {backend!r}")
         names = [t.name for t in tasks]
@@ -133,6 +134,11 @@ class Controller:
         self._step_fallbacks: list[str] = []  # those of the step in progress
         self.monitor: SensorMonitor | None = None
         self._late_streak = 0
+        #: the online payload estimate fed to the model at every step (`wbc.payload`), or None
+        self.payload_estimator = payload_estimator
+        if payload_estimator is not None and payload_estimator.dt != self.dt:
+            raise ValueError(f"payload estimator: its period {payload_estimator.dt:g} s is not "
+                             f"the controller's {self.dt:g} s")
         if monitor:
             self.enable_monitor(monitor if isinstance(monitor, MonitorSettings) else None)
 
@@ -170,6 +176,9 @@ class Controller:
         self._late_streak = 0
         if self.monitor is not None:
             self.monitor.reset(q0)
+        if self.payload_estimator is not None:
+            self.payload_estimator.reset()
+            self.model.set_payload(self.payload_estimator.frame, None, ESTIMATED)
         self.model.update(q0, np.zeros(self.model.nv))
         self.compiled, self.not_compiled = None, None
         if self.backend != "python":
@@ -199,6 +208,8 @@ class Controller:
             names += [s for s in getattr(task, "sensors", ()) if s not in names]
         if self.monitor is not None:
             names += [s for s in self.monitor.sensors if s not in names]
+        if self.payload_estimator is not None:
+            names += [s for s in self.payload_estimator.sensors if s not in names]
         return names
 
     def step(self, t: float, q: np.ndarray, v: np.ndarray,
@@ -261,6 +272,8 @@ class Controller:
                 self._last_finite = (np.asarray(q, float).copy(), np.asarray(v, float).copy())
             return self._safe(t_start, f"safe mode (latched after {self.safe_mode_after} "
                                        "consecutive failures; call reset_safe_mode())")
+        if self.payload_estimator is not None and all_finite(q) and all_finite(v):
+            self._estimate_payload(q, v, sensors or {})
         if self.compiled is not None:
             out = self._step_compiled(t_start, t, q, v, sensors)
             if out is not None:
@@ -334,6 +347,15 @@ class Controller:
         return ControlOutput(tau, True, "solved", None, compiled.levels, solution,
                              {"model": t_model, "tasks": t_tasks, "solve": t_solve,
                               "total": (time.perf_counter() - t_start) * 1e6})
+
+    def _estimate_payload(self, q: np.ndarray, v: np.ndarray,
+                          sensors: dict[str, np.ndarray]) -> None:
+        """Advance the payload estimate by this sample and carry it in the model (and the
+        kernel's) from this step on."""
+        estimator = self.payload_estimator
+        joint = self.model.set_payload(estimator.frame, estimator.step(q, v, sensors), ESTIMATED)
+        if self.compiled is not None:
+            self.compiled.inertia_changed(joint)
 
     def _hand_over(self, cause: str) -> None:
         """Count a step the kernel gives to the Python path, by cause, and give the Python

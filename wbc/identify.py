@@ -52,7 +52,8 @@ from __future__ import annotations
 import argparse
 import math
 import time
-from dataclasses import dataclass
+from collections.abc import Callable
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -61,12 +62,20 @@ import yaml
 from scipy.linalg import qr
 from scipy.optimize import least_squares
 
-from wbc.config import ConfigError, load_scenario
+from wbc.config import ConfigError, did_you_mean, load_scenario
+from wbc.metrics_force import PayloadTruth
 from wbc.model import RobotModel
+from wbc.payload import SOURCES, PayloadBody, PayloadError, PayloadEstimator, wrench_regressor
 from wbc.sim import Plant
 
 #: the excitation's amplitude [rad] on a joint without a range (a continuous joint)
 UNBOUNDED_REACH = 1.0
+
+#: the joints a payload identification moves (the wrist's three, the last of the chain), the
+#: period of its excitation and the recording [s]: a short motion
+PAYLOAD_JOINTS = 3
+PAYLOAD_PERIOD = 5.0
+PAYLOAD_DURATION = 5.0
 
 #: parameter scales of W in the prior: m [kg], m c [kg·m], I [kg·m²]
 PARAMETER_SCALE = np.array([1.0, 0.1, 0.1, 0.1, 0.01, 0.01, 0.01, 0.01, 0.01, 0.01])
@@ -121,10 +130,14 @@ def _base_condition(Y: np.ndarray) -> tuple[float, int]:
 
 def excitation(model: RobotModel, period: float = 10.0, harmonics: int = 5,
                candidates: int = 20, margin: float = 0.15, samples: int = 200,
-               seed: int = 0, center: np.ndarray | None = None) -> tuple[Excitation, float]:
-    """The best of ``candidates`` random Fourier excitations (module doc) and its base
-    regressor's condition number. Each joint stays ``margin`` [rad] inside its range and
-    below 60 % of its velocity limit."""
+               seed: int = 0, center: np.ndarray | None = None,
+               moving: np.ndarray | None = None,
+               condition: Callable[[Excitation, np.ndarray], float] | None = None,
+               ) -> tuple[Excitation, float]:
+    """The best of ``candidates`` random Fourier excitations (module doc) and its condition
+    number: by default its base regressor's, else ``condition(motion, times)``. Each joint
+    stays ``margin`` [rad] inside its range and below 60 % of its velocity limit; only the
+    joints ``moving`` (a mask, default all) move, the others hold ``center``."""
     if model.nq != model.nv:
         raise ValueError("identification needs a fixed-base robot with one coordinate per joint")
     rng = np.random.default_rng(seed)
@@ -140,15 +153,20 @@ def excitation(model: RobotModel, period: float = 10.0, harmonics: int = 5,
     for _ in range(candidates):
         a = rng.standard_normal((model.nv, harmonics))
         b = rng.standard_normal((model.nv, harmonics))
+        if moving is not None:
+            a[~moving], b[~moving] = 0.0, 0.0
         trial = Excitation(q0, a, b, period)
         traj = np.array([np.concatenate(trial.sample(t)) for t in times])
         n = model.nv
         dq = np.max(np.abs(traj[:, :n] - q0), axis=0)
         dv = np.max(np.abs(traj[:, n:2 * n]), axis=0)
         scale = np.minimum(reach / np.maximum(dq, 1e-12), v_cap / np.maximum(dv, 1e-12))
+        scale[dv == 0] = 0.0
         trial = Excitation(q0, a * scale[:, None], b * scale[:, None], period)
-        Y = stacked_regressor(model, (trial.sample(t) for t in times))
-        cond, _ = _base_condition(Y)
+        if condition is None:
+            cond, _ = _base_condition(stacked_regressor(model, (trial.sample(t) for t in times)))
+        else:
+            cond = condition(trial, times)
         if cond < best_cond:
             best, best_cond = trial, cond
     return best, best_cond
@@ -164,22 +182,28 @@ class Recording:
     a: np.ndarray
     tau: np.ndarray
     source: str  # "joint torque sensors" or "actuators"
+    #: per step, the readings of the sensors `record` was asked to keep (at the step's time)
+    readings: list[dict[str, np.ndarray]] = field(default_factory=list)
 
 
 def record(plant: Plant, model: RobotModel, motion: Excitation, duration: float,
-           dt: float = 1e-3, kp: float = 400.0, kd: float = 40.0) -> Recording:
-    """Run ``motion`` on the plant under computed torque on the nominal ``model`` (module doc)."""
+           dt: float = 1e-3, kp: float = 400.0, kd: float = 40.0,
+           keep: tuple[str, ...] = ()) -> Recording:
+    """Run ``motion`` on the plant under computed torque on the nominal ``model`` (module doc);
+    the readings of the sensors ``keep`` are kept per step too (``Recording.readings``)."""
     substeps = max(1, round(dt / plant.timestep))
-    sensors = [s.name for s in model.sensors.values()
-               if s.kind.lower() in ("jointactfrc", "jointactuatorfrc")]
+    sensors = model.joint_torque_sensors
     use_sensors = len(sensors) == model.na
     q0, v0, _ = motion.sample(0.0)
     plant.reset(q0, v0)
     steps = round(duration / dt)
     ts, qs, vs, taus = [], [], [], []
+    kept: list[dict[str, np.ndarray]] = []
     for k in range(steps + 1):
         t = k * dt
         q, v = plant.joint_state(t)
+        if keep and k < steps:
+            kept.append(plant.sensor_readings(list(keep), t))
         if k > 0:  # the torque held over the step that just ended
             if use_sensors:
                 readings = plant.sensor_readings(sensors, t)
@@ -202,7 +226,7 @@ def record(plant: Plant, model: RobotModel, motion: Excitation, duration: float,
     tau_full = np.zeros((steps, model.nv))
     tau_full[:, model.actuated] = np.array(taus)
     return Recording(np.array(ts[:-1]), q[:-1], v[:-1], acc, tau_full,
-                     "joint torque sensors" if use_sensors else "actuators")
+                     "joint torque sensors" if use_sensors else "actuators", kept)
 
 
 @dataclass
@@ -348,12 +372,103 @@ def identified_model(model: RobotModel, result: Identified) -> RobotModel:
     return model.with_parameters(bodies, friction)
 
 
+# --------------------------------------------------------------------------- payloads
+def payload_condition(model: RobotModel, frame: str) -> Callable[[Excitation, np.ndarray], float]:
+    """A scorer for `excitation`: the condition number of the payload's wrench regressor
+    Y(v_s, a_s − a_g) (`wbc.payload`) stacked over the sampled times, its ten columns scaled
+    to unit norm."""
+    pin_model, fid = model.pin_model, model.frame_id(frame)
+    data = pin_model.createData()
+
+    def condition(motion: Excitation, times: np.ndarray) -> float:
+        Y = np.vstack([wrench_regressor(pin_model, data, fid, *motion.sample(t))[0]
+                       for t in times])
+        norms = np.linalg.norm(Y, axis=0)
+        s = np.linalg.svd(Y / np.where(norms > 0, norms, 1.0), compute_uv=False)
+        return float(s[0] / s[-1]) if s[-1] > 0 else math.inf
+
+    return condition
+
+
+def identify_payload(plant: Plant, model: RobotModel, frame: str, motion: Excitation,
+                     duration: float, dt: float = 1e-3, source: str = "ft"
+                     ) -> tuple[PayloadBody, PayloadEstimator]:
+    """Run ``motion`` on the plant (`record`) and fit the payload beyond ``frame`` over the
+    whole recording (`wbc.payload.PayloadEstimator` without forgetting): the payload the
+    model does not carry, from the F/T sensor on the frame (``source: ft``) or from the joint
+    torque sensors."""
+    estimator = PayloadEstimator(model, frame, source, dt, memory_s=None)
+    rec = record(plant, model, motion, duration, dt=dt, keep=estimator.sensors)
+    for q, v, readings in zip(rec.q, rec.v, rec.readings, strict=True):
+        estimator.update(q, v, readings)
+    return estimator.solve(), estimator
+
+
+def write_payload(path: Path, frame: str, body: PayloadBody, provenance: dict) -> None:
+    """The YAML file ``controller: {model_parameters: …}`` reads, with one payload: at
+    ``frame``, its mass [kg], centre of mass [m] and rotational inertia about it [kg·m²]
+    (xx, xy, yy, xz, yz, zz), in the frame's axes."""
+    I = body.inertia
+    doc = {"description": "a payload identified by wbc identify --payload", **provenance,
+           "payloads": {frame: {"mass": float(body.mass),
+                                "com": [float(x) for x in body.com],
+                                "inertia": [float(I[0, 0]), float(I[0, 1]), float(I[1, 1]),
+                                            float(I[0, 2]), float(I[1, 2]), float(I[2, 2])]}}}
+    path.write_text(yaml.safe_dump(doc, sort_keys=False))
+
+
+def _cmd_identify_payload(args: argparse.Namespace, scenario, start: float) -> int:
+    model, plant, frame = scenario.model, scenario.plant, args.payload
+    if not model.has_frame(frame):
+        raise ConfigError("--payload", None, "", f"found {frame!r}; expected a frame of the "
+                          f"robot (an MJCF site){did_you_mean(frame, model.frame_names())}")
+    moving = np.zeros(model.nv, dtype=bool)
+    moving[-PAYLOAD_JOINTS:] = True
+    condition = payload_condition(model, frame)
+    period = PAYLOAD_PERIOD if args.period is None else args.period
+    motion, cond = excitation(model, period=period, harmonics=3,
+                              candidates=args.candidates, seed=args.seed,
+                              center=scenario.q0, moving=moving, condition=condition)
+    print(f"excitation: the last {PAYLOAD_JOINTS} joints about the scenario's initial "
+          f"configuration, period {motion.period:g} s, 3 harmonics, payload regressor condition "
+          f"number {cond:.1f} (best of {args.candidates})")
+    try:
+        duration = PAYLOAD_DURATION if args.duration is None else args.duration
+        body, estimator = identify_payload(plant, model, frame, motion, duration,
+                                           dt=scenario.controller.dt, source=args.source)
+    except PayloadError as exc:
+        raise ConfigError("--source", None, "", str(exc)) from None
+    print(f"recorded {estimator.samples} samples ({duration:g} s) from "
+          f"{', '.join(estimator.sensors)}")
+    true_mass, true_com = PayloadTruth(plant, model, frame).payload()
+    com_error = 1e3 * float(np.linalg.norm(body.com - true_com))
+    mass_error = abs(body.mass - true_mass) / true_mass if true_mass > 0 else math.nan
+    print(f"payload at {frame}: mass {body.mass:.4f} kg, centre of mass "
+          f"[{', '.join(f'{x:.4f}' for x in body.com)}] m (frame axes)")
+    print(f"the plant's: mass {true_mass:.4f} kg, centre of mass "
+          f"[{', '.join(f'{x:.4f}' for x in true_com)}] m: mass "
+          f"{100 * mass_error:.2f} % off, centre of mass {com_error:.2f} mm off")
+    if args.out:
+        write_payload(Path(args.out), frame, body, {
+            "scenario": str(args.scenario), "variant": args.variant,
+            "settings": list(args.set or []), "duration_s": duration,
+            "condition_number": cond, "mass_rel_error": mass_error,
+            "com_error_mm": com_error})
+        print(f"payload: {args.out} (controller: {{model_parameters: {args.out}}})")
+    print(f"{time.perf_counter() - start:.0f} s")
+    return 0
+
+
 def cmd_identify(args: argparse.Namespace) -> int:
     """``wbc identify SCENARIO.yaml``: excite the scenario's plant (its robot, scene and model
     mismatch; not its task stack), fit, compare with the plant, write ``--out``."""
-    if args.duration <= 0 or args.candidates < 1:
+    if args.payload is None:
+        args.duration = 30.0 if args.duration is None else args.duration
+        args.period = 10.0 if args.period is None else args.period
+    if (args.duration is not None and args.duration <= 0) or args.candidates < 1 \
+            or (args.period is not None and args.period <= 0):
         raise ConfigError("--duration/--candidates", None, "",
-                          "expected a duration > 0 [s] and at least one candidate")
+                          "expected a duration and a period > 0 [s] and at least one candidate")
     start = time.perf_counter()
     scenario = load_scenario(Path(args.scenario), args.variant, settings=args.set or [])
     model, plant = scenario.model, scenario.plant
@@ -361,6 +476,8 @@ def cmd_identify(args: argparse.Namespace) -> int:
         raise ConfigError(args.scenario, None, "robot", "wbc identify needs a fixed-base robot "
                           "whose every joint is actuated, with one coordinate each (an arm)")
     plant.disturbances = []  # the excitation alone: no pushes
+    if args.payload:
+        return _cmd_identify_payload(args, scenario, start)
     motion, cond = excitation(model, period=args.period, candidates=args.candidates,
                               seed=args.seed)
     print(f"excitation: {model.nv} joints, period {args.period:g} s, {motion.a.shape[1]} "
@@ -407,11 +524,18 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--variant", metavar="V")
     p.add_argument("--set", action="append", metavar="KEY=VALUE",
                    help="override a key of the scenario (as wbc run --set)")
-    p.add_argument("--duration", type=float, default=30.0, metavar="S",
-                   help="recorded excitation [s] (default 30)")
-    p.add_argument("--period", type=float, default=10.0, metavar="S",
-                   help="the excitation's period [s] (default 10)")
+    p.add_argument("--duration", type=float, default=None, metavar="S",
+                   help="recorded excitation [s] (default 30; with --payload 5)")
+    p.add_argument("--period", type=float, default=None, metavar="S",
+                   help="the excitation's period [s] (default 10; with --payload 5)")
     p.add_argument("--candidates", type=int, default=20, metavar="N",
                    help="random excitations compared by condition number (default 20)")
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--payload", metavar="FRAME",
+                   help="identify the payload beyond FRAME (a wrist F/T sensor's site) instead "
+                   "of the robot: a short motion of the last joints, the payload's mass, "
+                   "centre of mass and inertia written to --out")
+    p.add_argument("--source", choices=SOURCES, default="ft",
+                   help="with --payload: the F/T sensor on FRAME (ft, default) or the joint "
+                   "torque sensors")
     p.add_argument("--out", metavar="FILE.yaml", help="write the identified parameters")

@@ -30,8 +30,7 @@ def _joint_torques(plant, robot: RobotModel, sensors: list[str] | None, t: float
     """Measured joint torques (nv) as the plant reports them at t (`Plant.sensor_readings`,
     the controller's readings if it read them): the named sensors, else every
     jointactuatorfrc sensor."""
-    names = sensors or [s.name for s in robot.sensors.values()
-                        if s.kind.lower() in ("jointactfrc", "jointactuatorfrc")]
+    names = sensors or robot.joint_torque_sensors
     if len(names) != robot.na:
         raise ValueError(f"wrench_estimation: need {robot.na} joint torque sensors, found "
                          f"{names}; name them with torque_sensors")
@@ -264,3 +263,95 @@ class ConstraintWrenchMetric(MetricProvider):
             out[f"{n}.{part}_rel_error"] = float(np.sqrt(np.mean(err**2) / np.mean(mag[use]**2)))
             out[f"{n}.{part}_rel_error_max"] = float(np.max(err / mag[use]))
         return out
+
+
+class PayloadTruth:
+    """What the plant carries beyond a site that a model does not: the plant's bodies in the
+    subtree of the site's body (MuJoCo's masses and centres of mass, at the plant's current
+    state) less the model's inertia beyond the site (`RobotModel.inertia_beyond`), first
+    moments subtracted: m = m_plant − m_model, m c = (m c)_plant − (m c)_model, in the site's
+    axes."""
+
+    def __init__(self, plant, model: RobotModel, site: str) -> None:
+        self.plant, self.site = plant, plant.site_id(site)
+        body = plant.model.site_bodyid[self.site]
+        parents = plant.model.body_parentid
+        inside = []
+        for b in range(plant.model.nbody):
+            a = b
+            while a not in (body, 0):
+                a = parents[a]
+            inside.append(a == body)
+        self.subtree = np.flatnonzero(inside)
+        self.known = model.inertia_beyond(site)
+
+    def payload(self) -> tuple[float, np.ndarray]:
+        """(m [kg], c [m]) now (c = 0 when m ≤ 0)."""
+        m, d = self.plant.model, self.plant.data
+        R, p = d.site_xmat[self.site].reshape(3, 3), d.site_xpos[self.site]
+        masses = m.body_mass[self.subtree]
+        first = masses @ ((d.xipos[self.subtree] - p) @ R)  # Σ m_b Rᵀ (c_b − p) [kg·m]
+        mass = float(masses.sum()) - self.known.mass
+        com = (first - self.known.mass * np.asarray(self.known.lever)) / mass if mass > 0 \
+            else np.zeros(3)
+        return mass, com
+
+
+@register_metric("payload_estimation")
+class PayloadEstimationMetric(MetricProvider):
+    """The controller's online payload estimate (`wbc.payload`, ``controller.payload_estimation``)
+    against the plant's truth.
+
+    Truth: the mass m and centre of mass c (in the estimator's frame, an MJCF site) of what the
+    plant carries beyond that site and the controller's model does not: the plant's bodies in
+    the subtree of the site's body (MuJoCo's masses and centres of mass at the true state) less
+    the model's own inertia there (`RobotModel.inertia_beyond`), first moments subtracted:
+    m = m_plant − m_model, m c = (m c)_plant − (m c)_model. Metrics (``name`` prefix):
+
+    - ``.mass_rel_error_max``: max |m̂ − m| / m over the judged samples;
+    - ``.com_error_max_mm``: max ‖ĉ − c‖ [mm] over them;
+    - ``.converged_s``: the first time from which both stay within ``mass_tolerance`` (a
+      fraction) and ``com_tolerance_mm`` to the end of the run (the whole run, whatever the
+      window; the run's duration if never);
+    - ``.mass_kg``, ``.com_error_mm``: the final estimate's mass and CoM error.
+    """
+
+    def __init__(self, name: str = "payload", mass_tolerance: float = 0.02,
+                 com_tolerance_mm: float = 5.0) -> None:
+        self.name = name
+        self.mass_tolerance, self.com_tolerance_mm = float(mass_tolerance), float(com_tolerance_mm)
+        self._truth: PayloadTruth | None = None
+
+    def record(self, t, plant, truth: RobotModel, controller, output, rec: Recorder) -> None:
+        estimator = controller.payload_estimator
+        if estimator is None:
+            raise ValueError(f"{self.name}: the controller has no payload_estimation")
+        if self._truth is None:
+            self._truth = PayloadTruth(plant, estimator.model, estimator.frame)
+        mass, com = self._truth.payload()
+        body = estimator.estimate
+        rec.put(f"{self.name}.mass_true", mass)
+        rec.put(f"{self.name}.mass", body.mass)
+        rec.put(f"{self.name}.com_true", com)
+        rec.put(f"{self.name}.com", body.com)
+
+    def compute(self, series, sel) -> dict[str, float]:
+        n = self.name
+        if f"{n}.mass" not in series:
+            return {}
+        m, m_true = series[f"{n}.mass"], series[f"{n}.mass_true"]
+        mass_err = np.abs(m - m_true) / np.maximum(np.abs(m_true), 1e-12)
+        com_err = 1e3 * np.linalg.norm(series[f"{n}.com"] - series[f"{n}.com_true"], axis=1)
+        t = series["t"]
+        bad = (mass_err > self.mass_tolerance) | (com_err > self.com_tolerance_mm)
+        last_bad = np.flatnonzero(bad)
+        if last_bad.size == 0:
+            converged = float(t[0])
+        elif last_bad[-1] == len(t) - 1:
+            converged = float(t[-1] + (t[1] - t[0] if len(t) > 1 else 0.0))
+        else:
+            converged = float(t[last_bad[-1] + 1])
+        return {f"{n}.mass_rel_error_max": float(np.max(mass_err[sel])) if sel.any() else math.nan,
+                f"{n}.com_error_max_mm": float(np.max(com_err[sel])) if sel.any() else math.nan,
+                f"{n}.converged_s": converged, f"{n}.mass_kg": float(m[-1]),
+                f"{n}.com_error_mm": float(com_err[-1])}

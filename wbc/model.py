@@ -33,6 +33,11 @@ _PIN_REFERENCE = {
 }
 
 
+#: MuJoCo's joint torque sensor type (``jointactuatorfrc``; ``jointactfrc`` in its compiled
+#: model's type names)
+JOINT_TORQUE_SENSOR_KINDS = ("jointactfrc", "jointactuatorfrc")
+
+
 class ModelError(WbcError, ValueError):
     """The robot description is unusable: a missing file, joints that disagree, an unknown frame."""
 
@@ -110,6 +115,10 @@ class RobotModel:
         #: n_v each, zero unless identified: `with_parameters`) [N·m·s/rad, N·m]
         self.viscous_friction = np.zeros(self.nv)
         self.coulomb_friction = np.zeros(self.nv)
+        #: the payloads carried (`set_payload`): (name, frame) → (joint, inertia in its frame)
+        self._payloads: dict[tuple[str, str], tuple[int, pin.Inertia]] = {}
+        self._own_inertias = [pin.Inertia(i) for i in pin_model.inertias]
+        self._own_mass = self.mass
         self._frame_ids = {f.name: i for i, f in enumerate(pin_model.frames)}
         self._frame_parents = {f.name: int(f.parentJoint) for f in pin_model.frames}
         # strictly lower triangle: Pinocchio fills only the upper triangle of M and M⁻¹
@@ -170,12 +179,19 @@ class RobotModel:
             v_max[:6] = np.inf
         return cls(pin_model, actuators, [], q_min, q_max, v_max, source=path)
 
-    def copy(self) -> RobotModel:
-        """A second model of the same robot with its own Pinocchio data (e.g. for metrics)."""
-        other = RobotModel(self.pin_model, self.actuators, list(self.sensors.values()),
+    def copy(self, own_parameters: bool = False) -> RobotModel:
+        """A second model of the same robot with its own Pinocchio data (e.g. for metrics).
+
+        It shares this model's Pinocchio model (a payload set on either is on both) unless
+        ``own_parameters``: then its inertias are its own from now on."""
+        pin_model = self.pin_model.copy() if own_parameters else self.pin_model
+        other = RobotModel(pin_model, self.actuators, list(self.sensors.values()),
                            self.q_min, self.q_max, self.v_max, self.source, self.keyframes)
         other.viscous_friction = self.viscous_friction.copy()
         other.coulomb_friction = self.coulomb_friction.copy()
+        other._payloads = dict(self._payloads)  # the same inertias carry the same payloads
+        other._own_inertias, other._own_mass = list(self._own_inertias), self._own_mass
+        other.mass = self.mass
         return other
 
     def friction_torque(self, v: np.ndarray) -> np.ndarray:
@@ -183,6 +199,72 @@ class RobotModel:
         takes at velocity v (sgn(0) = 0: at rest dry friction holds any torque up to τ_c, which
         the model cannot know)."""
         return self.viscous_friction * v + self.coulomb_friction * np.sign(v)
+
+    @property
+    def joint_torque_sensors(self) -> list[str]:
+        """The names of the joint torque sensors (MuJoCo ``jointactuatorfrc``), in file order."""
+        return [s.name for s in self.sensors.values()
+                if s.kind.lower() in JOINT_TORQUE_SENSOR_KINDS]
+
+    def inertia_beyond(self, frame: str) -> pin.Inertia:
+        """The model's inertia of everything beyond ``frame`` (an MJCF site), in the frame's axes
+        about its origin: the body the site is on, with the bodies welded to it and the
+        payloads set on them (`set_payload`), as a wrist F/T sensor on that site sees them.
+        Raises `ModelError` when a joint moves beyond it."""
+        model = self.pin_model
+        fid = self.frame_id(frame)
+        body = model.frames[fid].parentFrame  # the site's body
+        welded = model.frames[body].parentFrame  # its weld to the body before, if any
+        site = model.frames[fid].placement
+        joint = model.frames[fid].parentJoint
+        if model.frames[welded].type != pin.FrameType.FIXED_JOINT:
+            # the site is on a joint's own body: that joint's whole inertia
+            if any(model.parents[j] == joint for j in range(1, model.njoints)):
+                raise ModelError(f"frame {frame!r}: joints move beyond it")
+            return site.actInv(model.inertias[joint])
+
+        def beyond(index: int) -> bool:
+            while index > 0 and index != welded:
+                index = model.frames[index].parentFrame
+            return index == welded
+
+        total = pin.Inertia.Zero()
+        for index, f in enumerate(model.frames):
+            if not beyond(index):
+                continue
+            if f.type == pin.FrameType.JOINT:
+                raise ModelError(f"frame {frame!r}: joint {f.name!r} moves beyond it")
+            if f.type == pin.FrameType.FIXED_JOINT:
+                total += site.actInv(f.placement.act(f.inertia))
+        for (_, on_frame), (_, placed) in self._payloads.items():
+            if beyond(self.frame_id(on_frame)):
+                total += site.actInv(placed)
+        return total
+
+    def set_payload(self, frame: str, inertia: pin.Inertia | None, name: str = "payload") -> int:
+        """Carry ``inertia`` (a rigid body in ``frame``'s axes, about its origin; None: nothing)
+        at ``frame`` as the payload ``name``, in place of the one of that name there before
+        (an identified payload and an online estimate of what it lacks are two names): the
+        frame's joint carries its own body plus every payload set on its frames. Returns that
+        joint's index (the compiled step copies its inertia,
+        `wbc.compiled.CompiledStep.inertia_changed`). The terms follow at the next `update`."""
+        model = self.pin_model
+        joint = self.frame_parent_joint(frame)
+        if inertia is not None and not np.all(np.isfinite(inertia.toDynamicParameters())):
+            raise ModelError(f"set_payload({frame!r}): a non-finite inertia")
+        if inertia is None:
+            self._payloads.pop((name, frame), None)
+        else:
+            placed = model.frames[self.frame_id(frame)].placement.act(inertia)
+            self._payloads[(name, frame)] = (joint, placed)
+        total = pin.Inertia(self._own_inertias[joint])
+        for on_joint, placed in self._payloads.values():
+            if on_joint == joint:
+                total += placed
+        model.inertias[joint] = total
+        self.mass = self._own_mass + sum(placed.mass for _, placed in self._payloads.values())
+        self._stale = True
+        return joint
 
     def with_parameters(self, bodies: dict[str, tuple[float, np.ndarray, np.ndarray]],
                         friction: dict[str, tuple[float, float]] | None = None) -> RobotModel:

@@ -67,7 +67,6 @@ from wbc.model import RobotModel
 #: every event the monitor raises, in a fixed order (series and metrics: ``events.<name>``)
 EVENTS = ("encoder_frozen", "encoder_jump", "sensor_non_finite", "sensor_stale",
           "actuator_mismatch", "deadline_missed")
-TORQUE_SENSOR_KINDS = ("jointactfrc", "jointactuatorfrc")
 #: the response to each event (the module docstring says more)
 RESPONSES = {
     "encoder_frozen": "reject, hold the prediction",
@@ -116,8 +115,7 @@ class SensorMonitor:
         self.speed_bound = speed
         # encoder tests on one-DOF joints only (q and v indices agree)
         self.encoders = model.nq == model.nv
-        torque = [n for n, sensor in model.sensors.items()
-                  if sensor.kind.lower() in TORQUE_SENSOR_KINDS]
+        torque = model.joint_torque_sensors
         self.torque_sensors = torque if len(torque) == model.na else []
         limit = np.maximum(np.abs(model.tau_min), np.abs(model.tau_max))
         limit = np.where(np.isfinite(limit), limit, 0.0)

@@ -134,6 +134,10 @@ class Plant:
                 raise PlantError(f"payload body {payload.body!r} is not in {scene}")
             child = bodies[payload.body].add_body(name="wbc_payload", pos=list(payload.offset))
             child.mass = payload.mass
+            # the centre of mass at the body's origin: left unset, MuJoCo's spec puts it at
+            # ``pos`` again, i.e. at twice the offset from the parent
+            child.ipos = [0.0, 0.0, 0.0]
+            child.iquat = [1.0, 0.0, 0.0, 0.0]
             child.inertia = [1e-6, 1e-6, 1e-6]
             child.explicitinertial = True
         self.model = spec.compile()
@@ -188,6 +192,9 @@ class Plant:
         if name not in self._body_ids:
             self._body_ids[name] = self._id(mujoco.mjtObj.mjOBJ_BODY, name)
         return self._body_ids[name]
+
+    def site_id(self, name: str) -> int:
+        return self._id(mujoco.mjtObj.mjOBJ_SITE, name)
 
     def _reset_sensor_channels(self) -> None:
         # a noise stream of their own: adding a sensor model leaves the encoders' noise as it was

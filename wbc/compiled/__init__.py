@@ -864,6 +864,7 @@ class CompiledStep:
                 [tuple(o) for o in offsets.tolist()] != expected:
             raise NotCompilableError("the kernel's model does not match Pinocchio's joint layout")
         self.kernel = kernel
+        self._pin_model = model.pin_model
         self._kernel_step = kernel.step
         self._q, self._v = kernel.inputs()  # the next step's state, written by `step`
         #: views of the kernel's buffers, overwritten by each step: τ, x = (v̇, f) and info =
@@ -878,6 +879,14 @@ class CompiledStep:
         self.syncs = bool(self._syncs or self._contacts)
         self.follow_references(0.0)
         self.levels = len({t.level for t in controller.tasks if t.level > 0})
+
+    def inertia_changed(self, joint: int) -> None:
+        """Copy the inertia the controller's model now gives ``joint`` into the kernel (a
+        payload set on the model, `wbc.model.RobotModel.set_payload`); it acts from the next
+        step."""
+        inertia = self._pin_model.inertias[joint]
+        self.kernel.set_inertia(joint, float(inertia.mass), np.asarray(inertia.lever, float),
+                                np.asarray(inertia.inertia, float))
 
     def follow_references(self, t: float) -> None:
         """Bring time t into the kernel: the contacts' state (`PointContactTask.update_state`)

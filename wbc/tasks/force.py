@@ -208,9 +208,7 @@ class ForceTask(FrameTask):
             self._sensor_site = site
         if self.feedback == "observer":
             if self.joint_torque_sensors is None:
-                self.joint_torque_sensors = [
-                    s.name for s in model.sensors.values()
-                    if s.kind.lower() in ("jointactfrc", "jointactuatorfrc")]
+                self.joint_torque_sensors = model.joint_torque_sensors
             names = self.joint_torque_sensors
             if len(names) != model.na or any(n not in model.sensors for n in names):
                 raise ValueError(f"task {self.name!r}: feedback: observer needs one joint torque "

@@ -70,6 +70,7 @@ PYBIND11_MODULE(_kernel, m) {
       .def(py::init<>())
       .def("add_joint", &Kernel::add_joint)
       .def("set_dynamics", &Kernel::set_dynamics)
+      .def("set_inertia", &Kernel::set_inertia)
       .def("add_frame", &Kernel::add_frame)
       .def("set_actuators", &Kernel::set_actuators)
       .def("add_frame_task", &Kernel::add_frame_task)

@@ -36,6 +36,13 @@ int Kernel::add_joint(const std::string& type, int parent, const Mat4& placement
   return int(id);
 }
 
+void Kernel::set_inertia(int joint, double mass, const Vec3& lever, const Mat3& inertia) {
+  if (joint < 1 || joint >= int(robot_.model.njoints))
+    throw std::invalid_argument("set_inertia: no joint " + std::to_string(joint));
+  robot_.model.inertias[std::size_t(joint)] =
+      pinocchio::Inertia(mass, lever, pinocchio::Symmetric3(inertia));
+}
+
 void Kernel::set_dynamics(const Vec& armature, const Vec3& gravity) {
   robot_.model.armature = armature;
   robot_.model.gravity.linear(gravity);

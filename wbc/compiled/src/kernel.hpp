@@ -60,6 +60,10 @@ class Kernel {
 
   void set_dynamics(const Vec& armature, const Vec3& gravity);
 
+  // the inertia a joint carries, replaced (a payload estimated while running: wbc.payload); in
+  // effect from the next step's update
+  void set_inertia(int joint, double mass, const Vec3& lever, const Mat3& inertia);
+
   int add_frame(const std::string& name, int parent_joint, const Mat4& placement);
 
   void set_actuators(const std::vector<int>& v_idx, const Vec& tau_min, const Vec& tau_max);
