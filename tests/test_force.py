@@ -244,3 +244,32 @@ def test_observer_feedback_option_errors():
                   force_sensor="ft_force")
     with pytest.raises(ValueError, match="force_sensor"):
         ForceTask("f", "ee", force_axes=[True] + [False] * 5, force_kp=1.0)
+
+
+def test_constraint_wrench_leaves_the_joint_friction_out():
+    """With dry friction on the joints, the welded tool's wrench from MuJoCo's constraint forces
+    (`constraint_wrench`, the friction rows taken out) equals what an ideal wrist F/T sensor on
+    the tool reads (MuJoCo's sensor: another quantity of the same forward pass), within 1 % of
+    the commanded wrench; with the friction rows left in, it did not (17 % moment error)."""
+    import mujoco
+
+    from wbc.config import load_scenario
+    from wbc.metrics_force import ConstraintWrenchMetric
+    from wbc.scenario import Recorder, run
+
+    sc = load_scenario(ROOT / "scenarios" / "wam_wrench.yaml", variant="exact_plant",
+                       settings=["plant.joint_friction=0.5", "plant.joint_damping=0.2",
+                                 "duration=1.2", "expect=!replace {}"])
+    run(sc)
+    plant, model, task = sc.plant, sc.model, sc.controller.task("wrench")
+    assert np.abs(plant.data.efc_force[plant.data.efc_type[:plant.data.nefc]
+                                       == mujoco.mjtConstraint.mjCNSTR_FRICTION_DOF]).max() > 0.05
+    q, v = plant.joint_state()
+    model.update(q, v)
+    rec = Recorder(1)
+    ConstraintWrenchMetric("ee", "wrench").record(1.2, plant, model, sc.controller, None, rec)
+    truth = rec.data["wrench.wrench"][0]
+    sensed = task.measured_wrench(model, {n: plant.sensor(n) for n in task.sensors})
+    scale = np.linalg.norm([5.0, -5.0, 10.0])
+    np.testing.assert_allclose(truth[:3], sensed[:3], atol=0.01 * scale)
+    np.testing.assert_allclose(truth[3:], sensed[3:], atol=0.01 * 0.74)

@@ -53,6 +53,16 @@ def _disturbance_wrench(plant, robot: RobotModel, frame: str, t: float) -> np.nd
     return out
 
 
+def _joint_friction_force(plant) -> np.ndarray:
+    """The generalised force of MuJoCo's joint dry-friction constraints (``frictionloss``: one
+    row per DOF, its force on that DOF) at the last step, nv."""
+    d = plant.data
+    out = np.zeros(plant.model.nv)
+    rows = np.flatnonzero(d.efc_type[:d.nefc] == mujoco.mjtConstraint.mjCNSTR_FRICTION_DOF)
+    np.add.at(out, d.efc_id[rows], d.efc_force[rows])
+    return out
+
+
 def _rel_norm_err(est: np.ndarray, ref: np.ndarray) -> np.ndarray:
     return np.linalg.norm(est - ref, axis=-1) / np.maximum(np.linalg.norm(ref, axis=-1), 1e-9)
 
@@ -227,8 +237,10 @@ class ContactForceMetric(MetricProvider):
 class ConstraintWrenchMetric(MetricProvider):
     """The wrench a welded tool applies to its fixture, from MuJoCo's constraint forces (truth).
 
-    With no contacts, MuJoCo's generalised constraint force is qfrc_constraint = Jᵀ W_ext for
-    the weld's wrench W_ext on the robot; about ``frame``'s origin (world axes)
+    With no contacts, MuJoCo's generalised constraint force is qfrc_constraint = Jᵀ W_ext + τ_fr
+    for the weld's wrench W_ext on the robot and the joints' dry friction τ_fr (the plant's
+    ``joint_friction``, MuJoCo's ``frictionloss`` rows, taken out); about ``frame``'s origin
+    (world axes)
     W_ext = (J Jᵀ)⁻¹ J qfrc_constraint (exact for a full-rank 6 × n J), and the robot applies
     W = −W_ext. Compared with the reference of force task ``task`` (task-frame axes):
     ``.force_rel_error`` = RMS |f − f_d| / |f_d|, ``.moment_rel_error`` likewise, and
@@ -241,7 +253,7 @@ class ConstraintWrenchMetric(MetricProvider):
 
     def record(self, t, plant, truth, controller, output, rec) -> None:
         J = truth.frame_jacobian(self.frame)
-        qfrc = plant.data.qfrc_constraint[:truth.nv]
+        qfrc = plant.data.qfrc_constraint[:truth.nv] - _joint_friction_force(plant)[:truth.nv]
         W_ext = np.linalg.solve(J @ J.T, J @ qfrc)
         ref, R_t = _task_reference(controller, self.task, t)
         W = -W_ext
