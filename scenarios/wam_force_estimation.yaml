@@ -51,4 +51,27 @@ variants:
     # the Coulomb friction is anywhere in ±0.5 N m, which no model knows; not a variant there.
     plant: {mass_scale: 1.1, joint_friction: 0.5, joint_damping: 0.2}
     controller: {model_parameters: robots/wam/identified_links_1.1_friction.yaml}
+  links_1.1_identified_noisy:
+    # links_1.1_identified from measured signals: encoder noise (1e-5 rad, 1e-3 rad/s) and
+    # joint torque sensors with 0.02 N m noise: observer 3.8 % (2026-12-22)
+    plant:
+      mass_scale: 1.1
+      noise: {q: 1.0e-5, v: 1.0e-3}
+      sensors: {tau_wam_j1: {noise: 0.02}, tau_wam_j2: {noise: 0.02}, tau_wam_j3: {noise: 0.02},
+                tau_wam_j4: {noise: 0.02}, tau_wam_j5: {noise: 0.02}, tau_wam_j6: {noise: 0.02},
+                tau_wam_j7: {noise: 0.02}}
+    controller: {model_parameters: robots/wam/identified_links_1.1.yaml}
+  links_1.1_friction_identified_noisy:
+    # links_1.1_friction_identified from the same measured signals: observer 4.97 % (seeds 1
+    # and 2: 4.88 %, 4.99 %; close to the 5 % goal); the nominal model on the same plant and
+    # signals: 24.3 % (2026-12-22)
+    plant:
+      mass_scale: 1.1
+      joint_friction: 0.5
+      joint_damping: 0.2
+      noise: {q: 1.0e-5, v: 1.0e-3}
+      sensors: {tau_wam_j1: {noise: 0.02}, tau_wam_j2: {noise: 0.02}, tau_wam_j3: {noise: 0.02},
+                tau_wam_j4: {noise: 0.02}, tau_wam_j5: {noise: 0.02}, tau_wam_j6: {noise: 0.02},
+                tau_wam_j7: {noise: 0.02}}
+    controller: {model_parameters: robots/wam/identified_links_1.1_friction.yaml}
   osc: {controller: {formulation: osc}}

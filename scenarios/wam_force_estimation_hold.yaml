@@ -42,4 +42,23 @@ variants:
     # observer 15.4 % (2026-12-22): both fail.
     plant: {mass_scale: 1.1}
     controller: {model_parameters: robots/wam/identified_links_1.1.yaml}
+  links_1.1_identified_noisy:
+    # links_1.1_identified from measured signals: encoder noise (1e-5 rad, 1e-3 rad/s) and
+    # joint torque sensors with 0.02 N m noise (their models, wbc/sensor_model.py). The static
+    # estimate is the mean over 50 ms at rest (static_window_s): one sample alone was 10.8 %
+    # off at its worst. Judged only where the whole window is at rest under one force, so
+    # fewer samples count: 734 here, and the bound on them is 500 (the noise-free cases keep
+    # 1000). Static 0.61 %, observer 3.8 %; the nominal model on the same plant and signals:
+    # 30.7 % and 15.0 % (2026-12-22).
+    plant:
+      mass_scale: 1.1
+      noise: {q: 1.0e-5, v: 1.0e-3}
+      sensors: {tau_wam_j1: {noise: 0.02}, tau_wam_j2: {noise: 0.02}, tau_wam_j3: {noise: 0.02},
+                tau_wam_j4: {noise: 0.02}, tau_wam_j5: {noise: 0.02}, tau_wam_j6: {noise: 0.02},
+                tau_wam_j7: {noise: 0.02}}
+    controller: {model_parameters: robots/wam/identified_links_1.1.yaml}
+    metrics:
+      - {type: wrench_estimation, frame: tool_tip, name: est, gain: 200.0, rest_speed: 0.002,
+         settle_s: 0.05, static_window_s: 0.05}
+    expect: {est.rest_samples: {min: 500}}
   osc: {controller: {formulation: osc}}

@@ -4,6 +4,7 @@ generalised-momentum observer in motion (first-order response, exact steady stat
 
 import numpy as np
 import pinocchio as pin
+import pytest
 
 from wbc.estimation import MomentumObserver, static_external_wrench, wrench_from_joint_torque
 from wbc.mjcf import load_robot_model
@@ -118,3 +119,24 @@ def test_observer_takes_the_models_joint_friction_out():
     mask = np.array(moving)[late]  # joints sliding (sgn(v) defined): where τ_c acts as modelled
     assert np.abs(r_know[mask]).max() < 0.05 * tau_c
     assert np.abs(r_none[mask]).min() > 0.5 * tau_c  # without it, friction reads as a force
+
+
+def test_static_window_averages_and_is_checked():
+    """``static_window_s``: the static estimate is the mean over the window, judged only where
+    the whole window is at rest (on the noisy hold, 0.6 % against 10.8 % per sample); a
+    negative window is refused, naming the key."""
+    from wbc.config import ConfigError, load_scenario
+    from wbc.resources import data_root
+
+    hold = data_root() / "scenarios" / "wam_force_estimation_hold.yaml"
+    with pytest.raises(ConfigError, match="static_window_s"):
+        load_scenario(hold, settings=["metrics=[{type: wrench_estimation, frame: tool_tip, "
+                                      "static_window_s: -1}]"])
+    from wbc.cases import run_case
+
+    windowed = run_case(hold, "links_1.1_identified_noisy", duration=2.0).result.metrics
+    single = run_case(hold, "links_1.1_identified_noisy", duration=2.0, settings=[
+        "metrics=[{type: wrench_estimation, frame: tool_tip, name: est, gain: 200.0, "
+        "rest_speed: 0.002, settle_s: 0.05}]"]).result.metrics
+    assert windowed["est.static_rel_error_max"] < 0.02 < single["est.static_rel_error_max"]
+    assert windowed["est.rest_samples"] < single["est.rest_samples"]

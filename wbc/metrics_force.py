@@ -16,6 +16,7 @@ plant reported at the step (the encoders' q and v, the joint torque sensors thro
 from __future__ import annotations
 
 import math
+from collections import deque
 
 import mujoco
 import numpy as np
@@ -79,7 +80,10 @@ class WrenchEstimationMetric(MetricProvider):
     observer integrates next. Metrics (``name`` prefix):
 
     - ``.static_rel_error_max``: max |F̂_s − F| / |F| over the samples at rest (‖v‖ < ``rest_speed``)
-      with a disturbance active for at least ``settle_s``;
+      with a disturbance active for at least ``settle_s``; with ``static_window_s`` > 0, F̂_s is
+      the mean of the per-sample estimates over that window, judged where the whole window
+      is at rest under the same force (a robot averages its torque readings before it
+      trusts a static estimate; 0: every sample alone);
     - ``.observer_rms_rel``: RMS |F̂_o − F| / RMS |F| over the samples with a disturbance active
       for at least ``settle_s`` (the observer's lag is excluded by the settling time);
     - ``.static_rms_rel_moving``: the static estimate's RMS relative error over the same samples
@@ -90,10 +94,15 @@ class WrenchEstimationMetric(MetricProvider):
 
     def __init__(self, frame: str, name: str = "estimation", gain: float = 100.0,
                  damping: float = 1e-3, torque_sensors: list[str] | None = None,
-                 rest_speed: float = 1e-3, settle_s: float = 0.05) -> None:
+                 rest_speed: float = 1e-3, settle_s: float = 0.05,
+                 static_window_s: float = 0.0) -> None:
         self.frame, self.name, self.gain = frame, name, float(gain)
         self.damping, self.torque_sensors = float(damping), torque_sensors
         self.rest_speed, self.settle_s = float(rest_speed), float(settle_s)
+        if not (math.isfinite(static_window_s) and static_window_s >= 0):
+            raise ValueError(f"static_window_s: a time >= 0 [s], got {static_window_s!r}")
+        self.static_window_s = float(static_window_s)
+        self._window: deque[np.ndarray] = deque()
         self.observer: MomentumObserver | None = None
         self._sensed: RobotModel | None = None  # the controller's model at the measured state
         self._since: float | None = None
@@ -117,10 +126,23 @@ class WrenchEstimationMetric(MetricProvider):
         key = tuple(np.round(F_true[:3], 9))
         if key != self._last_truth:
             self._last_truth, self._since = key, t
+        # the static estimate averaged over the window, restarted by motion or a new force
+        window = self._window
+        at_rest = float(np.linalg.norm(truth.v)) < self.rest_speed
+        if not at_rest or t == self._since:
+            window.clear()
+        window.append(F_static)
+        size = max(1, round(self.static_window_s / controller.dt))
+        while len(window) > size:
+            window.popleft()
+        static_ready = len(window) == size
+        if size > 1 and static_ready:
+            F_static = np.mean(window, axis=0)
         rec.put(f"{self.name}.truth", F_true)
         rec.put(f"{self.name}.static", F_static)
         rec.put(f"{self.name}.observer", F_obs)
         rec.put(f"{self.name}.speed", float(np.linalg.norm(truth.v)))
+        rec.put(f"{self.name}.static_ready", float(static_ready))
         rec.put(f"{self.name}.settled", float(np.linalg.norm(F_true[:3]) > 0
                                               and t - self._since >= self.settle_s))
 
@@ -132,7 +154,8 @@ class WrenchEstimationMetric(MetricProvider):
         Fs = series[f"{n}.static"][sel, :3]
         Fo = series[f"{n}.observer"][sel, :3]
         active = series[f"{n}.settled"][sel] > 0.5
-        rest = active & (series[f"{n}.speed"][sel] < self.rest_speed)
+        rest = active & (series[f"{n}.speed"][sel] < self.rest_speed) \
+            & (series[f"{n}.static_ready"][sel] > 0.5)
         out = {f"{n}.active_samples": float(active.sum()), f"{n}.rest_samples": float(rest.sum())}
         if rest.any():
             out[f"{n}.static_rel_error_max"] = float(np.max(_rel_norm_err(Fs[rest], F[rest])))
