@@ -14,6 +14,10 @@ description: >
 #   3 kg     1.61-1.74          3.25-3.56          2.25-2.28
 # all 200 within payload_3kg's thresholds, no solver failure, |tau|/limit <= 0.64; the payload
 # sets the error, the link masses move it by < 0.15 mm.
+# Those figures (and the thresholds below, set from them) were measured while the plant put a
+# payload's centre of mass at twice its offset (0.22 m from link 7's origin, 16 cm beyond the
+# flange, instead of 0.11 m), fixed on 2026-12-22 (wbc/sim.py): they overstate today's errors,
+# and the thresholds, unchanged, are looser than the fixed plant needs.
 robot: robots/wam/wam.xml
 scene: robots/wam/scene.xml
 stack: tasks/wam_tool_posture.yaml

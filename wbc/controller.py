@@ -69,6 +69,7 @@ BACKENDS = ("auto", "compiled", "python")
 FALLBACKS = ("handed_over", "pinned_retry", "solver_retry", "solver_fallback", "partial", "safe",
              "safe_mode_steps")
 
+
 @dataclass
 class ControlOutput:
     tau: np.ndarray

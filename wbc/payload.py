@@ -154,9 +154,12 @@ class PayloadEstimator:
     ``force_sensor``/``torque_sensor``: the F/T sensor's names (``source: ft``; default the
     model's force and torque sensors on ``frame``);
     ``joint_torque_sensors``: one per actuator (``source: joint_torques``, default every
-    joint-torque sensor of the model), ``observer_gain`` K_O [1/s]. ``noise``: σ of the rows
-    (forces, moments; joint torques). Call `update` once per control period with the measured
-    state and readings; `estimate` is the body, in the frame's axes.
+    joint-torque sensor of the model), ``observer_gain`` K_O [1/s]. ``noise``: σ of the rows,
+    (forces [N], moments [N·m]) for ``ft``, one value [N·m] for ``joint_torques`` (given two,
+    the second). A controller calls `step` once per control period with the measured state
+    and readings and carries what it returns; `update` and `solve` are its two halves (an
+    identification calls them over a recording). `estimate` is the payload, in the frame's
+    axes.
     """
 
     def __init__(self, model: RobotModel, frame: str, source: str = "ft", dt: float = 1e-3,
