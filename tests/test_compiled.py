@@ -699,15 +699,16 @@ TRIO = (("proxsuite", "python"), ("proxsuite", "compiled"), ("daqp", "python"))
 
 
 def scenario_controllers(name: str, *backends: tuple[str, str], formulation: str | None = None,
-                         variant: str | None = None, friction: tuple[float, float] | None = None):
+                         variant: str | None = None, friction: tuple[float, float] | None = None,
+                         settings: tuple[str, ...] = ()):
     """A scenario's stack once per (solver, backend), each with its own task objects, in the
     scenario's formulation (or ``formulation``), on the controller's model (with ``friction``
     (b, τ_c) on every joint: a model that knows its joints' friction); and the scenario, its
-    plant reset to q0."""
+    plant reset to q0. ``settings``: ``--set`` strings."""
     path = ROOT / "scenarios" / f"{name}.yaml"
     controllers = []
     for solver, backend in backends:
-        sc = load_scenario(path, variant=variant)
+        sc = load_scenario(path, variant=variant, settings=list(settings))
         own = sc.controller.formulation
         model = sc.controller.model
         if friction is not None:
@@ -748,14 +749,21 @@ def stack_terms_after_wrenches(controller: Controller, ctx: TaskContext) -> list
     return [task.compute_terms(ctx) for task in controller.tasks]
 
 
-@pytest.mark.parametrize("name", ["wam_wall_push", "wam_wrench", "two_link_wall"])
-def test_force_task_terms_equal_python(name):
+@pytest.mark.parametrize("name, settings", [
+    ("wam_wall_push", ()), ("wam_wrench", ()), ("two_link_wall", ()),
+    ("wam_wall_push", ("overrides.push.task_frame=local",)),
+    ("wam_wrench", ("overrides.wrench.task_frame=wam_link4",)),
+    ("wam_wall_push", ("overrides.push.task_frame=wam_link4",
+                       "overrides.push.motion_compensation=0.5"))])
+def test_force_task_terms_equal_python(name, settings):
     """The force task's rows (motion and zero-acceleration, their number set by the mode) and
-    the torque rows, which see its Jᵀ F in the bias, as in Python at random states and F/T
-    readings, t running over the wall push's approach, contact, ramp and release. Each task's
+    the torque rows, which see its Jᵀ blkdiag(R_t, R_t) F in the bias, as in Python at random
+    states and F/T readings, t running over the wall push's approach, contact, ramp and
+    release; in world axes, the frame's own and another frame's (``task_frame``). Each task's
     terms are compared after one evaluation of both stacks, in turn, so that the law (and its
-    state: integral, modes, switch log) advances as often in each."""
-    (python, compiled), sc = scenario_controllers(name, *TRIO[:2])
+    state: integral, modes, switch log, measured wrench in task axes) advances as often in
+    each."""
+    (python, compiled), sc = scenario_controllers(name, *TRIO[:2], settings=settings)
     py_task, c_task = force_task(python), force_task(compiled)
     model, kernel, dt = python.model, compiled.compiled.kernel, python.dt
     rng = np.random.default_rng(11)
@@ -784,15 +792,20 @@ def test_force_task_terms_equal_python(name):
     ("wam_wall_push", "hierarchical", None, None), ("wam_wall_push", "weighted", None, None),
     ("wam_wall_push", "hierarchical", "observer_feedback", None),
     ("wam_wall_push", "hierarchical", "observer_feedback", (0.2, 0.3)),
-    ("wam_wrench", "hierarchical", None, None), ("wam_wrench", "hierarchical", "baseline", None)])
+    ("wam_wrench", "hierarchical", None, None), ("wam_wrench", "hierarchical", "baseline", None),
+    ("wam_wrench", "hierarchical", "local_axes", None)])
 def test_force_scenarios_as_exact_as_python(name, formulation, variant, friction):
     """The force scenarios in the plant, every step in the kernel (F/T feedback, the momentum
     observer's, with or without the model's joint friction, or open loop; the wall push's
     contact switch, ramp, sliding and release): torques as close to the exact (DAQP) ones as
     the Python path's, the same force state (measured wrench included) and the same mode
     switches at the same steps."""
+    settings = ()
+    if variant == "local_axes":  # the wrench in the flange's own axes (task_frame: local)
+        variant, settings = None, ("overrides.wrench.task_frame=local",)
     (python, compiled, exact), sc = scenario_controllers(name, *TRIO, formulation=formulation,
-                                                         variant=variant, friction=friction)
+                                                         variant=variant, friction=friction,
+                                                         settings=settings)
     py_task, c_task = force_task(python), force_task(compiled)
     steps = round(sc.duration / python.dt)
     assert_as_accurate(*exact_agreement(python, compiled, exact, sc.plant, 0.0, steps,

@@ -39,7 +39,7 @@ What it covers (anything else is refused with the reason, `NotCompilableError`):
   ``joint_limits``, ``torque_limits``, ``contact_wrench``, ``contact_force_share``,
   ``regularization``, and ``point_contact`` at level 0 with the world z normal, switching
   included (``release_at`` / ``contact_at``, `PointContactTask.release` / ``make_contact``);
-- task ``force`` with world task axes and the wrist F/T sensor's feedback, the momentum
+- task ``force`` in any ``task_frame`` with the wrist F/T sensor's feedback, the momentum
   observer's (``feedback: observer``, `wbc.estimation.MomentumObserver` on the joint torque
   readings; its arrays are views of the kernel's as well) or none (open loop): its whole step
   in C++ (measured wrench, contact and release switching with the minimum-jerk ramp, PI with
@@ -248,10 +248,7 @@ def _register_frame_tasks() -> None:
         linear, angular = "linear" in task.components, "angular" in task.components
         kernel.add_frame_task(task.name, task.level, task.weight, slot, linear, angular,
                               np.flatnonzero(task.mask).tolist(), task.kp, task.kd)
-        if task.task_frame in ("world", "local"):
-            kernel.set_frame_task_axes(index, task.task_frame, -1)
-        else:
-            kernel.set_frame_task_axes(index, "frame", build.frame_slot(task.task_frame))
+        _set_task_axes(build, index, task)
         make_live(task, live_gains(kernel, index, task))
         integral = _IntegralExchange(kernel, index, task) if np.any(task.ki) else None
         if integral is not None:
@@ -265,6 +262,14 @@ def _register_frame_tasks() -> None:
             integral.push_if_changed()
 
         return StepCheck(sync=sync, pull=integral.pull)
+
+
+def _set_task_axes(build: Build, index: int, task) -> None:
+    """A frame or force task's ``task_frame`` (`FrameTask.task_rotation`) in the kernel."""
+    if task.task_frame in ("world", "local"):
+        build.kernel.set_frame_task_axes(index, task.task_frame, -1)
+    else:
+        build.kernel.set_frame_task_axes(index, "frame", build.frame_slot(task.task_frame))
 
 
 class _IntegralExchange:
@@ -522,14 +527,10 @@ def _register_force_task() -> None:
     @compiles(ForceTask)
     def force(build, index, task):
         kernel = build.kernel
-        problems = []
-        if task.task_frame != "world":
-            problems.append(f"task_frame {task.task_frame!r} (only 'world' is compiled)")
-        if problems:
-            raise NotCompilableError(f"task {task.name!r}: " + ", ".join(problems))
         kernel.add_force_task(task.name, task.level, task.weight, build.frame_slot(task.frame),
                               task.kp, task.kd, task.force_axes.tolist(),
                               task.motion_axes.tolist())
+        _set_task_axes(build, index, task)
         law = ("force_kp", "force_ki", "force_damping", "integral_limit", "force_limit")
 
         def write_law() -> None:

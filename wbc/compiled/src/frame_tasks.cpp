@@ -113,13 +113,18 @@ void FrameTask::reference_errors(StepContext& ctx) {
   }
 }
 
-void FrameTask::rotate_to_task_axes(StepContext& ctx) {
-  if (axes == Axes::world) return;
+Mat3 FrameTask::task_rotation(StepContext& ctx) const {
+  if (axes == Axes::world) return Mat3::Identity();
+  if (axes == Axes::local) return ctx.robot.frame(slot).R;
   Mat3 Rt;
   Vec3 origin;
-  if (axes == Axes::local) Rt = ctx.robot.frame(slot).R;
-  else ctx.robot.placement(task_frame_slot, Rt, origin);
-  const Mat3 RtT = Rt.transpose();
+  ctx.robot.placement(task_frame_slot, Rt, origin);
+  return Rt;
+}
+
+void FrameTask::rotate_to_task_axes(StepContext& ctx) {
+  if (axes == Axes::world) return;
+  const Mat3 RtT = task_rotation(ctx).transpose();
   for (Eigen::Index k = 0; k < err.size(); k += 3) {
     err.segment<3>(k) = RtT * err.segment<3>(k);
     derr.segment<3>(k) = RtT * derr.segment<3>(k);
@@ -240,6 +245,18 @@ void ForceTask::add_generalized_force(StepContext& ctx) {
   State& s = state;
   if (observer) observe(ctx, f);
   else measure(robot, f.p);
+  // the measured wrench and the twist in task axes (R_tᵀ per 3-block), as the reference is
+  const Mat3 Rt = task_rotation(ctx);
+  const bool rotated = axes != Axes::world;
+  if (rotated) {
+    s.measured.head<3>() = Rt.transpose() * Vec3(s.measured.head<3>());
+    s.measured.tail<3>() = Rt.transpose() * Vec3(s.measured.tail<3>());
+  }
+  Vec6 twist = f.velocity;
+  if (rotated) {
+    twist.head<3>() = Rt.transpose() * Vec3(f.velocity.head<3>());
+    twist.tail<3>() = Rt.transpose() * Vec3(f.velocity.tail<3>());
+  }
   switch_modes(ctx.t);
   mask = motion_axes && !s.in_force;
   // desired_wrench
@@ -248,8 +265,8 @@ void ForceTask::add_generalized_force(StepContext& ctx) {
     if (s.in_force[i] && std::isfinite(s.switch_time[i]) && ramp_time > 0.0)
       F_d[i] = s.switch_force[i] +
                min_jerk(ctx.t, s.switch_time[i], ramp_time).s * (reference[i] - s.switch_force[i]);
-  // generalized_force (the twist in task axes is the world twist: R_t = I)
-  Vec6 command = F_d - damping.cwiseProduct(f.velocity);
+  // generalized_force
+  Vec6 command = F_d - damping.cwiseProduct(twist);
   if (feedback()) {
     Vec6 error;
     for (int i = 0; i < 6; ++i)
@@ -276,12 +293,20 @@ void ForceTask::add_generalized_force(StepContext& ctx) {
     for (int i = 0; i < 6; ++i)
       if (mask[i] && std::isfinite(s.measured[i]))
         command[i] += motion_compensation * s.measured[i];
-  // τ_F = Jᵀ F_cmd (world axes, about the frame's origin); nothing when F_cmd = 0
-  if ((command.array() != 0.0).any()) robot.bias.noalias() += f.J.transpose() * command;
+  // τ_F = Jᵀ blkdiag(R_t, R_t) F_cmd (world axes, about the frame's origin); nothing when
+  // F_cmd = 0
+  if ((command.array() != 0.0).any()) {
+    if (rotated) {
+      command.head<3>() = Rt * Vec3(command.head<3>());
+      command.tail<3>() = Rt * Vec3(command.tail<3>());
+    }
+    robot.bias.noalias() += f.J.transpose() * command;
+  }
 }
 
 void ForceTask::compute(StepContext& ctx) {
   reference_errors(ctx);
+  rotate_to_task_axes(ctx);
   b6 = ff + kd.cwiseProduct(derr) + kp.cwiseProduct(err);  // ẍ* (frame_pose law)
   rows.clear();
   for (int i = 0; i < 6; ++i)

@@ -86,6 +86,8 @@ struct FrameTask : Task {
 
   // err, derr, ff, drift and J6 from world into task axes, block by block: x ← R_tᵀ x
   void rotate_to_task_axes(StepContext& ctx);
+  // R_t at this step (the identity in world axes)
+  Mat3 task_rotation(StepContext& ctx) const;
 
   // FrameTask.advance_integral, on the error in task axes
   void advance_integral(double t, double dt);
@@ -96,13 +98,14 @@ struct FrameTask : Task {
 // np.sign (0 for 0; NaN, which no caller compares, as 0)
 
 
-// wbc.tasks.force.ForceTask, world task axes (R_t = I), with the wrist F/T sensor's feedback or
-// none (open loop). Per step, `add_generalized_force` (ForceTask.generalized_force):
+// wbc.tasks.force.ForceTask in its task axes R_t (FrameTask's `axes`), with the wrist F/T
+// sensor's feedback, the observer's, or none (open loop). Per step, `add_generalized_force`
+// (ForceTask.generalized_force), every wrench and twist in task axes (R_tᵀ per 3-block):
 //   F_m = measured_wrench (NaN without a sensor), _switch (contact / release thresholds),
 //   F_d = desired_wrench (minimum-jerk ramp from the force at the switch),
-//   F_cmd = clip(F_d − D ẋ + K_P e + I, ±F_max) on the force axes, e = F_d − F_m,
+//   F_cmd = clip(F_d − D ẋ_t + K_P e + I, ±F_max) on the force axes, e = F_d − F_m,
 //   İ = K_I e unless saturated, |I| ≤ I_max, and c F_m added on the motion axes;
-//   bias += Jᵀ F_cmd.
+//   bias += Jᵀ blkdiag(R_t, R_t) F_cmd.
 // Then `compute` (ForceTask.compute): the frame_pose rows on Ω_m = motion_axes ∧ ¬in_force and
 // zero-acceleration rows J v̇ = −J̇ v on the axes in force control, in axis order (the row count
 // changes with the mode; term.A is re-sized only then).
