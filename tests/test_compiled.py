@@ -551,11 +551,21 @@ def test_links_to_later_tasks_and_refused_tasks():
         assert_terms_equal(c, ctx, t, q, v)
     assert c.step(0.05, q0, np.zeros(model.nv)).ok and c.handed_over == {}
 
+    pushed = biped_stack(model, q0)  # a force task in the torso's own axes compiles too
+    pushed[6] = ForceTask("torso", "torso", force_axes=[True] + [False] * 5,
+                          task_frame="local", level=1)
+    c = Controller(model, [swing, *pushed], make_formulation("weighted"), backend="compiled")
+    c.initialize(q0)
+    assert c.step(0.05, q0, np.zeros(model.nv)).ok and c.handed_over == {}
+
+    class Shove(ForceTask):  # a Python-defined type that commands a wrench: refused
+        def generalized_force(self, ctx):
+            return None
+
     refused = biped_stack(model, q0)
-    refused[6] = ForceTask("torso", "torso", force_axes=[True] + [False] * 5,
-                           task_frame="local", level=1)
+    refused[6] = Shove("torso", "torso", force_axes=[True] + [False] * 5, level=1)
     c = Controller(model, [swing, *refused], make_formulation("weighted"), backend="compiled")
-    with pytest.raises(NotCompilableError, match="'torso': task_frame 'local'"):
+    with pytest.raises(NotCompilableError, match=r"'torso' .*commands a wrench"):
         c.initialize(q0)
 
 
@@ -938,12 +948,11 @@ def test_uncompilable_stacks_say_why(wam):
     c.initialize(q0)
     assert c.path == "compiled"
     pushes = [ForceTask("local", "tool_tip", force_axes=[True] + [False] * 5,
-                        task_frame="local", level=2)]
+                        task_frame="local", level=2)]  # and so may a force task's
     c = Controller(wam, wam_stack(wam, q0) + pushes, make_formulation("weighted"),
                    backend="compiled")
-    with pytest.raises(NotCompilableError) as err:
-        c.initialize(q0)
-    assert "task 'local': task_frame 'local' (only 'world' is compiled)" in str(err.value)
+    c.initialize(q0)
+    assert c.path == "compiled"
     with pytest.raises(ValueError, match="backend must be one of auto, compiled, python"):
         Controller(wam, tasks, make_formulation("weighted"), backend="cuda")
 
