@@ -328,6 +328,39 @@ def check_swing_foot(robots: dict[str, RobotModel], rng: np.random.Generator) ->
         assert term.rows == 3 and not term.A.any() and not term.b.any()
 
 
+def check_capture_step(robots: dict[str, RobotModel], rng: np.random.Generator) -> None:
+    """Swinging (its contacts inactive): the `swing_foot` term (checked against FD above) on the
+    same swing reference and gains; before lift-off (a contact active): 0 · x = 0."""
+    from wbc.tasks.capture_step import SwingTrajectory
+
+    biped = robots["planar_biped"]
+    params = {"contacts": ["right_heel", "right_toe"],
+              "mask": [True, False, True, False, True, False]}
+    swinging = biped_layout(biped, {"right_heel": False, "right_toe": False})
+    kp, kd = rng.uniform(10.0, 400.0, 6).tolist(), rng.uniform(1.0, 40.0, 6).tolist()
+    for _ in range(STATES):
+        q, v, _ = random_state(biped, rng)
+        step = make("capture_step", frame="right_foot", balance="com", kp=kp, kd=kd, **params)
+        peers: dict[str, Task] = {n: make("point_contact", name=n, frame=n)
+                                  for n in BIPED_CONTACTS}
+        peers["com"] = make("capture_point", name="com", support=list(BIPED_CONTACTS))
+        step.bind({**peers, step.name: step})
+        step.initialize(biped, q)
+        biped.update(q, v)
+        start = biped.frame_position("right_foot").copy()
+        reference = SwingTrajectory(start, start + [0.3, 0.0, 0.0], 0.05, 0.0, 0.3)
+        step.set_reference(reference)
+        step.phase, step.t_liftoff = "swing", 0.0  # mid-swing: begin_step keeps it there
+        swing = make("swing_foot", frame="right_foot", kp=kp, kd=kd, **params)
+        swing.initialize(biped, q)
+        swing.set_reference(reference)
+        ours, theirs = (equality(task, biped, swinging, q, v, t=0.12) for task in (step, swing))
+        assert_close(ours.A, theirs.A, "capture_step A", rtol=1e-12)
+        assert_close(ours.b, theirs.b, "capture_step b", rtol=1e-12)
+        term = equality(step, biped, biped_layout(biped, {"right_heel": False}), q, v, t=0.12)
+        assert term.rows == 3 and not term.A.any() and not term.b.any()
+
+
 def check_com(robots: dict[str, RobotModel], rng: np.random.Generator) -> None:
     """A x − b = d/dt ċ (Pinocchio's centerOfMass with velocity) on the mask; feedback."""
     biped = robots["planar_biped"]
@@ -879,6 +912,7 @@ CASES: dict[str, Case] = {
     "frame_position": Case(frame_case("frame_position", ("linear",))),
     "frame_orientation": Case(frame_case("frame_orientation", ("angular",))),
     "swing_foot": Case(check_swing_foot),
+    "capture_step": Case(check_capture_step),
     "com": Case(check_com),
     "capture_point": Case(check_capture_point),
     "angular_momentum": Case(check_angular_momentum),

@@ -556,6 +556,7 @@ def _describe(args: set) -> str:
 def build_stack(entries: list[Node], model: RobotModel,
                 overrides: Node | None = None) -> list[Task]:
     tasks, seen = [], {}
+    task_sources: list[list[Node]] = []
     names = {e.value.get("name") for e in entries
              if isinstance(e.value, dict) and isinstance(e.value.get("name"), str)}
     if overrides is not None:
@@ -575,6 +576,16 @@ def build_stack(entries: list[Node], model: RobotModel,
         override = overrides.child(name).mapping() if (overrides is not None
                                                        and overrides.has(name)) else None
         tasks.append(build_task(entry, model, override))
+        task_sources.append([entry] + ([override] if override is not None else []))
+    by_name = {t.name: t for t in tasks}
+    for task, sources in zip(tasks, task_sources, strict=True):
+        try:
+            task.bind(by_name)
+        except ValueError as exc:  # a task naming another: point at the key it names
+            message = str(exc)
+            named = [k for k in _task_parameters(type(task))  # "<task>.<key>: …"
+                     if re.search(rf"\b{re.escape(task.name)}\.{re.escape(k)}\b", message)]
+            raise _source_of(sources, named).error(message) from None
     levels = sorted({t.level for t in tasks})
     expected = list(range(levels[0], levels[0] + len(levels)))
     if levels != expected and levels != list(range(len(levels))):

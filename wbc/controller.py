@@ -160,6 +160,9 @@ class Controller:
     def initialize(self, q0: np.ndarray) -> None:
         """Give every task the initial configuration (targets 'initial', held poses), then
         build the compiled step (see `backend`)."""
+        by_name = {task.name: task for task in self.tasks}
+        for task in self.tasks:
+            task.bind(by_name)
         for task in self.tasks:
             object.__setattr__(task, "_live", {})  # unbound from an earlier kernel
             task.initialize(self.model, q0)

@@ -26,6 +26,12 @@ in the contact frame, normal first) and the site poses:
 - ``contacts.torque_jump_max_Nm``: largest change of a commanded joint torque between two
   control steps, max_k ‖τ_k − τ_{k−1}‖∞ [N·m] (contact switching must not make it jump; see
   `wbc.tasks.point_contact` for the bound of the release ramp);
+- ``contacts.com_support_margin_min_mm``: smallest distance of the true CoM's x to the nearer
+  edge of the support interval [min x_i, max x_i] of the sites in touch [mm], negative outside
+  (the CoM over the support, e.g. settled over the new one after a step; nan when no site
+  touches at any step of the window);
+- ``contacts.support_length_min_mm``: smallest length max x_i − min x_i of that interval [mm]
+  (a foot alone spans its heel-toe distance; a step makes it longer);
 - ``contacts.falls``: 1 if at any step the torso origin is below ``min_torso_height`` [m] or a
   geom other than the listed sites' touches the floor (``floor_geom``), else 0;
 - ``contacts.fall_time_s``: time of the first fall (nan if none).
@@ -170,6 +176,12 @@ class ContactMetrics(MetricProvider):
         cop, low, high = centre_of_pressure(fn, pos[sel][:, :, 0], t_sel)
         cop_margin = np.minimum(cop - low, high - cop)
         cop_margin = cop_margin[np.isfinite(cop_margin)]
+        com_x = series["contacts.com"][sel][:, 0]
+        with np.errstate(invalid="ignore"):
+            com_margin = np.minimum(com_x - low, high - com_x)
+            length = high - low
+        com_margin = com_margin[np.isfinite(com_margin)]
+        length = length[np.isfinite(length)]
         fall = series["contacts.fall"]
         fall_idx = np.flatnonzero(fall > 0.5)
         lost = (series["contacts.expected"][sel] > 0.5) & ~t_sel
@@ -188,6 +200,10 @@ class ContactMetrics(MetricProvider):
             "contacts.normal_force_min_N": float(np.min(fn[t_sel])) if t_sel.any()
             else math.nan,
             "contacts.cop_margin_min_mm": float(cop_margin.min() * 1e3) if cop_margin.size
+            else math.nan,
+            "contacts.com_support_margin_min_mm": float(com_margin.min() * 1e3)
+            if com_margin.size else math.nan,
+            "contacts.support_length_min_mm": float(length.min() * 1e3) if length.size
             else math.nan,
             "contacts.lost_steps": float(np.sum(np.any(lost, axis=1))),
             "contacts.feet_lost_steps": float(np.sum(feet_lost)),

@@ -3,6 +3,7 @@
 from wbc.tasks import (  # noqa: F401  (imported for their registration)
     angular_momentum,
     capture_point,
+    capture_step,
     com,
     contact_force_share,
     contact_wrench,

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import math
 from abc import ABC, abstractmethod
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
@@ -212,6 +212,16 @@ class Task(ABC):
 
     def initialize(self, model: RobotModel, q0: np.ndarray) -> None:  # noqa: B027
         """Called once before the first step, with the initial configuration (optional)."""
+
+    def bind(self, tasks: Mapping[str, Task]) -> None:  # noqa: B027
+        """Given every task of the stack by name, before `initialize` (optional).
+
+        A task that acts on other tasks (`wbc.tasks.capture_step` releases and makes its foot's
+        contacts and moves the balance task's reference) keeps the handles it needs here, and
+        raises ValueError naming the key of a task that is missing or of the wrong type
+        (`wbc.config.build_stack` turns it into the YAML's message; `Controller.initialize`
+        calls it again).
+        """
 
     def begin_step(self, ctx: TaskContext) -> None:  # noqa: B027
         """Update time-driven state (e.g. a contact's release ramp) before any task computes.

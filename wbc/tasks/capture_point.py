@@ -29,7 +29,17 @@ total normal force F = m (g + z̈*) (the model's mass), the CoP Σ f_i x_i / F r
 
     p_max = x_max − f_min Σ_i (x_max − x_i) / F,   p_min = x_min + f_min Σ_i (x_i − x_min) / F
 
-(every point but the edge one at f_min); the task keeps ``cop_margin`` [m] more inside.
+(every point but the edge one at f_min); the task keeps ``cop_margin`` [m] more inside. With
+per-point bounds f_min,i ≤ f_i ≤ f_max,i (a contact's release or touchdown ramp) p_max puts every
+point at f_min,i and the rest F − Σ f_min,i on the points in decreasing x, each up to f_max,i
+(the closed form above when the front point can take all of it; p_min mirrored).
+
+The support is the listed frames whose contact (the stack's point contact on that frame) is
+active, each with f_min = min(``fz_min``, f_max) and the contact's current f_max
+(`PointContactTask.update_state`: a released foot leaves the support, a foot touching down
+joins it with its ramp); a frame without a contact
+task counts as always in support at ``fz_min``. The height z and ω are taken over the same
+points.
 
 Vertical axis: c̈_z* = c̈_d + K_d (ċ_d − ċ) + K_p (c_d − c) + ν_z. Integral action on every
 selected axis, ν_k = clip(ν_{k−1} + K_i e_k Δt, ±integral_limit) with e = c_d − c, removes the
@@ -54,7 +64,7 @@ import math
 import numpy as np
 
 from wbc.model import RobotModel
-from wbc.tasks.base import as_gain, register_task
+from wbc.tasks.base import LinearTerm, TaskContext, VariableLayout, as_gain, register_task
 from wbc.tasks.com import CoMTask
 
 GRAVITY = 9.81
@@ -65,18 +75,41 @@ def capture_point(c: np.ndarray, cdot: np.ndarray, omega: float) -> np.ndarray:
     return np.asarray(c, dtype=float) + np.asarray(cdot, dtype=float) / omega
 
 
-def cop_range(xs: np.ndarray, f_min: float, total: float) -> tuple[float, float]:
-    """(p_min, p_max) of Σ f_i x_i / F over f_i ≥ f_min, Σ f_i = F (see the module docstring).
+def cop_range(xs: np.ndarray, f_min: float | np.ndarray, total: float,
+              f_max: np.ndarray | None = None) -> tuple[float, float]:
+    """(p_min, p_max) [m] of Σ f_i x_i / F over f_min,i ≤ f_i ≤ f_max,i, Σ f_i = F [N] (see
+    the module docstring); ``f_min`` one floor for all points or one per point, ``f_max``
+    per point (None: unbounded).
 
-    Empty (p_min > p_max) when n f_min > F; the caller then keeps the middle.
+    Empty (p_min > p_max) when Σ f_min,i > F; the caller then keeps the middle. When
+    Σ f_max,i < F both ends are the CoP of every point at its f_max,i.
     """
     xs = np.asarray(xs, dtype=float)
     lo, hi = float(xs.min()), float(xs.max())
     if total <= 0.0:
         mid = 0.5 * (lo + hi)
         return mid, mid
-    return (lo + f_min * float(np.sum(xs - lo)) / total,
-            hi - f_min * float(np.sum(hi - xs)) / total)
+    fmin = np.broadcast_to(np.asarray(f_min, dtype=float), xs.shape)
+    if (f_max is None or float(fmin.sum()) >= total
+            or float(np.min(np.asarray(f_max, dtype=float) - fmin)) >= total):
+        # no upper bound binds: the edge point takes the rest (closed form)
+        return (lo + float(np.sum(fmin * (xs - lo))) / total,
+                hi - float(np.sum(fmin * (hi - xs))) / total)
+    fmax = np.maximum(np.asarray(f_max, dtype=float), fmin)
+    if float(fmax.sum()) <= total:
+        p = float(np.sum(fmax * xs) / fmax.sum()) if fmax.sum() > 0.0 else 0.5 * (lo + hi)
+        return p, p
+
+    def extreme(order: np.ndarray) -> float:
+        rest = total - float(fmin.sum())
+        f = fmin.copy()
+        for i in order:  # the rest on the points in order, each up to its f_max
+            add = min(max(rest, 0.0), float(fmax[i] - fmin[i]))
+            f[i] += add
+            rest -= add
+        return float(np.sum(f * xs)) / total
+
+    return extreme(np.argsort(xs, kind="stable")), extreme(np.argsort(-xs, kind="stable"))
 
 
 @register_task("capture_point")
@@ -135,6 +168,9 @@ class CapturePointTask(CoMTask):
         self.cop_max = np.zeros(3)
         self.hip_acceleration = np.zeros(3)
         self.omega = 0.0
+        #: the support at this step: (frame, f_min [N], f_max [N]) of each listed frame in
+        #: support (`support_state`); None: every frame at ``fz_min``
+        self.support_now: list[tuple[str, float, float]] | None = None
 
     def initialize(self, model: RobotModel, q0: np.ndarray) -> None:
         for frame in self.support:
@@ -145,6 +181,26 @@ class CapturePointTask(CoMTask):
         self._last_t = -math.inf
         self.com_velocity = None
         self._filter_t = -math.inf
+
+    def support_state(self, layout: VariableLayout) -> list[tuple[str, float, float]]:
+        """(frame, f_min, f_max) of each listed frame in support: those whose point contact
+        (a contact of ``layout`` on that frame) is active, with f_min = min(``fz_min``, its
+        current f_max) and its current f_max [N] (a release or touchdown ramp), and those
+        without a contact, at ``fz_min`` and unbounded (module docstring)."""
+        by_frame = {c.frame: c for c in layout.contacts}
+        out = []
+        for frame in self.support:
+            contact = by_frame.get(frame)
+            if contact is None:
+                out.append((frame, self.fz_min, math.inf))
+            elif contact.active:  # the task's floor, capped by the contact's ramp
+                out.append((frame, min(self.fz_min, float(contact.fz_max)),
+                            float(contact.fz_max)))
+        return out
+
+    def compute(self, ctx: TaskContext) -> LinearTerm:
+        self.support_now = self.support_state(ctx.layout)
+        return super().compute(ctx)
 
     def filtered_velocity(self, measured: np.ndarray, t: float, dt: float) -> np.ndarray:
         """ċ_f: the measured CoM velocity through the first-order low-pass of time constant
@@ -168,7 +224,12 @@ class CapturePointTask(CoMTask):
         ref = self.reference.sample(t)
         c = model.com
         cdot = self.filtered_velocity(model.com_velocity, t, dt)
-        pts = np.array([model.frame_position(f) for f in self.support])
+        support = self.support_now
+        if not support:  # no contact information (or nothing in support): every listed frame
+            support = [(f, self.fz_min, math.inf) for f in self.support]
+        pts = np.array([model.frame_position(f) for f, _, _ in support])
+        f_min = np.array([s[1] for s in support])
+        f_max = np.array([s[2] for s in support])
         height = c[2] - float(pts[:, 2].mean())
         omega = math.sqrt(GRAVITY / max(height, 1e-3))
         err = ref.value - c
@@ -187,7 +248,7 @@ class CapturePointTask(CoMTask):
         for k in (0, 1):
             p_star = (xi[k] - xi_d_dot[k] / omega + self.k_xi / omega * (xi[k] - xi_d[k])
                       - self.integral[k] / omega**2)
-            lo, hi = cop_range(pts[:, k], self.fz_min, total)
+            lo, hi = cop_range(pts[:, k], f_min, total, f_max)
             lo, hi = lo + self.cop_margin, hi - self.cop_margin
             if lo > hi:
                 lo = hi = 0.5 * (lo + hi)
