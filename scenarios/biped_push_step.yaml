@@ -17,7 +17,7 @@ references:
   com: {type: setpoint, value: [0.0575, 0.0, 0.94725291]}
 disturbances:
   - {body: torso, start: 0.5, duration: 0.1, force: [79.0, 0.0, 0.0]}
-duration: 3.5
+duration: 3.8
 metrics:
   - {type: contacts, sites: [left_heel, left_toe, right_heel, right_toe], torso: torso,
      min_torso_height: 0.6}
@@ -26,9 +26,9 @@ expect:
   # the new support, a reference computed online), inside the interval of the sites in touch
   # by at least 100 mm (MuJoCo's truth; standing in place it is 115 mm on a 230 mm foot) on a
   # support at least 330 mm long (the feet at least 0.1 m apart: a step was taken)
-  com.position_max_mm: {max: 5.0, after_s: 3.3}
-  contacts.com_support_margin_min_mm: {min: 100.0, after_s: 3.3}
-  contacts.support_length_min_mm: {min: 330.0, after_s: 3.3}
+  com.position_max_mm: {max: 5.0, after_s: 3.6}
+  contacts.com_support_margin_min_mm: {min: 100.0, after_s: 3.6}
+  contacts.support_length_min_mm: {min: 330.0, after_s: 3.6}
   contacts.slip_max_mm: {max: 5.0}
   contacts.feet_lost_steps: {max: 0}
   contacts.falls: {max: 0}

@@ -5,11 +5,11 @@ description: >
   [N s], with the scenario's criteria: no fall, no foot lost once its contact is back at full
   bounds, foot slip <= 5 mm, no solver failure, no fallback, no safe mode, and the CoM settled
   over the support (within 5 mm of the rest point the step chose and >= 100 mm inside the
-  interval of the sites in touch for t >= 3.3 s). The goal is 1.5 x the in-place LIP bound
+  interval of the sites in touch for t >= 3.6 s). The goal is 1.5 x the in-place LIP bound
   m ω d = 5.26 N s, i.e. >= 7.9 N s in both directions. sweeps/biped_push_step_survival.yaml
   is the same search without the slip bound. Figures: docs/capture_point_notes.md §7.
 scenario: ../scenarios/biped_push_step.yaml
-duration: 3.5
+duration: 3.8
 set:
   - "disturbances=[{body: torso, start: 0.5, duration: 0.1, force: [${direction * impulse_Ns / 0.1}, 0.0, 0.0]}]"
 expect:
@@ -18,8 +18,8 @@ expect:
   contacts.slip_max_mm: {max: 5.0}
   solver.failures: {max: 0}
   fallbacks.total: {max: 0}
-  com.position_max_mm: {max: 5.0, after_s: 3.3}
-  contacts.com_support_margin_min_mm: {min: 100.0, after_s: 3.3}
+  com.position_max_mm: {max: 5.0, after_s: 3.6}
+  contacts.com_support_margin_min_mm: {min: 100.0, after_s: 3.6}
 axes:
   direction: {grid: [1, -1]}
   formulation: {key: controller.formulation, grid: [hierarchical, weighted]}

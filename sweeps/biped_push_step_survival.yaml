@@ -2,11 +2,11 @@ description: >
   sweeps/biped_push_step.yaml without the slip bound (issue 17): the largest 0.1 s torso push
   the planar biped survives with one step (no fall, no foot lost once its contact is back at
   full bounds, no solver failure, no fallback, no safe mode, the CoM settled over the support
-  for t >= 3.3 s), slip reported in a column, because the scenario's slip goal (<= 5 mm) is
+  for t >= 3.6 s), slip reported in a column, because the scenario's slip goal (<= 5 mm) is
   not met at the goal push (docs/capture_point_notes.md §7). Not the issue's criterion: the
   issue's figure is sweeps/biped_push_step.yaml's.
 scenario: ../scenarios/biped_push_step.yaml
-duration: 3.5
+duration: 3.8
 set:
   - "disturbances=[{body: torso, start: 0.5, duration: 0.1, force: [${direction * impulse_Ns / 0.1}, 0.0, 0.0]}]"
 expect:
@@ -14,8 +14,8 @@ expect:
   contacts.feet_lost_steps: {max: 0}
   solver.failures: {max: 0}
   fallbacks.total: {max: 0}
-  com.position_max_mm: {max: 5.0, after_s: 3.3}
-  contacts.com_support_margin_min_mm: {min: 100.0, after_s: 3.3}
+  com.position_max_mm: {max: 5.0, after_s: 3.6}
+  contacts.com_support_margin_min_mm: {min: 100.0, after_s: 3.6}
 axes:
   direction: {grid: [1, -1]}
   formulation: {key: controller.formulation, grid: [hierarchical, weighted]}

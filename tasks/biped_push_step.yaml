@@ -6,14 +6,18 @@ description: >
   (the LIP's xi(T) = p + (xi0 - p) e^(omega T), wbc/tasks/capture_step.py), its contacts are made
   with ramps, and the CoM reference moves to the middle of the new support. The right foot's
   contacts carry fz_max 150 N (their ramps bound the rate at which the load moves: 150 N over
-  release_duration); the CoM task's support follows the active contacts.
+  release_duration, 15 ms: a short ramp leaves less time for the capture point to diverge);
+  the CoM task's support follows the active contacts. The step and the torso (weight 1: the
+  swing leg's reaction pitches it) sit at level 1 beside the CoM: at level 2 the hierarchy
+  leaves the step no freedom. Step parameters chosen by a search on slip (the creep of the
+  soft contact under the braking force; docs/capture_point_notes.md §7).
 tasks:
   - {name: left_heel,   type: point_contact, frame: left_heel,  friction: 0.9, fz_min: 5.0, level: 0}
   - {name: left_toe,    type: point_contact, frame: left_toe,   friction: 0.9, fz_min: 5.0, level: 0}
   - {name: right_heel,  type: point_contact, frame: right_heel, friction: 0.9, fz_min: 5.0,
-     fz_max: 150.0, release_duration: 0.03, level: 0}
+     fz_max: 150.0, release_duration: 0.015, level: 0}
   - {name: right_toe,   type: point_contact, frame: right_toe,  friction: 0.9, fz_min: 5.0,
-     fz_max: 150.0, release_duration: 0.03, level: 0}
+     fz_max: 150.0, release_duration: 0.015, level: 0}
   - {name: torques,     type: torque_limits, level: 0}
   - {name: com,         type: capture_point, support: [left_heel, left_toe, right_heel, right_toe],
      fz_min: 5.0, cop_margin: 0.0, k_xi: 10.0, kp: [30, 30, 300], ki: [3, 0, 1000],
@@ -22,7 +26,8 @@ tasks:
   - {name: torso,       type: frame_orientation, frame: torso, mask: [false, true, false],
      kp: 25, level: 1, weight: 1.0}
   - {name: step,        type: capture_step, frame: right_foot, contacts: [right_heel, right_toe],
-     balance: com, swing_time: 0.3, swing_height: 0.05, com_height: 0.84, settle_time: 2.0, replan_until: 0.7,
+     balance: com, swing_time: 0.3, swing_height: 0.05, com_height: 0.855, settle_time: 1.9,
+     landing_offset: 0.0275, replan_until: 0.6,
      mask: [true, false, true, false, true, false], kp: 400, level: 1, weight: 1.0}
   - {name: momentum,    type: angular_momentum, kp: 10, level: 2, weight: 1.0e-3}
   - {name: posture,     type: posture, kp: 25, target: stand, level: 2, weight: 1.0e-3}

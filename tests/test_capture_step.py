@@ -166,6 +166,7 @@ def test_step_phases_on_the_biped_model(biped) -> None:
     assert step.xi_predicted == pytest.approx(expected, abs=1e-12)
     offset = np.mean([biped.frame_position(n)[0] for n in ("right_heel", "right_toe")]) \
         - biped.frame_position("right_foot")[0]
+    assert step.foot_middle == pytest.approx(offset, abs=1e-12)
     assert step.touchdown_x == pytest.approx(expected - offset, abs=1e-12)
     assert step.reference.position.goal[0] == pytest.approx(step.touchdown_x, abs=1e-12)
     # the balance reference lowers the CoM over the ramp and the swing

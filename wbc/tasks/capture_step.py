@@ -19,14 +19,24 @@ realisable p. This task then takes one step with the foot ``frame``:
 
        ξ(T) = p + (ξ₀ − p) e^{ω T}                                        (`touchdown_xi`),
 
-   and the foot frame's touchdown point is x_td = ξ(T) − ``landing_offset`` (the offset of
-   the foot's CoP region from the frame along x; by default the middle of its contact points,
-   so that ξ lands in the middle of the new foot), limited to ``max_step`` [m] from the
-   foot's lift-off position. It is computed once, at lift-off, from the measured state; the
-   swing reference (`SwingTrajectory`) goes there in T: minimum jerk in x (and y), a lift of
-   ``swing_height`` [m] in z, the foot's initial orientation held. While swinging, the task
-   is the `swing_foot` frame task on that reference (its rows are zeros while any of the
-   foot's contacts is active);
+   and the foot frame's touchdown point is
+
+       x_td = ξ(T) − m_f + σ b,     σ = sign(ξ(T) − x_lift),
+
+   m_f the middle of the foot's contact points ahead of the frame (from q0), b =
+   ``landing_offset`` [m]: ξ lands b behind the middle of the new foot, "behind" against the
+   step's direction σ (b > 0 leaves more of the foot ahead of ξ, where the CoP brakes it; 0:
+   the middle), limited to ``max_step`` [m] from the foot's lift-off position x_lift. It is
+   computed at lift-off from the measured state; the swing reference (`SwingTrajectory`) goes
+   there in T: a quintic to rest in x (and y) that ends at 1 − `DESCENT` of the swing, a lift
+   of ``swing_height`` [m] in z, the foot's initial orientation held. With ``replan_until``
+   = r > 0 the same formula is evaluated again at every step of the first r T of the swing
+   from the current ξ, p and the remaining time T − (t − t_lift), and the reference's
+   horizontal goal moved there (`SwingTrajectory.retarget`: position, velocity and
+   acceleration kept): the LIP's prediction at lift-off misses what it does not model (the
+   end of the push, the CoM's lowering, the swing leg's reaction on the saturated CoP).
+   While swinging, the task is the `swing_foot` frame task on that reference (its rows are
+   zeros while any of the foot's contacts is active);
 3. **touchdown** (t ≥ t_lift + T): the contacts are made again with their ramp
    (`PointContactTask.make_contact`: acceleration rows at once, normal-force bounds from 0);
    the balance task's reference becomes a minimum-jerk move over ``settle_time`` [s] from the
@@ -164,14 +174,14 @@ class CaptureStepTask(SwingFootTask):
 
     Keys: ``frame``, ``contacts`` (its point contact tasks), ``balance`` (the `capture_point`
     task), ``trigger_margin`` [m], ``swing_time`` [s], ``swing_height`` [m],
-    ``landing_offset`` [m] (None: the middle of the foot's contact points, from q0),
+    ``landing_offset`` [m] (ξ(T) behind the middle of the new foot, against the step),
     ``max_step`` [m], ``com_height`` [m] (None: unchanged), ``settle_time`` [s], and the
     swing task's ``kp``, ``kd``, ``mask``, ``level``, ``weight``.
     """
 
     def __init__(self, name: str, frame: str, contacts: list[str], balance: str,
                  trigger_margin: float = 0.0, swing_time: float = 0.3,
-                 swing_height: float = 0.05, landing_offset: float | None = None,
+                 swing_height: float = 0.05, landing_offset: float = 0.0,
                  max_step: float = 0.5, com_height: float | None = None,
                  settle_time: float = 1.0, replan_until: float = 0.0,
                  kp: float | list[float] = 400.0,
@@ -193,13 +203,15 @@ class CaptureStepTask(SwingFootTask):
         self.replan_until = float(replan_until)
         if com_height is not None and not (math.isfinite(com_height) and com_height > 0.0):
             raise ValueError(f"{name}.com_height: expected a height > 0 [m], got {com_height!r}")
-        if landing_offset is not None and not math.isfinite(landing_offset):
-            raise ValueError(f"{name}.landing_offset: expected a finite number [m]")
+        if not math.isfinite(landing_offset):
+            raise ValueError(f"{name}.landing_offset: expected a finite number [m], got "
+                             f"{landing_offset!r}")
         self.balance_name = str(balance)
         self.trigger_margin, self.swing_time = float(trigger_margin), float(swing_time)
         self.swing_height, self.max_step = float(swing_height), float(max_step)
-        self.landing_offset_key = landing_offset
-        self.landing_offset = 0.0 if landing_offset is None else float(landing_offset)
+        self.landing_offset = float(landing_offset)
+        #: m_f, the middle of the foot's contact points ahead of the frame at q0 [m]
+        self.foot_middle = 0.0
         self.com_height = None if com_height is None else float(com_height)
         self.settle_time = float(settle_time)
         self._contact_tasks: list[PointContactTask] = []
@@ -242,9 +254,8 @@ class CaptureStepTask(SwingFootTask):
         model.update(q0, np.zeros(model.nv))
         self.home = model.frame_position(self.frame).copy()
         self.home_rotation = model.frame_rotation(self.frame).copy()
-        if self.landing_offset_key is None:
-            xs = [model.frame_position(t.frame)[0] for t in self._contact_tasks]
-            self.landing_offset = float(np.mean(xs) - self.home[0])
+        xs = [model.frame_position(t.frame)[0] for t in self._contact_tasks]
+        self.foot_middle = float(np.mean(xs) - self.home[0])
 
     # ------------------------------------------------------------------ the step
     def _support(self, ctx: TaskContext) -> tuple[np.ndarray, np.ndarray, float]:
@@ -259,15 +270,16 @@ class CaptureStepTask(SwingFootTask):
                         ) -> tuple[float, float, float, float, float]:
         """(ξ₀, p, ω, ξ(T), x_td) at the model's state for a touchdown ``duration`` [s] ahead:
         the stance support's CoP range, p = clip(ξ₀, p_min, p_max), `touchdown_xi`, and the
-        frame's touchdown x, ξ(T) − ``landing_offset`` within ``max_step`` of the lift-off x."""
+        frame's touchdown x, ξ(T) − m_f + σ b within ``max_step`` of the lift-off x."""
         model = ctx.model
         xs, f_min, omega = self._support(ctx)
         lo, hi = cop_range(xs, f_min, model.mass * GRAVITY)
         xi = float(capture_point(model.com, model.com_velocity, omega)[0])
         p = min(max(xi, lo), hi)
         predicted = touchdown_xi(xi, p, omega, duration)
-        x_td = min(max(predicted - self.landing_offset, self._lift_x - self.max_step),
-                   self._lift_x + self.max_step)
+        sigma = 1.0 if predicted >= self._lift_x else -1.0
+        x_td = predicted - self.foot_middle + sigma * self.landing_offset
+        x_td = min(max(x_td, self._lift_x - self.max_step), self._lift_x + self.max_step)
         return xi, p, omega, predicted, x_td
 
     def begin_step(self, ctx: TaskContext) -> None:
