@@ -26,7 +26,7 @@ tasks:
   - {name: torso,       type: frame_orientation, frame: torso, mask: [false, true, false],
      kp: 25, level: 1, weight: 1.0}
   - {name: step,        type: capture_step, frame: right_foot, contacts: [right_heel, right_toe],
-     balance: com, swing_time: 0.3, swing_height: 0.05, com_height: 0.855, settle_time: 1.9,
+     balance: com, swing_time: 0.3, swing_height: 0.05, com_height: 0.85, settle_time: 1.9,
      landing_offset: 0.0275, replan_until: 0.6,
      mask: [true, false, true, false, true, false], kp: 400, level: 1, weight: 1.0}
   - {name: momentum,    type: angular_momentum, kp: 10, level: 2, weight: 1.0e-3}
