@@ -7,7 +7,11 @@ description: >
   bounds, no solver failure or fallback; the CoM settled over the new support at the end: within
   5 mm of the rest point the step chose (the middle of the new support) and inside the support
   interval of the sites in touch (MuJoCo's truth) by at least 100 mm, on a support at least
-  330 mm long.
+  330 mm long. Measured (docs/capture_point_notes.md §7): every variant passes, slip 4.99 /
+  4.65 / 4.99 / 4.24 mm (base / backward / weighted / weighted_backward), i.e. forward at the
+  edge of the goal; the largest push passing these criteria (`wbc sweep
+  sweeps/biped_push_step.yaml --fresh -j 1`) is 7.75 / 6.5 N s forward (hierarchical /
+  weighted; not monotone: this file's 7.9 passes) and 8.25 / 8.25 N s backward.
 robot: robots/planar_biped/planar_biped.xml
 scene: robots/planar_biped/scene.xml
 stack: tasks/biped_push_step.yaml

@@ -7,7 +7,9 @@ description: >
   over the support (within 5 mm of the rest point the step chose and >= 100 mm inside the
   interval of the sites in touch for t >= 3.6 s). The goal is 1.5 x the in-place LIP bound
   m ω d = 5.26 N s, i.e. >= 7.9 N s in both directions. sweeps/biped_push_step_survival.yaml
-  is the same search without the slip bound. Figures: docs/capture_point_notes.md §7.
+  is the same search without the slip bound. Measured 2026-12-22 (docs/capture_point_notes.md
+  §7): 7.75 / 6.5 N s forward (hierarchical / weighted), 8.25 / 8.25 backward; not
+  monotone forward weighted (7.0 fails on slip, the scenario's 7.9 passes).
 scenario: ../scenarios/biped_push_step.yaml
 duration: 3.8
 set:

@@ -3,8 +3,9 @@ description: >
   the planar biped survives with one step (no fall, no foot lost once its contact is back at
   full bounds, no solver failure, no fallback, no safe mode, the CoM settled over the support
   for t >= 3.6 s), slip reported in a column, because the scenario's slip goal (<= 5 mm) is
-  not met at the goal push (docs/capture_point_notes.md §7). Not the issue's criterion: the
-  issue's figure is sweeps/biped_push_step.yaml's.
+  met only at its edge (docs/capture_point_notes.md §7). Not the issue's criterion: the
+  issue's figure is sweeps/biped_push_step.yaml's. Measured 2026-12-22: 8.0 / 8.0 N s
+  forward (hierarchical / weighted), 8.25 / 8.5 backward; above them a foot is lost.
 scenario: ../scenarios/biped_push_step.yaml
 duration: 3.8
 set:

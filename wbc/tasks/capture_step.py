@@ -175,8 +175,10 @@ class CaptureStepTask(SwingFootTask):
     Keys: ``frame``, ``contacts`` (its point contact tasks), ``balance`` (the `capture_point`
     task), ``trigger_margin`` [m], ``swing_time`` [s], ``swing_height`` [m],
     ``landing_offset`` [m] (ξ(T) behind the middle of the new foot, against the step),
-    ``max_step`` [m], ``com_height`` [m] (None: unchanged), ``settle_time`` [s], and the
-    swing task's ``kp``, ``kd``, ``mask``, ``level``, ``weight``.
+    ``max_step`` [m], ``com_height`` [m] (None: unchanged), ``settle_time`` [s],
+    ``replan_until`` (a fraction of the swing, < 1 − `DESCENT`; 0: the touchdown point of
+    lift-off only), and the swing task's ``kp``, ``kd``, ``mask``, ``level``, ``weight``.
+    Needs `bind` (the stack's tasks) before `initialize`.
     """
 
     def __init__(self, name: str, frame: str, contacts: list[str], balance: str,
@@ -248,6 +250,9 @@ class CaptureStepTask(SwingFootTask):
         self._balance = balance
 
     def initialize(self, model: RobotModel, q0: np.ndarray) -> None:
+        if self._balance is None:
+            raise RuntimeError(f"task {self.name!r}: bind(tasks) must come before initialize "
+                               "(Controller.initialize and wbc.config.build_stack do it)")
         self.reference.position = self.reference.orientation = None  # hold the initial pose
         super().initialize(model, q0)
         self._reset_state()
