@@ -11,9 +11,11 @@ description: >
   between the contacts sits at level 1 (weight 1e-5; at level 2 it had no freedom left): it
   fixes the split between the two feet, which the CoM and torso rows leave free in the
   sagittal plane, and without it encoder noise made the solution jump between "all the weight
-  on one heel" and the other (a foot lost, slip 10-12 mm). Not met, so not here (issue 17
-  open; figures in docs/capture_point_notes.md): links x0.8 forward at 2.95 N s survives with
-  the CoM 5.73 mm off at t >= 3.6 s (goal 5); links x1.2 backward at 4.42 N s falls.
+  on one heel" and the other (a foot lost, slip 10-12 mm). The horizontal integral gain of the
+  stack (ki_x 8, was 3) brings links x0.8 forward within the goal (4.74 mm at t >= 3.6 s, was
+  5.73), at the cost of a larger end error on the exact plant (the integral's overshoot,
+  ~4.0 mm, was 1.6). Not met, so not here (issue 17 open; figures in
+  docs/capture_point_notes.md): links x1.2 backward at 4.42 N s falls.
 robot: robots/planar_biped/planar_biped.xml
 scene: robots/planar_biped/scene.xml
 stack: tasks/biped_capture_point.yaml
@@ -39,6 +41,10 @@ variants:
   delay_1_backward:
     plant: {delay_steps: 1}
     disturbances: [{body: torso, start: 0.5, duration: 0.1, force: [-47.4, 0.0, 0.0]}]
+  links_0.8:
+    # 70 % of 4.21 N s
+    plant: {mass_scale: 0.8}
+    disturbances: [{body: torso, start: 0.5, duration: 0.1, force: [29.5, 0.0, 0.0]}]
   links_0.8_backward:
     # 70 % of 4.21 N s
     plant: {mass_scale: 0.8}

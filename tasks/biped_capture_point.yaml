@@ -13,7 +13,7 @@ tasks:
   - {name: right_toe,   type: point_contact, frame: right_toe,  friction: 0.9, fz_min: 5.0, level: 0}
   - {name: torques,     type: torque_limits, level: 0}
   - {name: com,         type: capture_point, support: [left_heel, left_toe, right_heel, right_toe],
-     fz_min: 5.0, cop_margin: 0.0, k_xi: 10.0, kp: [30, 30, 300], ki: [3, 0, 1000],
+     fz_min: 5.0, cop_margin: 0.0, k_xi: 10.0, kp: [30, 30, 300], ki: [8, 0, 1000],
      integral_limit: [3, 3, 5], hip_gain: 0.0,
      mask: [true, false, true], level: 1, weight: 1.0}
   - {name: torso,       type: frame_orientation, frame: torso, mask: [false, true, false],
