@@ -9,7 +9,8 @@ description: >
   Survived: no fall, no step (no foot entirely off the floor), foot slip <= 5 mm, no solver
   failure, no fallback, no safe mode. Measured 2026-12-22 (docs/capture_point_notes.md §6):
   4.5 / 4.75 / 5.25 N s at T = 0.05 / 0.1 / 0.2 s in all four direction × formulation
-  cases, 85 / 90 / 100 % of m ω d and 79 / 77 / 74 % of I_T.
+  cases, 85 / 90 / 100 % of m ω d and 79 / 77 / 74 % of I_T; the same with the stack's
+  horizontal integral ki_x 8 (§8).
 scenario: ../scenarios/biped_capture_point.yaml
 duration: 2.8
 set:

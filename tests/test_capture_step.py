@@ -184,6 +184,11 @@ def test_step_phases_on_the_biped_model(biped) -> None:
     biped.update(q0, v)
     _advance(order, biped, layout, 2.0)
     assert step.phase == "done"  # one step only
+    original = step._balance_original
+    for task in order:  # a second run: the stack's reference again, the step armed
+        task.initialize(biped, q0)
+    assert com.reference is original and step.phase == "stand"
+    assert all(c.contact.active for c in contacts.values())
 
 
 def test_a_balance_task_of_the_wrong_type_is_refused_with_its_line(tmp_path: Path) -> None:

@@ -218,6 +218,9 @@ class CaptureStepTask(SwingFootTask):
         self.settle_time = float(settle_time)
         self._contact_tasks: list[PointContactTask] = []
         self._balance: CapturePointTask | None = None
+        #: the balance task's reference before the step, and the one the step gave it (put back
+        #: by `initialize`, so that a second run starts from the stack's reference)
+        self._balance_original = self._set_balance = None
         self._reset_state()
 
     def _reset_state(self) -> None:
@@ -253,6 +256,15 @@ class CaptureStepTask(SwingFootTask):
         if self._balance is None:
             raise RuntimeError(f"task {self.name!r}: bind(tasks) must come before initialize "
                                "(Controller.initialize and wbc.config.build_stack do it)")
+        balance = self._balance
+        if balance.reference is not None and balance.reference is self._set_balance:
+            # a new run starts from the stack's reference, not from the last step's
+            if self._balance_original is None:
+                balance.reference = None
+                balance.initialize(model, q0)
+            else:
+                balance.set_reference(self._balance_original)
+        self._balance_original, self._set_balance = balance.reference, None
         self.reference.position = self.reference.orientation = None  # hold the initial pose
         super().initialize(model, q0)
         self._reset_state()
@@ -306,7 +318,8 @@ class CaptureStepTask(SwingFootTask):
                 goal = np.array([ref[0], ref[1], self.com_height])
                 duration = max(c.release_duration for c in self._contact_tasks) \
                     + self.swing_time
-                self._balance.set_reference(MinJerk(ref.copy(), goal, t, duration))
+                self._set_balance = MinJerk(ref.copy(), goal, t, duration)
+                self._balance.set_reference(self._set_balance)
             return
         if self.phase == "release":
             if any(c.contact.active for c in self._contact_tasks):
@@ -342,6 +355,7 @@ class CaptureStepTask(SwingFootTask):
         start = np.array([xi[0], ref[1], ref[2]])
         goal = np.array([0.5 * (xs.min() + xs.max()), ref[1],
                          ref[2] if self.com_height is None else self.com_height])
-        balance.set_reference(MinJerk(start, goal, t, self.settle_time))
+        self._set_balance = MinJerk(start, goal, t, self.settle_time)
+        balance.set_reference(self._set_balance)
         balance.integral[:] = 0.0
         self.phase, self.t_touchdown, self.xi_touchdown = "done", t, float(xi[0])
