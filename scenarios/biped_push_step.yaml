@@ -11,7 +11,10 @@ description: >
   4.65 / 4.99 / 4.24 mm (base / backward / weighted / weighted_backward), i.e. forward at the
   edge of the goal; the largest push passing these criteria (`wbc sweep
   sweeps/biped_push_step.yaml --fresh -j 1`) is 7.75 / 6.5 N s forward (hierarchical /
-  weighted; not monotone: this file's 7.9 passes) and 8.25 / 8.25 N s backward.
+  weighted; not monotone: this file's 7.9 passes) and 8.25 / 8.25 N s backward. The forward
+  cases pass at the goal's exact value only: 79.1 N (7.91 N s) gives slip 5.003 mm and fails,
+  77.5 N gives 4.74 mm (2026-12-22, wbc run … --set disturbances=[…]); the thresholds stay at
+  the goal, and issue 17 stays open on it.
 robot: robots/planar_biped/planar_biped.xml
 scene: robots/planar_biped/scene.xml
 stack: tasks/biped_push_step.yaml
