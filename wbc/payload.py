@@ -27,7 +27,11 @@ controller's command.
 **Filtering.** The readings and the regressor go through the same first-order low-pass H (the
 estimator's ``bandwidth_hz``; the observer's K_O before it for ``joint_torques``, its Euler
 discretisation matched): φ is constant and H linear, so H[y] = H[Y] φ holds as y = Y φ did, and
-H[a_s] is the backward difference of H[v_s], so no acceleration is ever differentiated twice.
+H[a_s] is the difference of H[v_s] over the period, so nothing is differentiated twice. A
+reading describes the period before its sample (MuJoCo computes its sensors at the start of a
+step; ``delay_steps`` more for a sensor's own delay), so it is paired with the regressor at that
+period's start; the first five time constants after a (re)start are left out, while the
+filters forget how they were started.
 
 **Estimate.** A regularised least squares over an exponentially fading window (time constant
 ``memory_s`` T [s]; ``None``: the whole run, as for an identification):
@@ -37,12 +41,14 @@ H[a_s] is the backward difference of H[v_s], so no acceleration is ever differen
 with σ the rows' noise (``noise``: N for forces, N·m for moments and joint torques) and a weak
 prior σ_φ about φ_0 = 0 (no payload) that holds the directions the motion does not excite
 (a held orientation does not show the rotational inertia). The fading keeps the information
-bounded, so a payload picked up or put down is followed within a few T.
+bounded, so a payload picked up or put down is followed within a few T. It is solved every
+`SOLVE_EVERY` samples.
 
-**What the model gets** (`PayloadEstimate.body`): the nearest physical body, a mass ≥ 0 at
+**What the model gets** (`PayloadBody.from_parameters`, `PayloadEstimator.step`): the nearest
+physical body, a mass ≥ 0 at
 c = m c / m, and a rotational inertia about c whose second moment Σ = ½ tr(I_c) 1 − I_c is made
 positive semidefinite (which is the triangle inequality of the principal moments), so a point
-mass stays a point mass.
+mass stays a point mass; the model approaches it with the time constant ``apply_time_s``.
 """
 
 from __future__ import annotations
@@ -247,6 +253,7 @@ class PayloadEstimator:
         #: the dynamic parameters the model carries (`step`) and those they approach
         self.applied = np.zeros(10)
         self._target = np.zeros(10)
+        self._solved_at = 0  # samples at the last solve
 
     def _restart(self) -> None:
         """The filters, the observer and the pairing started afresh at the next sample."""
@@ -335,7 +342,8 @@ class PayloadEstimator:
         approached at the rate 1/``apply_time_s`` (a convex combination of physical bodies is
         one), so that a payload found at once does not step the torques."""
         self.update(q, v, readings)
-        if self.samples and self.samples % SOLVE_EVERY == 0:
+        if self.samples >= self._solved_at + SOLVE_EVERY:
+            self._solved_at = self.samples
             body = self.solve()
             self._target = body.inertia_about_origin().toDynamicParameters()
         self.applied += self._approach * (self._target - self.applied)
