@@ -24,6 +24,7 @@ from scipy.optimize import linprog
 from wbc.config import ConfigError, check_stack
 from wbc.mjcf import load_robot_model
 from wbc.references import MinJerk
+from wbc.resources import data_root
 from wbc.tasks.base import TaskContext, VariableLayout
 from wbc.tasks.capture_point import GRAVITY, CapturePointTask, capture_point, cop_range
 from wbc.tasks.capture_step import (
@@ -35,7 +36,7 @@ from wbc.tasks.capture_step import (
 )
 from wbc.tasks.point_contact import PointContactTask
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = data_root()  # the shipped robots/, tasks/, scenarios/ (package data)
 SITES = ("left_heel", "left_toe", "right_heel", "right_toe")
 
 
