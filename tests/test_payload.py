@@ -198,3 +198,10 @@ def test_payload_estimation_errors_name_the_key(setting, message):
 def test_payload_error_is_a_wbc_error():
     from wbc.errors import WbcError
     assert issubclass(PayloadError, WbcError)
+
+
+def test_the_payload_metric_without_an_estimator_is_an_input_error():
+    with pytest.raises(ConfigError) as err:
+        load_scenario(CIRCLE, settings=["metrics=[{type: payload_estimation}]"])
+    assert ("metrics[0].type: metric 'payload_estimation' needs a controller with an online "
+            "payload estimate (controller.payload_estimation)") in str(err.value)

@@ -1175,8 +1175,11 @@ def _build_scenario(doc: Node, name: str, quick: bool = False,
                          f"memory; `wbc soak` runs longer without them)")
     metric_nodes = doc.child("metrics").sequence() if doc.has("metrics") else []
     providers = [build_metric(n, model) for n in metric_nodes]
-    for node in metric_nodes:
+    for node, provider in zip(metric_nodes, providers, strict=True):
         _check_metric_names(node, plant, model, by_name)
+        missing = provider.missing(controller)
+        if missing is not None:
+            raise node.child("type").error(f"metric {provider.type_name!r} needs {missing}")
     description = doc.child("description").string() if doc.has("description") else ""
     scenario = Scenario(metric_providers=providers, name=name, description=description,
                         source=doc.file, model=model,

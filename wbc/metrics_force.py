@@ -357,10 +357,13 @@ class PayloadEstimationMetric(MetricProvider):
         self.mass_tolerance, self.com_tolerance_mm = float(mass_tolerance), float(com_tolerance_mm)
         self._truth: PayloadTruth | None = None
 
+    def missing(self, controller) -> str | None:
+        if controller.payload_estimator is None:
+            return "a controller with an online payload estimate (controller.payload_estimation)"
+        return None
+
     def record(self, t, plant, truth: RobotModel, controller, output, rec: Recorder) -> None:
         estimator = controller.payload_estimator
-        if estimator is None:
-            raise ValueError(f"{self.name}: the controller has no payload_estimation")
         if self._truth is None:
             self._truth = PayloadTruth(plant, estimator.model, estimator.frame)
         mass, com = self._truth.payload()

@@ -163,6 +163,11 @@ class MetricProvider:
                output: Any, rec: Recorder) -> None:
         raise NotImplementedError
 
+    def missing(self, controller: Controller) -> str | None:
+        """What the controller lacks for this metric (a sentence), or None; checked when the
+        scenario loads, so that the mistake is reported at the metric's entry."""
+        return None
+
     def compute(self, series: dict[str, np.ndarray], sel: np.ndarray) -> dict[str, float]:
         raise NotImplementedError
 
