@@ -374,18 +374,16 @@ def identified_model(model: RobotModel, result: Identified) -> RobotModel:
 
 # --------------------------------------------------------------------------- payloads
 def payload_condition(model: RobotModel, frame: str) -> Callable[[Excitation, np.ndarray], float]:
-    """A scorer for `excitation`: the condition number of the payload's wrench regressor
-    Y(v_s, a_s − a_g) (`wbc.payload`) stacked over the sampled times, its ten columns scaled
-    to unit norm."""
+    """A scorer for `excitation`: the base condition number (`_base_condition`) of the
+    payload's wrench regressor Y(v_s, a_s − a_g) (`wbc.payload`) stacked over the sampled
+    times."""
     pin_model, fid = model.pin_model, model.frame_id(frame)
     data = pin_model.createData()
 
     def condition(motion: Excitation, times: np.ndarray) -> float:
         Y = np.vstack([wrench_regressor(pin_model, data, fid, *motion.sample(t))[0]
                        for t in times])
-        norms = np.linalg.norm(Y, axis=0)
-        s = np.linalg.svd(Y / np.where(norms > 0, norms, 1.0), compute_uv=False)
-        return float(s[0] / s[-1]) if s[-1] > 0 else math.inf
+        return _base_condition(Y)[0]
 
     return condition
 
@@ -425,15 +423,14 @@ def _cmd_identify_payload(args: argparse.Namespace, scenario, start: float) -> i
     moving = np.zeros(model.nv, dtype=bool)
     moving[-PAYLOAD_JOINTS:] = True
     condition = payload_condition(model, frame)
-    period = PAYLOAD_PERIOD if args.period is None else args.period
-    motion, cond = excitation(model, period=period, harmonics=3,
+    motion, cond = excitation(model, period=args.period, harmonics=3,
                               candidates=args.candidates, seed=args.seed,
                               center=scenario.q0, moving=moving, condition=condition)
     print(f"excitation: the last {PAYLOAD_JOINTS} joints about the scenario's initial "
           f"configuration, period {motion.period:g} s, 3 harmonics, payload regressor condition "
           f"number {cond:.1f} (best of {args.candidates})")
     try:
-        duration = PAYLOAD_DURATION if args.duration is None else args.duration
+        duration = args.duration
         body, estimator = identify_payload(plant, model, frame, motion, duration,
                                            dt=scenario.controller.dt, source=args.source)
     except PayloadError as exc:
@@ -462,11 +459,12 @@ def _cmd_identify_payload(args: argparse.Namespace, scenario, start: float) -> i
 def cmd_identify(args: argparse.Namespace) -> int:
     """``wbc identify SCENARIO.yaml``: excite the scenario's plant (its robot, scene and model
     mismatch; not its task stack), fit, compare with the plant, write ``--out``."""
-    if args.payload is None:
-        args.duration = 30.0 if args.duration is None else args.duration
-        args.period = 10.0 if args.period is None else args.period
-    if (args.duration is not None and args.duration <= 0) or args.candidates < 1 \
-            or (args.period is not None and args.period <= 0):
+    payload = args.payload is not None
+    if args.duration is None:
+        args.duration = PAYLOAD_DURATION if payload else 30.0
+    if args.period is None:
+        args.period = PAYLOAD_PERIOD if payload else 10.0
+    if args.duration <= 0 or args.period <= 0 or args.candidates < 1:
         raise ConfigError("--duration/--candidates", None, "",
                           "expected a duration and a period > 0 [s] and at least one candidate")
     start = time.perf_counter()

@@ -286,7 +286,9 @@ class PayloadEstimator:
         Y_state, velocity = self.regressor(q, v)
         J = None
         if self.observer is not None:  # the rows of r = −J_sᵀ Y φ are filtered whole
-            J = pin.computeFrameJacobian(self._pin, self._data, q, self._fid, pin.LOCAL).copy()
+            # on the placements `regressor` just computed (no second kinematics pass)
+            pin.computeJointJacobians(self._pin, self._data)
+            J = pin.getFrameJacobian(self._pin, self._data, self._fid, pin.LOCAL).copy()
             Y_state = -J.T @ Y_state
         for velocity_filter, regressor_filter in zip(self._velocity_filters,
                                                      self._regressor_filters, strict=True):

@@ -3,7 +3,7 @@ scenario: scenarios/wam_circle.yaml
 variant: payload_2kg_off_axis_ft
 settings: []
 duration_s: 5.0
-condition_number: 1.8875232132029036
+condition_number: 1.8875232132029043
 mass_rel_error: 2.7374932858315053e-06
 com_error_mm: 0.0070711334176494275
 payloads:
