@@ -174,6 +174,58 @@ def test_kernel_task_terms_equal_python(wam, frame_task, task_frame):
         assert_terms_equal(compiled, ctx, t, q, v)
 
 
+@pytest.mark.parametrize("variant", [
+    {"frame_task": FramePositionTask, "coordinates": "cylindrical"},
+    {"frame_task": FramePositionTask, "coordinates": "spherical"},
+    {"frame_task": FrameOrientationTask, "representation": "euler_zxz"},
+    {"frame_task": FrameOrientationTask, "representation": "quaternion"},
+    {"frame_task": FrameOrientationTask, "representation": "direction_cosines"},
+    {"frame_task": FramePoseTask, "coordinates": "cylindrical", "representation": "euler_zxz"},
+], ids=lambda v: "-".join(str(x) for k, x in v.items() if k != "frame_task"))
+def test_kernel_representation_terms_equal_python(wam, variant):
+    """Coordinates and representations (wbc/compiled/src/representation.hpp) in the kernel's
+    frame task: the terms the Python path assembles from the same maps, with per-coordinate
+    gains, mask and integral, and waypoint references in the coordinates (evaluated in C++),
+    also through the representation's singular band (ρ below its ε)."""
+    from wbc.references import Waypoints
+
+    variant = dict(variant)
+    frame_task = variant.pop("frame_task")
+    q0 = wam.keyframe("ready")
+    wam.update(q0, np.zeros(wam.nv))
+    p0 = wam.frame_position("ee").copy()
+    size = 6 if frame_task is FramePoseTask else 3
+    params = {"kp": [400.0, 100.0, 25.0, 300.0, 200.0, 50.0][:size], "kd": 30.0,
+              "ki": [5.0, 0.0, 2.0, 1.0, 3.0, 0.0][:size],
+              "mask": [True, True, False, True, True, True][:size]}
+    if "coordinates" in variant:  # the axis 3 mm beside the tool: ρ inside ε = 1 cm
+        variant.update(origin=(p0 + [0.003, 0.0, 0.0]).tolist(), axis=[0.0, 0.1, 1.0])
+    tool = frame_task("tool", "ee", level=1, **params, **variant)
+    tasks = [JointLimitsTask("limits", max_acceleration=20.0), tool,
+             PostureTask("posture", kp=25.0, kd=10.0, level=2)]
+    compiled = Controller(wam.copy(), tasks, make_formulation("weighted"), backend="compiled")
+    compiled.initialize(q0)
+    ref = {}
+    if "linear" in tool.components:
+        x0 = tool.position_coordinates(p0)
+        ref["position"] = Waypoints([0.2, 0.9, 1.5], [x0, x0 + [0.05, 1.2, -0.04],
+                                                      x0 + [-0.02, -0.6, 0.03]])
+    if tool.representation == "euler_zxz":
+        a0 = tool.reference.angles.value
+        ref["angles"] = Waypoints([0.1, 1.0], [a0, a0 + [0.3, -0.2, 0.4]])
+    if ref:
+        tool.set_reference(PoseReference(**ref))
+    assert compiled.path == "compiled", compiled.not_compiled
+    model, layout = compiled.model, compiled.layout
+    for k, (q, v) in enumerate(random_states(model, q0, 25, seed=3)):
+        if k % 5 == 0:
+            q, v = q0.copy(), 0.1 * v  # near the axis
+        t = 0.07 * k
+        model.update(q, v)
+        ctx = TaskContext(model=model, layout=layout, t=t, dt=1e-3, bias=model.h.copy())
+        assert_terms_equal(compiled, ctx, t, q, v)
+
+
 def test_waypoint_references_evaluated_in_the_kernel(wam):
     """Pose waypoints (position and orientation) and CoM waypoints are evaluated in C++ (no
     per-step sample from Python): the terms equal the Python task's before the first time,

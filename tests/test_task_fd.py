@@ -29,11 +29,13 @@ import pinocchio as pin
 import pytest
 
 import wbc.config  # noqa: F401  (the registry as the YAML loader sees it)
+from wbc import representations
 from wbc.mjcf import load_robot_model
 from wbc.model import RobotModel
 from wbc.references import FixedOrientation, SetPoint, Sinusoid
 from wbc.tasks import TASK_TYPES
 from wbc.tasks.base import Contact, LinearTerm, Task, TaskContext, VariableLayout
+from wbc.tasks.frame import REPRESENTATIONS, PoseReference
 
 DT = 1e-3
 EPS = 1e-6  # central-difference step [s]
@@ -285,6 +287,131 @@ def check_frame_feedforward(type_name: str, model: RobotModel, rng: np.random.Ge
     assert_close(b - b0, expected, f"{type_name} feedforward ({task_frame})", rtol=1e-9)
 
 
+# ---------------------------------------------------------------------------- representations
+#: a coordinate frame off the robot's base, its axis tilted (origin [m], axis, world)
+COORDINATE_ORIGIN, COORDINATE_AXIS = np.array([0.3, 0.1, 0.4]), np.array([0.2, -0.1, 1.0])
+
+
+def coordinate_axes() -> np.ndarray:
+    """R_c by its definition (wbc.tasks.frame): z the axis, x world x normal to it."""
+    z = COORDINATE_AXIS / np.linalg.norm(COORDINATE_AXIS)
+    x = np.array([1.0, 0.0, 0.0]) - z[0] * z
+    x /= np.linalg.norm(x)
+    return np.column_stack([x, np.cross(z, x), z])
+
+
+def coordinates_of(model: RobotModel, frame: str, coordinates: str) -> Callable:
+    """(q, v) ↦ the frame's position in the coordinates, by `wbc.representations` (the
+    oracle: numpy, the lecture's maps) from forward kinematics."""
+    rep = representations.get_representation(coordinates)
+    R_c = coordinate_axes()
+
+    def x(q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        model.update(q, v)
+        return rep.from_position(R_c.T @ (model.frame_position(frame) - COORDINATE_ORIGIN))
+    return x
+
+
+def euler_angles_of(model: RobotModel, frame: str) -> Callable:
+    def x(q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        model.update(q, v)
+        return representations.rotation_to_euler_zxz(model.frame_rotation(frame))
+    return x
+
+
+def second_derivative(model: RobotModel, q: np.ndarray, v: np.ndarray, dv: np.ndarray,
+                      quantity: Callable, h: float = 1e-4) -> np.ndarray:
+    """d²/dt² quantity(q(t)) at t = 0, q(t) = q ⊕ (v t + ½ v̇ t²), by central differences."""
+    values = [np.asarray(quantity(pin.integrate(model.pin_model, q, v * s + 0.5 * dv * s * s),
+                                  v), dtype=float) for s in (-h, 0.0, h)]
+    return (values[0] - 2.0 * values[1] + values[2]) / h**2
+
+
+def check_representations(type_name: str, model: RobotModel, rng: np.random.Generator,
+                          components: tuple[str, ...]) -> None:
+    """In coordinates x (cylindrical, spherical; Z-X-Z Euler angles), zero gains and a
+    stationary reference: A v̇ − b = ẍ, the second derivative of the oracle's coordinates along
+    the motion; with gains, b(K) − b(0) = K_p (x_d − x) − K_d ẋ, ẋ = E(x) (v; ω) by the oracle's
+    E. The redundant representations: rows J_ω, e = E⁺(x) (x_d − x) by the oracle's E⁺."""
+    layout = VariableLayout(model.nv)
+    frame = {"origin": COORDINATE_ORIGIN.tolist(), "axis": COORDINATE_AXIS.tolist()}
+    variants = []
+    if "linear" in components:
+        variants += [{"coordinates": c, **frame} for c in ("cylindrical", "spherical")]
+    if "angular" in components:
+        variants += [{"representation": r} for r in REPRESENTATIONS[1:]]
+    size = 3 * len(components)
+    for variant in variants:
+        for _ in range(STATES):
+            q, v, dv = random_state(model, rng)
+            kp, kd = rng.uniform(10.0, 400.0, size), rng.uniform(1.0, 40.0, size)
+            still, task = (make(type_name, frame="ee", kp=0.0, kd=0.0, **variant),
+                           make(type_name, frame="ee", kp=kp.tolist(), kd=kd.tolist(),
+                                **variant))
+            for t in (still, task):
+                t.initialize(model, q)
+            x = random_x(layout, dv, rng)
+            model.update(q, v)
+            expected, feedback, k = [], [], 0
+            twist = model.frame_velocity("ee").copy()
+            if "linear" in components:
+                coords = variant.get("coordinates", "cartesian")
+                if coords == "cartesian":
+                    expected.append(time_derivative(model, q, v, dv,
+                                                    frame_velocity_of(model, "ee"))[:3])
+                    feedback.append(-kd[:3] * twist[:3])
+                else:
+                    expected.append(second_derivative(model, q, v, dv,
+                                                      coordinates_of(model, "ee", coords)))
+                    x_now = coordinates_of(model, "ee", coords)(q, v)
+                    x_d = x_now + np.array([0.01, 0.2, 0.02])  # θ displaced by 0.2 rad
+                    task.set_reference(SetPoint(x_d))
+                    E = getattr(representations, f"E_{coords}")(x_now)
+                    feedback.append(kp[:3] * (x_d - x_now)
+                                    - kd[:3] * (E @ coordinate_axes().T @ twist[:3]))
+                k = 3
+            if "angular" in components:
+                rep = variant.get("representation", "log_map")
+                model.update(q, v)
+                R = model.frame_rotation("ee").copy()
+                rotvec = np.array([0.05, -0.1, 0.08])
+                if rep == "euler_zxz":
+                    expected.append(second_derivative(model, q, v, dv,
+                                                      euler_angles_of(model, "ee")))
+                    x_now = representations.rotation_to_euler_zxz(R)
+                    x_d = x_now + rotvec
+                    task.set_reference(PoseReference(angles=SetPoint(x_d)))
+                    feedback.append(kp[k:] * rotvec - kd[k:] * (
+                        representations.E_euler_zxz(x_now) @ twist[3:]))
+                else:
+                    expected.append(time_derivative(model, q, v, dv,
+                                                    frame_velocity_of(model, "ee"))[3:])
+                    R_d = pin.exp3(rotvec) @ R
+                    task.set_reference(FixedOrientation(R_d))
+                    if rep == "log_map":
+                        e = rotvec
+                    else:
+                        to = getattr(representations, f"rotation_to_{rep}")
+                        e = getattr(representations, f"E_inv_{rep}")(to(R)) @ _aligned(
+                            to(R_d), to(R), rep)
+                    feedback.append(kp[k:] * e - kd[k:] * twist[3:])
+            expected, feedback = np.concatenate(expected), np.concatenate(feedback)
+            term0 = equality(still, model, layout, q, v)
+            assert_close(residual(term0, x), expected, f"{type_name} {variant} kinematics",
+                         rtol=1e-5)
+            term = equality(task, model, layout, q, v)
+            assert_close(term.b - term0.b, feedback, f"{type_name} {variant} feedback",
+                         rtol=1e-9)
+            np.testing.assert_array_equal(term.A, term0.A)
+
+
+def _aligned(x_d: np.ndarray, x: np.ndarray, rep: str) -> np.ndarray:
+    """x_d − x, a quaternion's sign taken on x's side (λ and −λ are one rotation)."""
+    if rep == "quaternion" and x_d @ x < 0.0:
+        x_d = -x_d
+    return x_d - x
+
+
 def frame_case(type_name: str, components: tuple[str, ...]) -> Callable:
     def check(robots: dict[str, RobotModel], rng: np.random.Generator) -> None:
         wam = robots["wam"]
@@ -302,6 +429,7 @@ def frame_case(type_name: str, components: tuple[str, ...]) -> Callable:
                 check_frame_feedforward(type_name, wam, rng, task_frame)
         if type_name == "frame_position":
             check_integral(wam, rng)
+        check_representations(type_name, wam, rng, components)
         biped = robots["planar_biped"]  # a frame on the planar base (slides and a hinge)
         check_frame_kinematics(type_name, biped, biped_layout(biped), rng, "torso", components,
                                [{"task_frame": "world"}, {"task_frame": "local"}])

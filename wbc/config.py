@@ -496,7 +496,7 @@ def _check_task_names(task: Task, model: RobotModel | None) -> None:
     if model is None:
         return
     try:
-        for attr in ("frame", "task_frame"):
+        for attr in ("frame", "task_frame", "origin"):
             name = getattr(task, attr, None)
             if isinstance(name, str) and name not in ("world", "local"):
                 key = attr
@@ -707,25 +707,46 @@ POSE_KEYS = {"type", "orientation"}
 
 def build_pose_reference(node: Node, task: FrameTask, model: RobotModel,
                          q0: np.ndarray) -> PoseReference:
-    """A frame task's reference: a position trajectory and/or an orientation."""
+    """A frame task's reference: a position trajectory (in the task's coordinates) and/or an
+    orientation, or for a ``euler_zxz`` task an angle trajectory (``angles``, rad)."""
     p0, R0 = _initial_frame(model, q0, task.frame)
+    task.resolve_coordinate_frame(model)
+    if "linear" in task.components:
+        p0 = task.position_coordinates(p0)
+    euler = task.representation == "euler_zxz"
     node.mapping()
-    position = orientation = None
+    position = orientation = angles = None
     if node.has("type"):
         kind = node.child("type").string((*TRAJECTORY_KEYS, "pose_waypoints"))
         if kind == "pose_waypoints":
             return _pose_waypoints(node, task, p0, R0)
         if "linear" not in task.components:
             raise node.child("type").error(
-                f"task {task.name!r} controls orientation only; give 'orientation' instead")
-        position = build_trajectory(node, p0, extra={"orientation"})
+                f"task {task.name!r} controls orientation only; give "
+                f"'{'angles' if euler else 'orientation'}' instead")
+        if kind == "circle" and task.coordinates != "cartesian":
+            raise node.child("type").error(
+                f"task {task.name!r} is in {task.coordinates} coordinates, where a circle about "
+                "the axis is one coordinate moving: give waypoints, min_jerk or a sinusoid of "
+                "θ")
+        position = build_trajectory(node, p0, extra={"orientation", "angles"})
     if node.has("orientation"):
         if "angular" not in task.components:
             raise node.child("orientation").error(f"task {task.name!r} controls no orientation")
+        if euler:
+            raise node.child("orientation").error(
+                f"task {task.name!r} is in Euler angles (representation: euler_zxz): give "
+                "'angles', a trajectory of (psi, theta, phi) in rad")
         orientation = refs.FixedOrientation(_rotation(node.child("orientation"), R0))
-    if position is None and orientation is None:
-        raise node.fail("a trajectory (with 'type') and/or an 'orientation'")
-    return PoseReference(position=position, orientation=orientation)
+    if node.has("angles"):
+        if not euler:
+            raise node.child("angles").error(
+                f"task {task.name!r}: 'angles' needs representation: euler_zxz")
+        angles = build_trajectory(node.child("angles"), task.angles(R0))
+    if position is None and orientation is None and angles is None:
+        raise node.fail("a trajectory (with 'type') and/or an "
+                        f"'{'angles' if euler else 'orientation'}'")
+    return PoseReference(position=position, orientation=orientation, angles=angles)
 
 
 def _pose_waypoints(node: Node, task: FrameTask, p0: np.ndarray, R0: np.ndarray
@@ -733,6 +754,10 @@ def _pose_waypoints(node: Node, task: FrameTask, p0: np.ndarray, R0: np.ndarray
     """Waypoints of a pose; of a position or an orientation only for a task that controls only
     that (a waypoint may then not give the other)."""
     node.mapping({"type", "points"}, {"points"})
+    if task.representation == "euler_zxz":
+        raise node.child("type").error(
+            f"task {task.name!r} is in Euler angles: give the position's trajectory with "
+            "'type' and the angles' with 'angles' (waypoints of (psi, theta, phi) in rad)")
     points = node.child("points").sequence()
     controls = {"position": "linear" in task.components,
                 "orientation": "angular" in task.components}

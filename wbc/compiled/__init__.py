@@ -249,6 +249,7 @@ def _register_frame_tasks() -> None:
         kernel.add_frame_task(task.name, task.level, task.weight, slot, linear, angular,
                               np.flatnonzero(task.mask).tolist(), task.kp, task.kd)
         _set_task_axes(build, index, task)
+        _set_representation(kernel, index, task)
         make_live(task, live_gains(kernel, index, task))
         integral = _IntegralExchange(kernel, index, task) if np.any(task.ki) else None
         if integral is not None:
@@ -270,6 +271,19 @@ def _set_task_axes(build: Build, index: int, task) -> None:
         build.kernel.set_frame_task_axes(index, task.task_frame, -1)
     else:
         build.kernel.set_frame_task_axes(index, "frame", build.frame_slot(task.task_frame))
+
+
+def _set_representation(kernel: Any, index: int, task) -> None:
+    """A frame task's coordinates and orientation representation (`wbc.tasks.frame`)."""
+    from wbc.tasks.frame import COORDINATES, REPRESENTATIONS
+
+    if task.coordinates != "cartesian":
+        kernel.set_frame_coordinates(index, COORDINATES.index(task.coordinates),
+                                     task.coordinate_origin, task.coordinate_axes,
+                                     task.singular_distance)
+    if task.representation != "log_map":
+        kernel.set_frame_representation(index, REPRESENTATIONS.index(task.representation),
+                                        task.singular_sine)
 
 
 class _IntegralExchange:
@@ -304,11 +318,24 @@ def _pose_sync(kernel: Any, index: int, task) -> Callable[[float], None]:
     """The per-step check of a frame task's `PoseReference`: set points, circles, waypoints
     and fixed orientations are written when they are set (the kernel evaluates them), any
     other trajectory is sampled every step."""
-    state: dict[str, Any] = {"p": None, "R": None, "p_sampled": False, "R_sampled": False}
+    state: dict[str, Any] = {"p": None, "R": None, "p_sampled": False, "R_sampled": False,
+                             "angles": None, "angles_sampled": False}
 
     def sync(t: float) -> None:
         ref = task.reference
-        position, orientation = ref.position, ref.orientation
+        position, orientation, angles = ref.position, ref.orientation, ref.angles
+        if angles is not None and (angles is not state["angles"] or state["angles_sampled"]):
+            state["angles"], state["angles_sampled"] = angles, False
+            if type(angles) is SetPoint:
+                kernel.set_angles_setpoint(index, angles.value)
+            elif type(angles) is Waypoints:
+                kernel.set_angles_waypoints(index, angles.times.tolist(),
+                                            np.column_stack(angles.points))
+            else:
+                sample = angles.sample(t)
+                kernel.set_angles_sample(index, sample.value, sample.velocity,
+                                         sample.acceleration)
+                state["angles_sampled"] = True
         if position is not state["p"] or state["p_sampled"]:
             state["p"], state["p_sampled"] = position, False
             if type(position) is SetPoint:

@@ -56,6 +56,39 @@ at M_jj ā_j: size ā from the torque limits, not from the nominal motion.
 The integral is a time integral: it is advanced at most once per control time t (evaluating
 the task twice at the same t does not integrate twice); `reset_integral` clears it.
 
+**Representations** (the seeds' lecture 4, Khatib 1987: ẋ = E(x) J₀ q̇; one implementation,
+wbc/compiled/src/representation.hpp, which the Python path calls too). The position may be
+given in ``coordinates``
+
+- ``cartesian`` (default): p in the task frame's axes, as above;
+- ``cylindrical``: x = (ρ, θ, z) [m, rad, m] of p_l = R_cᵀ (p − o), ρ = √(x² + y²),
+  θ = atan2(y, x);
+- ``spherical``: x = (ρ, θ, φ) [m, rad, rad], ρ = |p_l|, θ the azimuth, φ = atan2(√(x² + y²), z)
+  the angle from the axis;
+
+about a coordinate frame: ``origin`` o (a point [m], world, or the name of a frame: its
+position at `initialize`, then held), ``axis`` (its z, world, default up) and
+``zero_angle_direction`` (θ = 0: that direction projected normal to the axis; default world
+x, or y for an axis along x). The orientation may be given by its ``representation``:
+
+- ``log_map`` (default): e = log(R_d Rᵀ) as above;
+- ``euler_zxz``: x = (ψ, θ, φ) [rad], R = R_z(ψ) R_x(θ) R_z(φ), θ ∈ [0, π], its reference
+  an angle trajectory (`PoseReference.angles`); rows E_R J_ω;
+- ``quaternion``, ``direction_cosines``: the redundant ones (4 and 9 numbers); they enter by
+  their left inverse, e = E⁺ (x_d − x) (2 vec(λ_d ⊗ λ*), ½ Σ r_i × r_d,i), on the rows J_ω
+  with the gains per world axis.
+
+Then the rows are E J (E R_cᵀ J_v for the position), the drift E J̇ v + Ė J v, and e = x_d − x
+(angles wrapped to (−π, π]), ė = ẋ_d − E J v, ẍ_d, gains, mask and ``ki`` are per coordinate:
+``kp: [4000, 100, 4000]`` holds a cylinder's radius and height stiffly and leaves its angle
+compliant. The formulations see only the rows, so OSC's Λ is that of the representation,
+Λ_x = (E J M⁻¹ Jᵀ Eᵀ)⁻¹ = E⁻ᵀ Λ₀ E⁻¹. A position or Euler-angle reference is a trajectory in
+those coordinates (a circle about the axis is θ going linearly). Near a representation
+singularity (the axis, ρ = 0 or, spherical, sin φ = 0; Euler gimbal lock sin θ = 0) E's
+divisor d is damped, d_ε = (d² + ε²)/(2ε) below ε (``singular_distance`` ε [m], default 0.01;
+``singular_sine`` ε of sin θ, default 0.05): E, ẋ and the drift stay bounded and are exact
+beyond ε. A representation needs ``task_frame: world`` (its coordinate frame gives the axes).
+
 **Characteristic length** (``characteristic_length`` L [m], default 0.1). When a limit or a
 competing task makes the pose unreachable, the QP shares the error between position and
 orientation by the residual metric, and the dynamic metric Λ prices an orientation error at
@@ -76,6 +109,7 @@ import pinocchio as pin
 
 from wbc.model import RobotModel
 from wbc.references import (
+    Circle,
     FixedOrientation,
     OrientationTrajectory,
     SetPoint,
@@ -92,12 +126,20 @@ from wbc.tasks.base import LinearTerm, Task, TaskContext, as_gain, critical_damp
 CHARACTERISTIC_LENGTH = 0.1
 
 
+#: the position coordinates and orientation representations a frame task takes, by name (the
+#: kernel's enums Coordinates and Representation, in this order)
+COORDINATES = ("cartesian", "cylindrical", "spherical")
+REPRESENTATIONS = ("log_map", "euler_zxz", "quaternion", "direction_cosines")
+
+
 @dataclass
 class PoseReference:
-    """Desired motion of a frame: a position trajectory, an orientation trajectory, or both."""
+    """Desired motion of a frame: a position trajectory (in the task's coordinates), an
+    orientation trajectory, or, for a ``euler_zxz`` task, an angle trajectory (ψ, θ, φ) [rad]."""
 
     position: Trajectory | None = None
     orientation: OrientationTrajectory | None = None
+    angles: Trajectory | None = None
 
 
 class FrameTask(Task):
@@ -111,7 +153,12 @@ class FrameTask(Task):
                  task_frame: str = "world", level: int = 1, weight: float | None = None,
                  ki: float | list[float] = 0.0,
                  integral_limit: float | list[float] = 10.0,
-                 characteristic_length: float = CHARACTERISTIC_LENGTH) -> None:
+                 characteristic_length: float = CHARACTERISTIC_LENGTH,
+                 coordinates: str = "cartesian", origin: str | list[float] | None = None,
+                 axis: list[float] | None = None,
+                 zero_angle_direction: list[float] | None = None,
+                 singular_distance: float = 0.01, representation: str = "log_map",
+                 singular_sine: float = 0.05) -> None:
         super().__init__(name, level, weight)
         if not (math.isfinite(characteristic_length) and characteristic_length >= 0.0):
             raise ValueError(f"{name}.characteristic_length: a length >= 0 [m], got "
@@ -136,10 +183,91 @@ class FrameTask(Task):
         #: how many times `reset_integral` ran (the compiled backend follows resets by it)
         self.integral_resets = 0
         self.reference = PoseReference()
+        self._set_representation(coordinates, origin, axis, zero_angle_direction,
+                                 singular_distance, representation, singular_sine)
         self._rows = int(self.mask.sum())
         self._rows6 = np.concatenate([
             np.arange(3) if c == "linear" else np.arange(3, 6) for c in self.components
         ])
+
+    def _set_representation(self, coordinates: str, origin: str | list[float] | None,
+                            axis: list[float] | None, zero_angle_direction: list[float] | None,
+                            singular_distance: float, representation: str,
+                            singular_sine: float) -> None:
+        name = self.name
+        if coordinates not in COORDINATES:
+            raise ValueError(f"{name}.coordinates: one of {', '.join(COORDINATES)}, got "
+                             f"{coordinates!r}")
+        if representation not in REPRESENTATIONS:
+            raise ValueError(f"{name}.representation: one of {', '.join(REPRESENTATIONS)}, "
+                             f"got {representation!r}")
+        if coordinates != "cartesian" and "linear" not in self.components:
+            raise ValueError(f"{name}.coordinates: the task controls no position")
+        if representation != "log_map" and "angular" not in self.components:
+            raise ValueError(f"{name}.representation: the task controls no orientation")
+        self.coordinates, self.representation = coordinates, representation
+        frame_keys = {"origin": origin, "axis": axis,
+                      "zero_angle_direction": zero_angle_direction}
+        if coordinates == "cartesian":
+            given = [k for k, v in frame_keys.items() if v is not None]
+            if given:
+                raise ValueError(f"{name}.{given[0]}: a coordinate frame needs coordinates: "
+                                 "cylindrical or spherical")
+        if self.represented and self.task_frame != "world":
+            raise ValueError(f"{name}.task_frame: a representation's axes are its own "
+                             f"(coordinates {coordinates}, representation {representation}); "
+                             "give task_frame: world")
+        for key, value in (("singular_distance", singular_distance),
+                           ("singular_sine", singular_sine)):
+            if not (math.isfinite(value) and value > 0.0):
+                raise ValueError(f"{name}.{key}: a number > 0, got {value!r}")
+        self.singular_distance, self.singular_sine = float(singular_distance), float(
+            singular_sine)
+        self.origin = origin if isinstance(origin, str) else (
+            np.zeros(3) if origin is None else _vector3(origin, f"{name}.origin"))
+        self.axis = np.array([0.0, 0.0, 1.0]) if axis is None else _unit(axis, f"{name}.axis")
+        if zero_angle_direction is None:
+            zero_angle_direction = [0.0, 1.0, 0.0] if abs(self.axis[0]) > 0.9 else [1.0, 0, 0]
+        zero = _vector3(zero_angle_direction, f"{name}.zero_angle_direction")
+        zero = zero - self.axis * (zero @ self.axis)
+        if np.linalg.norm(zero) < 1e-6:
+            raise ValueError(f"{name}.zero_angle_direction: along the axis; give a direction "
+                             "normal to it")
+        x = zero / np.linalg.norm(zero)
+        #: R_c (world ← coordinate frame): columns θ = 0, θ = 90°, the axis
+        self.coordinate_axes = np.column_stack([x, np.cross(self.axis, x), self.axis])
+        #: o [m, world], resolved at `initialize` (a frame's position then)
+        self.coordinate_origin = None if isinstance(origin, str) else self.origin
+
+    @property
+    def represented(self) -> bool:
+        """Whether the task uses coordinates or a representation other than the defaults."""
+        return self.coordinates != "cartesian" or self.representation != "log_map"
+
+    def resolve_coordinate_frame(self, model: RobotModel) -> None:
+        """The origin o at the model's state (a frame's position; a point is kept)."""
+        if isinstance(self.origin, str):
+            self.coordinate_origin = model.frame_position(self.origin).copy()
+
+    def position_coordinates(self, p: np.ndarray) -> np.ndarray:
+        """x of the world point p [m] in the task's coordinates (p itself in cartesian)."""
+        if self.coordinates == "cartesian":
+            return np.asarray(p, float).copy()
+        return self._position_terms(p, np.zeros(3), np.zeros((3, 1)), np.zeros(3), np.zeros(3))[0]
+
+    def angles(self, R: np.ndarray) -> np.ndarray:
+        """(ψ, θ, φ) [rad] of R (euler_zxz)."""
+        return self._euler_terms(R, np.zeros(3), np.zeros((3, 1)), np.zeros(3), np.zeros(3))[0]
+
+    def _position_terms(self, p, v, J, drift, x_desired):
+        """(x, ẋ, E R_cᵀ J, E R_cᵀ J̇v + D, x_d − x), from the kernel's representation.hpp."""
+        return _kernel().position_coordinates(
+            COORDINATES.index(self.coordinates), self.coordinate_origin, self.coordinate_axes,
+            self.singular_distance, p, v, J, drift, x_desired)
+
+    def _euler_terms(self, R, w, J, drift, x_desired):
+        """(x, ẋ, E J, E J̇v − E Ḃ ẋ, x_d − x) of Z-X-Z Euler angles (representation.hpp)."""
+        return _kernel().euler_zxz_terms(self.singular_sine, R, w, J, drift, x_desired)
 
     def angular_rows(self) -> np.ndarray:
         """The selected rows that belong to the angular component (task-frame axes)."""
@@ -171,12 +299,20 @@ class FrameTask(Task):
         model.frame_id(self.frame)  # fail early on an unknown frame
         if self.task_frame not in ("world", "local"):
             model.frame_id(self.task_frame)
+        if isinstance(self.origin, str):
+            model.frame_id(self.origin)
         model.update(q0, np.zeros(model.nv))
+        self.resolve_coordinate_frame(model)
         if self.reference.position is None and "linear" in self.components:
-            self.reference.position = SetPoint(model.frame_position(self.frame).copy())
-        if self.reference.orientation is None and "angular" in self.components:
-            self.reference.orientation = FixedOrientation(
-                model.frame_rotation(self.frame).copy())
+            self.reference.position = SetPoint(
+                self.position_coordinates(model.frame_position(self.frame)))
+        if "angular" in self.components:
+            R0 = model.frame_rotation(self.frame).copy()
+            if self.representation == "euler_zxz":
+                if self.reference.angles is None:
+                    self.reference.angles = SetPoint(self.angles(R0))
+            elif self.reference.orientation is None:
+                self.reference.orientation = FixedOrientation(R0)
 
     def set_reference(self, reference: PoseReference | Trajectory | OrientationTrajectory) -> None:
         if isinstance(reference, Trajectory):
@@ -188,11 +324,26 @@ class FrameTask(Task):
                 raise TypeError(f"task {self.name!r} controls no position")
             if reference.position.dim != 3:
                 raise ValueError(f"task {self.name!r}: a position reference has 3 components")
+            if self.coordinates != "cartesian" and isinstance(reference.position, Circle):
+                raise ValueError(f"task {self.name!r}: a circle is a Cartesian reference; in "
+                                 f"{self.coordinates} coordinates a circle about the axis is "
+                                 "θ moving alone")
             self.reference.position = reference.position
+        euler = self.representation == "euler_zxz"
         if reference.orientation is not None:
             if "angular" not in self.components:
                 raise TypeError(f"task {self.name!r} controls no orientation")
+            if euler:
+                raise ValueError(f"task {self.name!r}: its orientation is in Euler angles; "
+                                 "give an angle trajectory (PoseReference.angles)")
             self.reference.orientation = reference.orientation
+        if reference.angles is not None:
+            if not euler:
+                raise ValueError(f"task {self.name!r}: an angle reference needs "
+                                 "representation: euler_zxz")
+            if reference.angles.dim != 3:
+                raise ValueError(f"task {self.name!r}: an angle reference has 3 components")
+            self.reference.angles = reference.angles
 
     def task_rotation(self, model: RobotModel) -> np.ndarray:
         """R_t: the rotation whose axes the mask and the gains refer to."""
@@ -206,29 +357,53 @@ class FrameTask(Task):
                          ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(e, ė, ẍ_d) stacked over the task's components, world axes.
 
-        e = (p_d − p; log(R_d Rᵀ)), ė = (v_d − v; ω_d − ω), ẍ_d = (a_d; α_d).
+        e = (p_d − p; log(R_d Rᵀ)), ė = (v_d − v; ω_d − ω), ẍ_d = (a_d; α_d); in a
+        representation's coordinates e = x_d − x, ė = ẋ_d − ẋ (`terms`).
         """
+        return self.terms(model, t)[:3]
+
+    def terms(self, model: RobotModel, t: float
+              ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(e, ė, ẍ_d, J, J̇ v) stacked over the components, in world axes or the
+        representation's coordinates (J and J̇ v then E J and E J̇ v + Ė J v)."""
         velocity = model.frame_velocity(self.frame)
-        err, derr, ff = [], [], []
+        J6, drift6 = model.frame_jacobian(self.frame), model.frame_drift(self.frame)
+        err, derr, ff, rows, drift = [], [], [], [], []
         for c in self.components:
             if c == "linear":
                 ref = self.reference.position.sample(t)
-                err.append(ref.value - model.frame_position(self.frame))
-                derr.append(ref.velocity - velocity[:3])
+                p, J, a0 = model.frame_position(self.frame), J6[:3], drift6[:3]
+                if self.coordinates == "cartesian":
+                    e, xdot = ref.value - p, velocity[:3]
+                else:
+                    _, xdot, J, a0, e = self._position_terms(p, velocity[:3], J, a0, ref.value)
+                err.append(e)
+                derr.append(ref.velocity - xdot)
                 ff.append(ref.acceleration)
             else:
-                ref = self.reference.orientation.sample(t)
-                err.append(pin.log3(ref.rotation @ model.frame_rotation(self.frame).T))
-                derr.append(ref.omega - velocity[3:])
-                ff.append(ref.alpha)
-        return np.concatenate(err), np.concatenate(derr), np.concatenate(ff)
+                R, J, a0 = model.frame_rotation(self.frame), J6[3:], drift6[3:]
+                if self.representation == "euler_zxz":
+                    ref = self.reference.angles.sample(t)
+                    _, xdot, J, a0, e = self._euler_terms(R, velocity[3:], J, a0, ref.value)
+                    derr.append(ref.velocity - xdot)
+                    ff.append(ref.acceleration)
+                else:
+                    ref = self.reference.orientation.sample(t)
+                    e = pin.log3(ref.rotation @ R.T) if self.representation == "log_map" \
+                        else _kernel().rotation_error(REPRESENTATIONS.index(self.representation),
+                                                      ref.rotation, R)
+                    derr.append(ref.omega - velocity[3:])
+                    ff.append(ref.alpha)
+                err.append(e)
+            rows.append(J)
+            drift.append(a0)
+        return (np.concatenate(err), np.concatenate(derr), np.concatenate(ff), np.vstack(rows),
+                np.concatenate(drift))
 
     def compute(self, ctx: TaskContext) -> LinearTerm:
         """A = Σ R_tᵀ J (on the v̇ columns), b = Σ (R_tᵀ (ẍ* − J̇ v) + ν); advances ν (``ki``)."""
         model, layout = ctx.model, ctx.layout
-        J = model.frame_jacobian(self.frame)[self._rows6]
-        drift = model.frame_drift(self.frame)[self._rows6]
-        err, derr, ff = self.reference_errors(model, ctx.t)
+        err, derr, ff, J, drift = self.terms(model, ctx.t)
         if self.task_frame == "world":
             b = ff + self.kd * derr + self.kp * err - drift
             err_t = err
@@ -252,6 +427,10 @@ class FrameTask(Task):
     def tracking_errors(self, model: RobotModel, t: float) -> dict[str, float]:
         """Error norms over the selected axes at the model's state: position [m], orientation [rad].
 
+        In cylindrical coordinates the position's are ``radius`` |Δρ|, ``arc`` |ρ_d Δθ| and
+        ``height`` |Δz| [m]; in spherical ``radius``, ``azimuth_arc`` |ρ_d sin φ_d Δθ| and
+        ``polar_arc`` |ρ_d Δφ| [m] (each over the mask). In Euler angles ``orientation`` is the
+        angle of R_d Rᵀ (R_d from the angles) and ``angles`` the norm of Δ(ψ, θ, φ) [rad].
         The model must be updated at the state to judge (e.g. the plant's true state).
         """
         R_t = self.task_rotation(model)
@@ -259,10 +438,55 @@ class FrameTask(Task):
         for i, c in enumerate(self.components):
             sel = self.mask[3 * i:3 * i + 3]
             if c == "linear":
-                e = self.reference.position.sample(t).value - model.frame_position(self.frame)
-                out["position"] = float(np.linalg.norm((R_t.T @ e)[sel]))
+                x_d = self.reference.position.sample(t).value
+                p = model.frame_position(self.frame)
+                if self.coordinates == "cartesian":
+                    out["position"] = float(np.linalg.norm((R_t.T @ (x_d - p))[sel]))
+                    continue
+                e = self._position_terms(p, np.zeros(3), np.zeros((3, 1)), np.zeros(3), x_d)[4]
+                if self.coordinates == "cylindrical":
+                    parts = {"radius": e[0], "arc": x_d[0] * e[1], "height": e[2]}
+                else:
+                    parts = {"radius": e[0], "azimuth_arc": x_d[0] * math.sin(x_d[2]) * e[1],
+                             "polar_arc": x_d[0] * e[2]}
+                out.update({k: abs(float(v)) for (k, v), on in zip(parts.items(), sel,
+                                                                   strict=True) if on})
+            elif self.representation == "euler_zxz":
+                x_d = self.reference.angles.sample(t).value
+                R = model.frame_rotation(self.frame)
+                e = self._euler_terms(R, np.zeros(3), np.zeros((3, 1)), np.zeros(3), x_d)[4]
+                out["angles"] = float(np.linalg.norm(e[sel]))
+                out["orientation"] = float(np.linalg.norm(pin.log3(euler_zxz_rotation(x_d) @ R.T)))
             else:
                 R_d = self.reference.orientation.sample(t).rotation
                 e = pin.log3(R_d @ model.frame_rotation(self.frame).T)
                 out["orientation"] = float(np.linalg.norm((R_t.T @ e)[sel]))
         return out
+
+
+def euler_zxz_rotation(angles: np.ndarray) -> np.ndarray:
+    """R = R_z(ψ) R_x(θ) R_z(φ) of Z-X-Z Euler angles (ψ, θ, φ) [rad]."""
+    psi, theta, phi = angles
+    return (pin.exp3(np.array([0.0, 0.0, psi])) @ pin.exp3(np.array([theta, 0.0, 0.0]))
+            @ pin.exp3(np.array([0.0, 0.0, phi])))
+
+
+def _kernel():
+    from wbc.compiled import kernel_module
+
+    return kernel_module()
+
+
+def _vector3(value: list[float], key: str) -> np.ndarray:
+    v = np.asarray(value, dtype=float)
+    if v.shape != (3,) or not np.all(np.isfinite(v)):
+        raise ValueError(f"{key}: 3 finite numbers, got {value!r}")
+    return v
+
+
+def _unit(value: list[float], key: str) -> np.ndarray:
+    v = _vector3(value, key)
+    norm = np.linalg.norm(v)
+    if norm < 1e-9:
+        raise ValueError(f"{key}: a non-zero direction, got {value!r}")
+    return v / norm

@@ -66,6 +66,31 @@ PYBIND11_MODULE(_kernel, m) {
 #else
   m.attr("pinocchio_version") = "";  // header-only: Pinocchio's algorithms compiled in
 #endif
+  // the representations (representation.hpp) for the Python path's frame tasks and the tests:
+  // (x, ẋ, E R_cᵀ J, E R_cᵀ J̇q̇ + D) and the error x_d − x of position coordinates, the same
+  // the same (x, ẋ, E J, E J̇q̇ − E Ḃ ẋ, x_d − x) of Z-X-Z Euler angles, the redundant
+  // representations' error
+  m.def("position_coordinates",
+        [](int kind, const wbc::Vec3& origin, const wbc::Mat3& axes, double eps,
+           const wbc::Vec3& p, const wbc::Vec3& v, wbc::Mat J, wbc::Vec3 drift,
+           const wbc::Vec3& x_desired) {
+          const wbc::PositionCoordinates c{wbc::Coordinates(kind), origin, axes, eps};
+          wbc::Vec3 x, xdot;
+          c.map(p, v, J, drift, x, xdot);
+          return py::make_tuple(x, xdot, J, drift, c.error(x_desired, x));
+        });
+  m.def("euler_zxz_terms",
+        [](double eps, const wbc::Mat3& R, const wbc::Vec3& w, wbc::Mat J, wbc::Vec3 drift,
+           const wbc::Vec3& x_desired) {
+          const wbc::OrientationRepresentation r{wbc::Representation::euler_zxz, eps};
+          wbc::Vec3 x, xdot;
+          r.map(R, w, J, drift, x, xdot);
+          return py::make_tuple(x, xdot, J, drift, r.error(x_desired, x));
+        });
+  m.def("rotation_error", [](int kind, const wbc::Mat3& R_desired, const wbc::Mat3& R) {
+    return wbc::OrientationRepresentation{wbc::Representation(kind), 0.05}.rotation_error(
+        R_desired, R);
+  });
   py::class_<Kernel>(m, "Kernel")
       .def(py::init<>())
       .def("add_joint", &Kernel::add_joint)
@@ -104,6 +129,11 @@ PYBIND11_MODULE(_kernel, m) {
       .def("set_task_metric", &Kernel::set_task_metric)
       .def("set_frame_gate", &Kernel::set_frame_gate)
       .def("set_frame_task_axes", &Kernel::set_frame_task_axes)
+      .def("set_frame_coordinates", &Kernel::set_frame_coordinates)
+      .def("set_frame_representation", &Kernel::set_frame_representation)
+      .def("set_angles_setpoint", &Kernel::set_angles_setpoint)
+      .def("set_angles_sample", &Kernel::set_angles_sample)
+      .def("set_angles_waypoints", &Kernel::set_angles_waypoints)
       .def("set_frame_integral", &Kernel::set_frame_integral)
       .def("frame_integral_state", &Kernel::frame_integral_state)
       .def("set_frame_integral_state", &Kernel::set_frame_integral_state)

@@ -96,20 +96,40 @@ void FrameTask::reference_errors(StepContext& ctx) {
     } else if (position_kind == 3) {
       position_wp.sample(ctx.t, p, dp, ddp);
     }
-    err.segment<3>(0) = p - f.p;
-    derr.segment<3>(0) = dp - f.velocity.head<3>();
-    ff.segment<3>(0) = ddp;
-    drift.segment<3>(0) = f.drift.head<3>();
     J6.topRows<3>() = f.J.topRows<3>();
+    drift.segment<3>(0) = f.drift.head<3>();
+    if (coordinates.kind == Coordinates::cartesian) {
+      err.segment<3>(0) = p - f.p;
+      derr.segment<3>(0) = dp - f.velocity.head<3>();
+    } else {
+      Vec3 x, xdot;
+      coordinates.map(f.p, f.velocity.head<3>(), J6.topRows<3>(), drift.segment<3>(0), x,
+                      xdot);
+      err.segment<3>(0) = coordinates.error(p, x);
+      derr.segment<3>(0) = dp - xdot;
+    }
+    ff.segment<3>(0) = ddp;
     k = 3;
   }
   if (angular) {
+    J6.middleRows<3>(k) = f.J.bottomRows<3>();
+    drift.segment<3>(k) = f.drift.tail<3>();
+    if (representation.kind == Representation::euler_zxz) {
+      Vec3 a = angle_set, da = dangle_set, dda = ddangle_set, x, xdot;
+      if (angle_kind == 3) angle_wp.sample(ctx.t, a, da, dda);
+      representation.map(f.R, f.velocity.tail<3>(), J6.middleRows<3>(k), drift.segment<3>(k),
+                         x, xdot);
+      err.segment<3>(k) = representation.error(a, x);
+      derr.segment<3>(k) = da - xdot;
+      ff.segment<3>(k) = dda;
+      return;
+    }
     if (orientation_waypoints) orientation_wp.sample(ctx.t, R_ref, w_ref, a_ref);
-    err.segment<3>(k) = pinocchio::log3(Mat3(R_ref * f.R.transpose()));
+    err.segment<3>(k) = representation.kind == Representation::log_map
+                            ? Vec3(pinocchio::log3(Mat3(R_ref * f.R.transpose())))
+                            : representation.rotation_error(R_ref, f.R);
     derr.segment<3>(k) = w_ref - f.velocity.tail<3>();
     ff.segment<3>(k) = a_ref;
-    drift.segment<3>(k) = f.drift.tail<3>();
-    J6.middleRows<3>(k) = f.J.bottomRows<3>();
   }
 }
 

@@ -343,6 +343,40 @@ void Kernel::set_frame_gate(int task, const std::vector<int>& contact_tasks) {
   for (int i : contact_tasks) t.gate_sites.push_back(task_as<PointContactTask>(i).site);
 }
 
+void Kernel::set_frame_coordinates(int task, int kind, const Vec3& origin, const Mat3& axes,
+                                   double eps) {
+  auto& t = task_as<FrameTask>(task);
+  if (kind < 0 || kind > 2 || !t.linear || !(eps > 0.0) ||
+      !(axes.transpose() * axes).isApprox(Mat3::Identity(), 1e-9))
+    throw std::invalid_argument("task " + t.name + ": coordinates need kind 0, 1 or 2, a "
+                                "position, eps > 0 and orthonormal axes");
+  t.coordinates = {Coordinates(kind), origin, axes, eps};
+}
+
+void Kernel::set_frame_representation(int task, int kind, double eps) {
+  auto& t = task_as<FrameTask>(task);
+  if (kind < 0 || kind > 3 || !t.angular || !(eps > 0.0))
+    throw std::invalid_argument("task " + t.name + ": a representation needs kind 0 to 3, "
+                                "an orientation and eps > 0");
+  t.representation = {Representation(kind), eps};
+}
+
+void Kernel::set_angles_setpoint(int task, const Vec3& x) { set_angles_sample(task, x, {}, {}); }
+
+void Kernel::set_angles_sample(int task, const Vec3& x, const Vec3& dx, const Vec3& ddx) {
+  auto& t = task_as<FrameTask>(task);
+  t.angle_kind = dx.isZero(0.0) && ddx.isZero(0.0) ? 0 : 2;
+  t.angle_set = x;
+  t.dangle_set = dx;
+  t.ddangle_set = ddx;
+}
+
+void Kernel::set_angles_waypoints(int task, const std::vector<double>& times, const Mat& points) {
+  auto& t = task_as<FrameTask>(task);
+  t.angle_wp = waypoints(times, points);
+  t.angle_kind = 3;
+}
+
 void Kernel::set_frame_task_axes(int task, const std::string& axes, int frame_slot) {
   auto& t = task_as<FrameTask>(task);
   if (axes == "world") t.axes = FrameTask::Axes::world;

@@ -79,6 +79,19 @@ class Kernel {
 
   void set_orientation_fixed(int task, const Mat3& R);
 
+  // a frame task's representation (representation.hpp; kinds by their enum's value): the
+  // position's coordinate frame (origin, world ← coordinate axes) and damping length ε [m],
+  // the orientation's and its ε of sin θ
+  void set_frame_coordinates(int task, int kind, const Vec3& origin, const Mat3& axes,
+                             double eps);
+  void set_frame_representation(int task, int kind, double eps);
+
+  // an euler_zxz task's reference (ψ, θ, φ) [rad]: a set point, a sample written before each
+  // step, or waypoints (3 × n) joined by minimum jerk
+  void set_angles_setpoint(int task, const Vec3& x);
+  void set_angles_sample(int task, const Vec3& x, const Vec3& dx, const Vec3& ddx);
+  void set_angles_waypoints(int task, const std::vector<double>& times, const Mat& points);
+
   // a reference sampled in Python before the step (any Trajectory / OrientationTrajectory)
   void set_position_sample(int task, const Vec3& p, const Vec3& dp, const Vec3& ddp);
 

@@ -2,6 +2,7 @@
 
 // The tasks of the compiled step (their bodies: tasks.cpp, frame_tasks.cpp, force_task.cpp) and the
 // references evaluated in C++.
+#include "representation.hpp"
 #include "task.hpp"
 
 namespace wbc {
@@ -65,6 +66,14 @@ struct FrameTask : Task {
   Vec3 w_ref = Vec3::Zero(), a_ref = Vec3::Zero();
   bool orientation_waypoints = false;
   OrientationWaypoints orientation_wp;
+  // the representation (representation.hpp): the position reference above is then in its
+  // coordinates; an Euler-angle reference is angle_set, angle_wp (angle_kind as position_kind:
+  // 0 set point, 2 a sample, 3 waypoints)
+  PositionCoordinates coordinates;
+  OrientationRepresentation representation;
+  int angle_kind = 0;
+  Waypoints angle_wp;
+  Vec3 angle_set = Vec3::Zero(), dangle_set = Vec3::Zero(), ddangle_set = Vec3::Zero();
   Vec err, derr, ff, drift, b6;
   Mat J6;
   std::vector<int> gate_sites;  // a swing foot's contacts
