@@ -31,11 +31,10 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from wbc.scenario import RunResult, Scenario
+from wbc.scenario import ERROR_UNITS, RunResult, Scenario
 
 CONTACT_SCALE = 1e-3  # m per N
 DISTURBANCE_SCALE = 1e-2  # m per N
-_UNITS = {"position": ("mm", 1e3), "orientation": ("deg", 180.0 / np.pi), "joint": ("rad", 1.0)}
 
 
 def _xyzw(wxyz: np.ndarray) -> np.ndarray:
@@ -226,8 +225,8 @@ class RerunLogger:
         times = rr.TimeColumn("sim_time", duration=s["t"])
         for key, values in s.items():
             task, _, component = key.rpartition(".")
-            if task and component in _UNITS:
-                unit, scale = _UNITS[component]
+            if task and component in ERROR_UNITS:
+                unit, scale = ERROR_UNITS[component]
                 rec.send_columns(f"plots/error/{task}/{component}_{unit}", indexes=[times],
                                  columns=rr.Scalars.columns(scalars=values * scale))
         model = self.scenario.model

@@ -11,6 +11,10 @@ Metrics (names as used under ``expect:`` in a scenario file):
   task, from the plant's true state, against the task's reference at the same time;
 - ``<task>.orientation_rms_deg``, ``<task>.orientation_max_deg``: angle of R_d Rᵀ;
 - ``<task>.joint_rms_rad``: posture error norm;
+- a frame task in cylindrical or spherical coordinates: ``<task>.radius_rms_mm``,
+  ``.arc_rms_mm`` (ρ_d Δθ), ``.height_rms_mm``, or ``.azimuth_arc_rms_mm``, ``.polar_arc_rms_mm``;
+  in Euler angles ``<task>.angles_rms_deg`` (the norm of the angles' error) beside
+  ``.orientation_rms_deg`` (each with its ``_max_``);
 - ``joints.range_violation_max_rad``: largest excursion of a joint beyond its range;
 - ``joints.velocity_ratio_max``: largest |v_j| / v_max,j of an actuated joint (the plant's
   true velocity over the model's velocity limit; 0 for a joint without one);
@@ -342,8 +346,13 @@ def run(scenario: Scenario, on_step: StepHook | None = None,
                      checks=checks, series=series, wall_time_s=wall)
 
 
-_ERROR_UNITS = {"position": ("mm", 1e3), "orientation": ("deg", 180.0 / math.pi),
-                "joint": ("rad", 1.0)}
+#: a task's tracking-error components (`tracking_errors`' keys) → (unit, scale from SI): the
+#: metrics ``<task>.<component>_rms_<unit>``, ``…_max_<unit>``; the lengths of a position in
+#: cylindrical or spherical coordinates and the norm of Euler-angle errors (wbc.tasks.frame)
+ERROR_UNITS = {"position": ("mm", 1e3), "orientation": ("deg", 180.0 / math.pi),
+               "joint": ("rad", 1.0), "radius": ("mm", 1e3), "arc": ("mm", 1e3),
+               "height": ("mm", 1e3), "azimuth_arc": ("mm", 1e3), "polar_arc": ("mm", 1e3),
+               "angles": ("deg", 180.0 / math.pi)}
 
 
 def compute_metrics(series: dict[str, np.ndarray], model: RobotModel, after_s: float,
@@ -354,9 +363,9 @@ def compute_metrics(series: dict[str, np.ndarray], model: RobotModel, after_s: f
     out: dict[str, float] = {}
     for name, values in series.items():
         task, _, component = name.rpartition(".")
-        if not task or component not in _ERROR_UNITS:
+        if not task or component not in ERROR_UNITS:
             continue
-        unit, scale = _ERROR_UNITS[component]
+        unit, scale = ERROR_UNITS[component]
         v = values[sel] * scale
         out[f"{task}.{component}_rms_{unit}"] = _rms(v)
         out[f"{task}.{component}_max_{unit}"] = float(np.max(v)) if v.size else math.nan

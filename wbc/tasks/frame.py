@@ -87,7 +87,11 @@ those coordinates (a circle about the axis is θ going linearly). Near a represe
 singularity (the axis, ρ = 0 or, spherical, sin φ = 0; Euler gimbal lock sin θ = 0) E's
 divisor d is damped, d_ε = (d² + ε²)/(2ε) below ε (``singular_distance`` ε [m], default 0.01;
 ``singular_sine`` ε of sin θ, default 0.05): E, ẋ and the drift stay bounded and are exact
-beyond ε. A representation needs ``task_frame: world`` (its coordinate frame gives the axes).
+beyond ε, and the feedback K_p e + K_d ė of the angles d divides is scaled by σ = d/d_ε (0 on
+the singularity), so that an angle that is undefined there (θ on the axis, ψ and φ at gimbal
+lock) and flips as the frame passes does not step the torques; the coordinates are then held
+by the feedforward and the other coordinates' feedback alone. A representation needs
+``task_frame: world`` (its coordinate frame gives the axes).
 
 **Characteristic length** (``characteristic_length`` L [m], default 0.1). When a limit or a
 competing task makes the pose unreachable, the QP shares the error between position and
@@ -260,13 +264,13 @@ class FrameTask(Task):
         return self._euler_terms(R, np.zeros(3), np.zeros((3, 1)), np.zeros(3), np.zeros(3))[0]
 
     def _position_terms(self, p, v, J, drift, x_desired):
-        """(x, ẋ, E R_cᵀ J, E R_cᵀ J̇v + D, x_d − x), from the kernel's representation.hpp."""
+        """(x, ẋ, E R_cᵀ J, E R_cᵀ J̇v + D, x_d − x, σ), from the kernel's representation.hpp."""
         return _kernel().position_coordinates(
             COORDINATES.index(self.coordinates), self.coordinate_origin, self.coordinate_axes,
             self.singular_distance, p, v, J, drift, x_desired)
 
     def _euler_terms(self, R, w, J, drift, x_desired):
-        """(x, ẋ, E J, E J̇v − E Ḃ ẋ, x_d − x) of Z-X-Z Euler angles (representation.hpp)."""
+        """(x, ẋ, E J, E J̇v − E Ḃ ẋ, x_d − x, σ) of Z-X-Z Euler angles (representation.hpp)."""
         return _kernel().euler_zxz_terms(self.singular_sine, R, w, J, drift, x_desired)
 
     def angular_rows(self) -> np.ndarray:
@@ -362,21 +366,22 @@ class FrameTask(Task):
         """
         return self.terms(model, t)[:3]
 
-    def terms(self, model: RobotModel, t: float
-              ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """(e, ė, ẍ_d, J, J̇ v) stacked over the components, in world axes or the
-        representation's coordinates (J and J̇ v then E J and E J̇ v + Ė J v)."""
+    def terms(self, model: RobotModel, t: float) -> tuple[np.ndarray, ...]:
+        """(e, ė, ẍ_d, J, J̇ v, σ) stacked over the components, in world axes or the
+        representation's coordinates (J and J̇ v then E J and E J̇ v + Ė J v; σ the scale of
+        the feedback, 1 but near a representation's singularity)."""
         velocity = model.frame_velocity(self.frame)
         J6, drift6 = model.frame_jacobian(self.frame), model.frame_drift(self.frame)
-        err, derr, ff, rows, drift = [], [], [], [], []
+        err, derr, ff, rows, drift, sigma = [], [], [], [], [], []
         for c in self.components:
             if c == "linear":
                 ref = self.reference.position.sample(t)
                 p, J, a0 = model.frame_position(self.frame), J6[:3], drift6[:3]
                 if self.coordinates == "cartesian":
-                    e, xdot = ref.value - p, velocity[:3]
+                    e, xdot, scale = ref.value - p, velocity[:3], np.ones(3)
                 else:
-                    _, xdot, J, a0, e = self._position_terms(p, velocity[:3], J, a0, ref.value)
+                    _, xdot, J, a0, e, scale = self._position_terms(p, velocity[:3], J, a0,
+                                                                    ref.value)
                 err.append(e)
                 derr.append(ref.velocity - xdot)
                 ff.append(ref.acceleration)
@@ -384,10 +389,12 @@ class FrameTask(Task):
                 R, J, a0 = model.frame_rotation(self.frame), J6[3:], drift6[3:]
                 if self.representation == "euler_zxz":
                     ref = self.reference.angles.sample(t)
-                    _, xdot, J, a0, e = self._euler_terms(R, velocity[3:], J, a0, ref.value)
+                    _, xdot, J, a0, e, scale = self._euler_terms(R, velocity[3:], J, a0,
+                                                                 ref.value)
                     derr.append(ref.velocity - xdot)
                     ff.append(ref.acceleration)
                 else:
+                    scale = np.ones(3)
                     ref = self.reference.orientation.sample(t)
                     e = pin.log3(ref.rotation @ R.T) if self.representation == "log_map" \
                         else _kernel().rotation_error(REPRESENTATIONS.index(self.representation),
@@ -397,15 +404,16 @@ class FrameTask(Task):
                 err.append(e)
             rows.append(J)
             drift.append(a0)
+            sigma.append(scale)
         return (np.concatenate(err), np.concatenate(derr), np.concatenate(ff), np.vstack(rows),
-                np.concatenate(drift))
+                np.concatenate(drift), np.concatenate(sigma))
 
     def compute(self, ctx: TaskContext) -> LinearTerm:
         """A = Σ R_tᵀ J (on the v̇ columns), b = Σ (R_tᵀ (ẍ* − J̇ v) + ν); advances ν (``ki``)."""
         model, layout = ctx.model, ctx.layout
-        err, derr, ff, J, drift = self.terms(model, ctx.t)
+        err, derr, ff, J, drift, sigma = self.terms(model, ctx.t)
         if self.task_frame == "world":
-            b = ff + self.kd * derr + self.kp * err - drift
+            b = ff + sigma * (self.kd * derr + self.kp * err) - drift
             err_t = err
         else:
             # rotate every 3-block into task-frame axes, where gains and mask are defined

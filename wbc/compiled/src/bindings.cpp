@@ -75,17 +75,17 @@ PYBIND11_MODULE(_kernel, m) {
            const wbc::Vec3& p, const wbc::Vec3& v, wbc::Mat J, wbc::Vec3 drift,
            const wbc::Vec3& x_desired) {
           const wbc::PositionCoordinates c{wbc::Coordinates(kind), origin, axes, eps};
-          wbc::Vec3 x, xdot;
-          c.map(p, v, J, drift, x, xdot);
-          return py::make_tuple(x, xdot, J, drift, c.error(x_desired, x));
+          wbc::Vec3 x, xdot, sigma;
+          c.map(p, v, J, drift, x, xdot, sigma);
+          return py::make_tuple(x, xdot, J, drift, c.error(x_desired, x), sigma);
         });
   m.def("euler_zxz_terms",
         [](double eps, const wbc::Mat3& R, const wbc::Vec3& w, wbc::Mat J, wbc::Vec3 drift,
            const wbc::Vec3& x_desired) {
           const wbc::OrientationRepresentation r{wbc::Representation::euler_zxz, eps};
-          wbc::Vec3 x, xdot;
-          r.map(R, w, J, drift, x, xdot);
-          return py::make_tuple(x, xdot, J, drift, r.error(x_desired, x));
+          wbc::Vec3 x, xdot, sigma;
+          r.map(R, w, J, drift, x, xdot, sigma);
+          return py::make_tuple(x, xdot, J, drift, r.error(x_desired, x), sigma);
         });
   m.def("rotation_error", [](int kind, const wbc::Mat3& R_desired, const wbc::Mat3& R) {
     return wbc::OrientationRepresentation{wbc::Representation(kind), 0.05}.rotation_error(

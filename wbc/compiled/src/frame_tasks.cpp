@@ -71,6 +71,7 @@ void FrameTask::setup(const Layout& layout) {
   for (int r : rows) in_mask[r] = 1;
   if (integral.size() != size) integral = Vec::Zero(size);
   err = derr = ff = drift = b6 = Vec::Zero(size);
+  sigma = Vec::Ones(size);
   J6 = Mat::Zero(size, layout.nv);
   term.A = Mat::Zero(rows.size(), layout.n);
   term.lower = term.upper = Vec::Zero(rows.size());
@@ -102,9 +103,10 @@ void FrameTask::reference_errors(StepContext& ctx) {
       err.segment<3>(0) = p - f.p;
       derr.segment<3>(0) = dp - f.velocity.head<3>();
     } else {
-      Vec3 x, xdot;
+      Vec3 x, xdot, scale;
       coordinates.map(f.p, f.velocity.head<3>(), J6.topRows<3>(), drift.segment<3>(0), x,
-                      xdot);
+                      xdot, scale);
+      sigma.segment<3>(0) = scale;
       err.segment<3>(0) = coordinates.error(p, x);
       derr.segment<3>(0) = dp - xdot;
     }
@@ -115,10 +117,11 @@ void FrameTask::reference_errors(StepContext& ctx) {
     J6.middleRows<3>(k) = f.J.bottomRows<3>();
     drift.segment<3>(k) = f.drift.tail<3>();
     if (representation.kind == Representation::euler_zxz) {
-      Vec3 a = angle_set, da = dangle_set, dda = ddangle_set, x, xdot;
+      Vec3 a = angle_set, da = dangle_set, dda = ddangle_set, x, xdot, scale;
       if (angle_kind == 3) angle_wp.sample(ctx.t, a, da, dda);
       representation.map(f.R, f.velocity.tail<3>(), J6.middleRows<3>(k), drift.segment<3>(k),
-                         x, xdot);
+                         x, xdot, scale);
+      sigma.segment<3>(k) = scale;
       err.segment<3>(k) = representation.error(a, x);
       derr.segment<3>(k) = da - xdot;
       ff.segment<3>(k) = dda;
@@ -166,7 +169,7 @@ void FrameTask::advance_integral(double t, double dt) {
 void FrameTask::compute(StepContext& ctx) {
   reference_errors(ctx);
   rotate_to_task_axes(ctx);
-  b6 = ff + kd.cwiseProduct(derr) + kp.cwiseProduct(err) - drift;
+  b6 = ff + sigma.cwiseProduct(kd.cwiseProduct(derr) + kp.cwiseProduct(err)) - drift;
   if (integrating) {
     advance_integral(ctx.t, ctx.dt);
     b6 += integral;

@@ -6,7 +6,7 @@
 namespace wbc {
 
 void PositionCoordinates::map(const Vec3& p, const Vec3& v, Eigen::Ref<Mat> J,
-                              Eigen::Ref<Vec3> drift, Vec3& x, Vec3& xdot) const {
+                              Eigen::Ref<Vec3> drift, Vec3& x, Vec3& xdot, Vec3& sigma) const {
   const Vec3 pl = axes.transpose() * (p - origin), vl = axes.transpose() * v;
   const Vec3 al = axes.transpose() * drift;
   const Mat Jl = axes.transpose() * J;
@@ -23,6 +23,7 @@ void PositionCoordinates::map(const Vec3& p, const Vec3& v, Eigen::Ref<Mat> J,
     const double r_dot = c * vl[0] + s * vl[1];
     D << v_t * v_t / rd, -2.0 * r_dot * v_t / (rd * rd), 0.0;
     x << r, theta, pl[2];
+    sigma << 1.0, r / rd, 1.0;
   } else {
     // unit vectors e_ρ, e_θ, e_φ; ρ̇ = e_ρ·v, θ̇ = e_θ·v / ρ_xy, φ̇ = e_φ·v / ρ
     const double rho = pl.norm();
@@ -38,6 +39,7 @@ void PositionCoordinates::map(const Vec3& p, const Vec3& v, Eigen::Ref<Mat> J,
     D << (v_p * v_p + v_t * v_t) / rhod, -2.0 * v_t * (v_r * sp + v_p * cp) / (rd * rd),
         -2.0 * v_r * v_p / (rhod * rhod) + cp * v_t * v_t / (rhod * rd);
     x << rho, theta, std::atan2(r, pl[2]);
+    sigma << 1.0, r / rd, rho / rhod;
   }
   xdot = E * vl;
   J = E * Jl;
@@ -61,11 +63,13 @@ Vec3 euler_zxz(const Mat3& R) {
 }
 
 void OrientationRepresentation::map(const Mat3& R, const Vec3& w, Eigen::Ref<Mat> J,
-                                    Eigen::Ref<Vec3> drift, Vec3& x, Vec3& xdot) const {
+                                    Eigen::Ref<Vec3> drift, Vec3& x, Vec3& xdot,
+                                    Vec3& sigma) const {
   x = euler_zxz(R);
   const double cs = std::cos(x[0]), ss = std::sin(x[0]);
   const double ct = std::cos(x[1]), st = std::sin(x[1]);
   const double sd = damped_divisor(st, eps);
+  sigma << st / sd, 1.0, st / sd;
   // ω = B ẋ, B = [e_z, R_z(ψ) e_x, R_z(ψ) R_x(θ) e_z]; E = B⁻¹ with sin θ damped
   Mat3 E;
   E << -ss * ct / sd, cs * ct / sd, 1.0, cs, ss, 0.0, ss / sd, -cs / sd, 0.0;

@@ -23,7 +23,11 @@
 // Singularities (E unbounded): ρ = 0 and, spherical, sin φ = 0 (the axis); Euler sin θ = 0
 // (gimbal lock). There the divisor d (ρ, √(x² + y²), sin θ) is replaced by the damped
 //   d_ε = d for d ≥ ε,   (d² + ε²) / (2 ε) below   (C¹ at ε, ε/2 at d = 0),
-// so E, ẋ and the drift stay bounded (by 2/ε and 4|v|²/ε²) and are exact beyond ε.
+// so E, ẋ and the drift stay bounded (by 2/ε and 4|v|²/ε²) and are exact beyond ε; and the
+// feedback K_p e + K_d ė of the coordinates it divides (θ; spherical φ near ρ = 0; Euler ψ and
+// φ) is scaled by σ = d / d_ε (1 beyond ε, 0 on the singularity): the demand they make of the
+// frame is then ~ d K_p e (an arc length's), so an ill-defined angle that flips as the frame
+// passes the singularity does not step the torques.
 #include "common.hpp"
 
 namespace wbc {
@@ -53,9 +57,9 @@ struct PositionCoordinates {
 
   // From the frame's world position p, velocity v, Jacobian rows J (3 × nv, world) and drift
   // a₀ = J̇ q̇: x, ẋ = E R_cᵀ v; J ← E R_cᵀ J; a₀ ← E R_cᵀ a₀ + D (D = Ė R_cᵀ v: the
-  // centripetal and Coriolis terms of the coordinates)
+  // centripetal and Coriolis terms of the coordinates); σ the feedback's scale (above)
   void map(const Vec3& p, const Vec3& v, Eigen::Ref<Mat> J, Eigen::Ref<Vec3> drift, Vec3& x,
-           Vec3& xdot) const;
+           Vec3& xdot, Vec3& sigma) const;
   // x_d − x, the angles (θ) wrapped to (−π, π]
   Vec3 error(const Vec3& x_desired, const Vec3& x) const;
 };
@@ -64,9 +68,9 @@ struct OrientationRepresentation {
   Representation kind = Representation::log_map;
   double eps = 0.05;  // of sin θ (euler_zxz)
 
-  // euler_zxz: x, ẋ = E ω; J ← E J; a₀ ← E a₀ − E Ḃ ẋ (ω = B(x) ẋ, E = B⁻¹)
+  // euler_zxz: x, ẋ = E ω; J ← E J; a₀ ← E a₀ − E Ḃ ẋ (ω = B(x) ẋ, E = B⁻¹); σ (above)
   void map(const Mat3& R, const Vec3& w, Eigen::Ref<Mat> J, Eigen::Ref<Vec3> drift, Vec3& x,
-           Vec3& xdot) const;
+           Vec3& xdot, Vec3& sigma) const;
   // euler_zxz: x_d − x, every angle wrapped to (−π, π]
   Vec3 error(const Vec3& x_desired, const Vec3& x) const;
   // the error that the rows J_ω carry: quaternion, direction_cosines (above)

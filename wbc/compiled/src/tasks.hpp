@@ -75,6 +75,7 @@ struct FrameTask : Task {
   Waypoints angle_wp;
   Vec3 angle_set = Vec3::Zero(), dangle_set = Vec3::Zero(), ddangle_set = Vec3::Zero();
   Vec err, derr, ff, drift, b6;
+  Vec sigma;  // the feedback's scale per row (1; below 1 near a representation's singularity)
   Mat J6;
   std::vector<int> gate_sites;  // a swing foot's contacts
   // the integral action: ν_k = clip(ν_{k−1} + K_i e_k Δt, ±ν_max) on the mask, once per t
