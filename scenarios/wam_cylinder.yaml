@@ -37,7 +37,7 @@ variants:
     # a compliant angle (kp 100 1/s², kd 20 1/s on θ) under a 3.5 N push on the flange (link 7)
     # at 45° between the inward radial and the tangential direction, held 1.5 s once the tool is
     # back at θ = 0: the stiff radius rejects its 2.5 N, the angle gives way to its 2.5 N. At
-    # rest under the push K_p e = J_x M⁻¹ J_cᵀ F (J_x = E J, J_c the push point's Jacobian):
+    # rest under the push K_p e = −J_x M⁻¹ J_cᵀ F (J_x = E J, J_c the push point's Jacobian):
     # the arc the gains imply is ρ e_θ = 22.3 mm at the held state
     # (tests/test_representation_tasks.py computes it); bounds ±10 % around it
     duration: 7.0

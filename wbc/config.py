@@ -459,8 +459,12 @@ def build_task(entry: Node, model: RobotModel, override: Node | None = None) -> 
         task = cls(**values)
     except ValueError as exc:
         message = str(exc)
-        # point at the key the message names (the scenario's override before the stack)
+        # point at the key the message names, "<task>.<key>: …" first (the scenario's override
+        # before the stack)
+        prefix = re.match(rf"{re.escape(str(values.get('name')))}\.(\w+):", message)
         named = [k for k in values if re.search(rf"\b{re.escape(k)}\b", message)]
+        if prefix and prefix.group(1) in values:
+            named.insert(0, prefix.group(1))
         raise _source_of(sources, named).error(message) from None
     try:
         _check_task_names(task, model)

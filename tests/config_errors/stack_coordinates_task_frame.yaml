@@ -1,0 +1,4 @@
+description: broken stack
+tasks:
+  - {name: tool, type: frame_position, frame: ee, coordinates: cylindrical,
+     task_frame: local}

@@ -1,0 +1,3 @@
+description: broken stack
+tasks:
+  - {name: tool, type: frame_position, frame: ee, representation: euler_zxz}
