@@ -28,6 +28,7 @@ from wbc.references import Sample, SetPoint, Trajectory
 from wbc.resources import data_root
 from wbc.scenario import run
 from wbc.tasks.base import TaskContext
+from wbc.tasks.frame import PoseReference
 from wbc.tasks.frame_orientation import FrameOrientationTask
 from wbc.tasks.frame_position import FramePositionTask
 from wbc.tasks.posture import PostureTask
@@ -252,3 +253,26 @@ def test_radial_push_deflects_the_angle_by_the_gains_compliance():
     R_err = pin.log3(tool.reference.orientation.sample(6.499).rotation
                      @ model.frame_rotation("ee").T)
     np.testing.assert_allclose(R_err, implied[3:], rtol=0.02, atol=1e-4)
+
+
+@pytest.mark.parametrize("coordinates", ["cylindrical", "spherical"])
+def test_origin_frame_and_reference_pose(wam, coordinates):
+    """An origin given as a frame is its position at `initialize`; `reference_pose` (the
+    recordings' target) turns a reference in coordinates into the world point whose
+    coordinates (the core's map) it is; Euler angles into their rotation."""
+    q0 = wam.keyframe("ready")
+    tool = FramePositionTask("tool", "ee", level=1, coordinates=coordinates, origin="wam_link2",
+                             axis=[0.3, 0.0, 1.0])
+    tool.initialize(wam, q0)
+    wam.update(q0, np.zeros(wam.nv))
+    np.testing.assert_array_equal(tool.coordinate_origin, wam.frame_position("wam_link2"))
+    x_d = tool.position_coordinates(wam.frame_position("ee")) + [0.01, 0.3, -0.2]
+    tool.set_reference(SetPoint(x_d))
+    p_d, R_d = tool.reference_pose(0.0)
+    assert R_d is None
+    np.testing.assert_allclose(tool.position_coordinates(p_d), x_d, atol=1e-12)
+    wrist = FrameOrientationTask("wrist", "ee", level=1, representation="euler_zxz")
+    wrist.initialize(wam, q0)
+    angles = np.array([0.4, 2.5, -1.0])
+    wrist.set_reference(PoseReference(angles=SetPoint(angles)))
+    np.testing.assert_allclose(wrist.angles(wrist.reference_pose(0.0)[1]), angles, atol=1e-12)

@@ -98,13 +98,11 @@ class RerunLogger:
         """((p_d, R_d|None), (p, R|None)) of a frame or CoM task, else None."""
         ref = getattr(task, "reference", None)
         frame = getattr(task, "frame", None)
-        if isinstance(frame, str) and ref is not None and hasattr(ref, "position"):
+        if isinstance(frame, str) and ref is not None and hasattr(task, "reference_pose"):
             p = model.frame_position(frame).copy()
             R = model.frame_rotation(frame).copy()
-            p_d = ref.position.sample(t).value.copy() if ref.position is not None else p
-            R_d = ref.orientation.sample(t).rotation.copy() if ref.orientation is not None \
-                else None
-            return (p_d, R_d), (p, R if R_d is not None else None)
+            p_d, R_d = task.reference_pose(t)  # in world coordinates, whatever the task's
+            return (p if p_d is None else p_d, R_d), (p, R if R_d is not None else None)
         if getattr(task, "type_name", "") == "com" and ref is not None:
             return (ref.sample(t).value.copy(), None), (model.com.copy(), None)
         return None

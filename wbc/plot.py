@@ -2,8 +2,9 @@
 
 Panels, top to bottom (a panel is left out when the run has nothing for it):
 
-1. position tracking error of every task with one [mm] (frame origin or CoM, plant truth);
-2. orientation tracking error [deg];
+1. position tracking error of every task with one [mm] (frame origin or CoM, plant truth; a
+   cylindrical or spherical task's radius, arc and height errors);
+2. orientation tracking error [deg] (and an Euler-angle task's angles' error);
 3. force error [N], if a metric provider records one, the error its metric measures:
    ‖f − f_d‖ over the provider's force axes (``contact_force``: the task's force axes, up to
    its ``until_s``) from ``<name>.contact_force_task``/``<name>.force_reference``, the force
@@ -25,11 +26,12 @@ shaded "not judged" interval.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 
-from wbc.scenario import RunResult, Scenario
+from wbc.scenario import ERROR_UNITS, RunResult, Scenario
 
 
 def plot_result(scenario: Scenario, result: RunResult, path: Path) -> None:
@@ -40,9 +42,15 @@ def plot_result(scenario: Scenario, result: RunResult, path: Path) -> None:
 
     s = result.series
     t = s["t"]
-    pos = {k.rpartition(".")[0]: v * 1e3 for k, v in s.items() if k.endswith(".position")}
-    ori = {k.rpartition(".")[0]: np.rad2deg(v) for k, v in s.items()
-           if k.endswith(".orientation")}
+    # tracking errors by unit (`ERROR_UNITS`): a frame's or the CoM's position, a cylindrical
+    # or spherical task's lengths [mm]; an orientation's angle and Euler angles' error [deg]
+    errors: dict[str, dict[str, np.ndarray]] = {"mm": {}, "deg": {}}
+    for key, values in s.items():
+        task, _, component = key.rpartition(".")
+        unit, scale = ERROR_UNITS.get(component, ("", 1.0)) if task else ("", 1.0)
+        if unit in errors:
+            errors[unit][key] = values * scale
+    pos, ori = errors["mm"], errors["deg"]
     force = _force_errors(s, scenario)
     balance = "contacts.com" in s and "contacts.pos" in s
     panels = [p for p in ("position", "orientation", "force", "balance", "torque", "timing")
@@ -63,13 +71,13 @@ def plot_result(scenario: Scenario, result: RunResult, path: Path) -> None:
             ax.axvspan(t[0], after, color="0.92", zorder=0)
         if panel == "position":
             drawn |= _lines(ax, t, pos, "position error [mm]", checks,
-                            ("position_max_mm", "position_rms_mm"))
+                            lambda key, stat: f"{key}_{stat}_mm")
         elif panel == "orientation":
             drawn |= _lines(ax, t, ori, "orientation error [deg]", checks,
-                            ("orientation_max_deg", "orientation_rms_deg"))
+                            lambda key, stat: f"{key}_{stat}_deg")
         elif panel == "force":
             drawn |= _lines(ax, t, force, "force error [N]", checks,
-                            ("force_max_error_N", "force_rms_error_N"))
+                            lambda key, stat: f"{key}.force_{stat}_error_N")
         elif panel == "balance":
             _balance(ax, t, s)
         elif panel == "torque":
@@ -101,22 +109,21 @@ def plot_result(scenario: Scenario, result: RunResult, path: Path) -> None:
 
 
 def _lines(ax, t, series: dict[str, np.ndarray], ylabel: str, checks: dict,
-           suffixes: tuple[str, str]) -> set[str]:
-    """Each error curve with its max threshold, and its running RMS with the rms threshold;
-    the names of the thresholds drawn."""
+           metric: Callable[[str, str], str]) -> set[str]:
+    """Each error curve with its max threshold, and its running RMS with the rms threshold
+    (``metric(name, "max" | "rms")``: the metric's name); the names of the thresholds drawn."""
     drawn = set()
-    max_suffix, rms_suffix = suffixes
     for name, values in series.items():
         (line,) = ax.plot(t, values, lw=1.0, label=name)
         color = line.get_color()
-        check = checks.get(f"{name}.{max_suffix}")
+        check = checks.get(metric(name, "max"))
         if check is not None:
             drawn.add(check.expectation.metric)
             for bound, word in ((check.expectation.max, "max"), (check.expectation.min, "min")):
                 if bound is not None:
                     ax.axhline(bound, ls="--", lw=0.8, color=color, label=f"{name} {word} "
                                f"{bound:g}")
-        check = checks.get(f"{name}.{rms_suffix}")
+        check = checks.get(metric(name, "rms"))
         if check is not None:
             drawn.add(check.expectation.metric)
             ax.plot(t, _running_rms(t, values, check.expectation.after_s), ls="-.", lw=0.9,

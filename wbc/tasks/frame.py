@@ -111,6 +111,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
+from wbc import representations
 from wbc.model import RobotModel
 from wbc.references import (
     Circle,
@@ -432,6 +433,22 @@ class FrameTask(Task):
         A[:, layout.dv] = J[self.mask]
         return LinearTerm.eq(A, b[self.mask])
 
+    def reference_pose(self, t: float) -> tuple[np.ndarray | None, np.ndarray | None]:
+        """(p_d [m, world], R_d) at time t, from the reference in the task's coordinates
+        (None for a component the task does not control or has no reference for yet)."""
+        ref = self.reference
+        p_d = R_d = None
+        if ref.position is not None:
+            x_d = ref.position.sample(t).value
+            p_d = x_d.copy() if self.coordinates == "cartesian" else (
+                self.coordinate_origin + self.coordinate_axes @ representations.get_representation(
+                    self.coordinates).to_position(x_d))
+        if ref.angles is not None:
+            R_d = representations.euler_zxz_to_rotation(ref.angles.sample(t).value)
+        elif ref.orientation is not None:
+            R_d = ref.orientation.sample(t).rotation.copy()
+        return p_d, R_d
+
     def tracking_errors(self, model: RobotModel, t: float) -> dict[str, float]:
         """Error norms over the selected axes at the model's state: position [m], orientation [rad].
 
@@ -464,19 +481,13 @@ class FrameTask(Task):
                 R = model.frame_rotation(self.frame)
                 e = self._euler_terms(R, np.zeros(3), np.zeros((3, 1)), np.zeros(3), x_d)[4]
                 out["angles"] = float(np.linalg.norm(e[sel]))
-                out["orientation"] = float(np.linalg.norm(pin.log3(euler_zxz_rotation(x_d) @ R.T)))
+                out["orientation"] = float(np.linalg.norm(
+                    pin.log3(representations.euler_zxz_to_rotation(x_d) @ R.T)))
             else:
                 R_d = self.reference.orientation.sample(t).rotation
                 e = pin.log3(R_d @ model.frame_rotation(self.frame).T)
                 out["orientation"] = float(np.linalg.norm((R_t.T @ e)[sel]))
         return out
-
-
-def euler_zxz_rotation(angles: np.ndarray) -> np.ndarray:
-    """R = R_z(ψ) R_x(θ) R_z(φ) of Z-X-Z Euler angles (ψ, θ, φ) [rad]."""
-    psi, theta, phi = angles
-    return (pin.exp3(np.array([0.0, 0.0, psi])) @ pin.exp3(np.array([theta, 0.0, 0.0]))
-            @ pin.exp3(np.array([0.0, 0.0, phi])))
 
 
 def _kernel():
