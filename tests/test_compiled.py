@@ -1,4 +1,4 @@
-"""The compiled backend (`wbc.compiled`) against the Python path it mirrors.
+"""The compiled backend (`wbc.compiled_step`) against the Python path it mirrors.
 
 Every comparison runs both on the same states: the kernel's Pinocchio model against
 `RobotModel`, each task's term against the Python task's, and the torques of whole runs,
@@ -12,7 +12,8 @@ from collections.abc import Callable
 import numpy as np
 import pytest
 
-from wbc.compiled import STATUS, Build, CompiledStep, NotCompilableError
+from wbc.compiled import NotCompilableError
+from wbc.compiled_step import STATUS, Build, CompiledStep
 from wbc.config import ConfigError, load_scenario
 from wbc.controller import Controller
 from wbc.formulations import SingularityDamping, make_formulation

@@ -24,7 +24,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from wbc.cli import validate_file
-from wbc.config import ConfigError, load_scenario, load_yaml
+from wbc.config import DELETE, ConfigError, load_scenario, load_yaml
 from wbc.resources import data_root
 from wbc.scenario import run
 
@@ -92,6 +92,17 @@ def mutate(data, path, action, value):
     return data
 
 
+class _Dumper(yaml.SafeDumper):
+    """YAML out as wbc reads it back: a ``!delete`` value keeps its tag."""
+
+
+_Dumper.add_representer(type(DELETE), lambda dumper, _: dumper.represent_scalar("!delete", ""))
+
+
+def dump(data) -> str:
+    return yaml.dump(data, Dumper=_Dumper, allow_unicode=True)
+
+
 def absolute(scenario: dict, stack_path: Path | None) -> dict:
     s = copy.deepcopy(scenario)
     for key in ("robot", "scene", "stack"):
@@ -107,10 +118,10 @@ def check(tmp: Path, scenario, stack: dict | None) -> None:
     stack_path = None
     if stack is not None:
         stack_path = tmp / "stack.yaml"
-        stack_path.write_text(yaml.safe_dump(stack, allow_unicode=True))
+        stack_path.write_text(dump(stack))
     path = tmp / "scenario.yaml"
     data = absolute(scenario, stack_path) if isinstance(scenario, dict) else scenario
-    path.write_text(yaml.safe_dump(data, allow_unicode=True))
+    path.write_text(dump(data))
     try:
         validate_file(path)
     except ConfigError as exc:
@@ -120,7 +131,7 @@ def check(tmp: Path, scenario, stack: dict | None) -> None:
         return
     # accepted: it runs, cut short (without the thresholds, which the short run cannot meet)
     short = {k: v for k, v in data.items() if k not in ("expect", "variants", "regression")}
-    path.write_text(yaml.safe_dump(short, allow_unicode=True))
+    path.write_text(dump(short))
     assert run(load_scenario(path, duration=0.005)).steps >= 1
 
 

@@ -32,8 +32,9 @@ needs_source = pytest.mark.skipif(
            "installed wheel")
 
 #: the modules of the controller side: what runs on a robot, without MuJoCo or the runner
-CONTROLLER_SIDE = {"wbc.controller", "wbc.compiled", "wbc.monitor", "wbc.estimation",
-                   "wbc.formulations", "wbc.constraints", "wbc.tasks", "wbc.qp", "wbc.model"}
+CONTROLLER_SIDE = {"wbc.controller", "wbc.compiled", "wbc.compiled_step", "wbc.monitor",
+                   "wbc.estimation", "wbc.formulations", "wbc.constraints", "wbc.tasks", "wbc.qp",
+                   "wbc.model"}
 #: what the controller side never imports
 PLANT_AND_ABOVE = {"mujoco", "wbc.sim", "wbc.scenario", "wbc.cli"}
 

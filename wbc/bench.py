@@ -164,7 +164,7 @@ def scenario_case(name: str):
 
 def backends_for(formulation: str, solver: str, backends: Iterable[str]) -> list[str]:
     """The backends to time for a formulation and solver: the compiled one exists for the
-    weighted and hierarchical QPs on ProxSuite and for the analytic OSC (`wbc.compiled`)."""
+    weighted and hierarchical QPs on ProxSuite and for the analytic OSC (`wbc.compiled_step`)."""
     return [b for b in backends if b == "python" or formulation == "osc" or (
         formulation in ("weighted", "hierarchical") and solver == "proxsuite")]
 
@@ -606,7 +606,7 @@ def add_arguments(p) -> None:
     p.add_argument("--backends", nargs="+", default=["python", "compiled"], metavar="B",
                    choices=["python", "compiled"],
                    help="controller backends (default both; the compiled one covers the "
-                   "QPs on ProxSuite and the analytic OSC for the stacks `wbc.compiled` "
+                   "QPs on ProxSuite and the analytic OSC for the stacks `wbc.compiled_step` "
                    "lists, and is "
                    "skipped, with the reason, elsewhere); with --peers each is one wbc side "
                    "per solver")

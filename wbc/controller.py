@@ -34,10 +34,10 @@ hierarchy's failed level: the levels above it kept), ``safe`` (the safe torque o
 step), ``safe_mode_steps`` (the safe torque of latched safe mode). A fault-free run has none: a
 scenario checks ``fallbacks.total`` ≤ 0 unless it bounds it itself (`wbc.scenario`).
 
-Backends (``backend``): by default (``"auto"``) the step runs in one C++ call (`wbc.compiled`:
+Backends (``backend``): by default (``"auto"``) the step runs in one C++ call (`wbc.compiled_step`:
 the same terms and torques in 15–30 µs instead of 250–500 µs on a 7-DOF arm), task types
 defined in Python computing their terms inside it, for every stack the kernel covers; a stack
-it does not cover (`wbc.compiled`'s list) runs in Python, the reason kept in `not_compiled`
+it does not cover (`wbc.compiled_step`'s list) runs in Python, the reason kept in `not_compiled`
 and `path` saying which ran. ``"compiled"`` refuses such a stack at `initialize`;
 ``"python"`` always runs the Python step. A step the compiled kernel does not solve is run again
 by the Python path (counted), so the guards above are the same.
@@ -60,7 +60,7 @@ from wbc.tasks.base import Contact, LinearTerm, Task, TaskContext, VariableLayou
 
 log = logging.getLogger("wbc.controller")
 
-#: how a step is computed: ``auto`` (the default) in one C++ call (`wbc.compiled`) where the
+#: how a step is computed: ``auto`` (the default) in one C++ call (`wbc.compiled_step`) where the
 #: kernel covers the stack, else in Python (the reason logged and kept in
 #: `Controller.not_compiled`); ``compiled`` refuses a stack the kernel does not cover;
 #: ``python`` always runs the Python path (the reference the kernel is tested against)
@@ -120,7 +120,7 @@ class Controller:
         # a fixed base has no unactuated rows: base_dynamics would return None
         self._base_rows = model.base_kind != "fixed"
         self.backend = backend
-        #: the compiled step (`wbc.compiled.CompiledStep`), built by `initialize`
+        #: the compiled step (`wbc.compiled_step.CompiledStep`), built by `initialize`
         self.compiled = None
         #: why `initialize` ran the stack on the Python path under ``backend="auto"`` (what the
         #: kernel does not cover), else None
@@ -186,7 +186,8 @@ class Controller:
         self.model.update(q0, np.zeros(self.model.nv))
         self.compiled, self.not_compiled = None, None
         if self.backend != "python":
-            from wbc.compiled import CompiledStep, NotCompilableError
+            from wbc.compiled import NotCompilableError
+            from wbc.compiled_step import CompiledStep
 
             try:
                 self.compiled = CompiledStep(self)

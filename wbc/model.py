@@ -247,7 +247,7 @@ class RobotModel:
         (an identified payload and an online estimate of what it lacks are two names): the
         frame's joint carries its own body plus every payload set on its frames. Returns that
         joint's index (the compiled step copies its inertia,
-        `wbc.compiled.CompiledStep.inertia_changed`). The terms follow at the next `update`."""
+        `wbc.compiled_step.CompiledStep.inertia_changed`). The terms follow at the next `update`."""
         model = self.pin_model
         joint = self.frame_parent_joint(frame)
         if inertia is not None and not np.all(np.isfinite(inertia.toDynamicParameters())):

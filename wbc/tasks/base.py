@@ -182,7 +182,7 @@ class Task(ABC):
     characteristic_length: float = 0.0
     #: while a compiled step runs the task: the writers of its live parameters (name →
     #: function of the assigned value, which checks it, stores it and writes it into the
-    #: kernel), so that ``task.kp = 100.0`` takes effect at the next step (`wbc.compiled`)
+    #: kernel), so that ``task.kp = 100.0`` takes effect at the next step (`wbc.compiled_step`)
     _live: ClassVar[dict[str, Callable[[Any], None]]] = {}
 
     def __setattr__(self, name: str, value: Any) -> None:
