@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from wbc.compiled import NotCompilableError
-from wbc.compiled_step import STATUS, Build, CompiledStep
+from wbc.compiled_step import Build, CompiledStep
 from wbc.config import ConfigError, load_scenario
 from wbc.controller import Controller
 from wbc.formulations import SingularityDamping, make_formulation
@@ -321,7 +321,7 @@ def test_closed_loop_torques_as_exact_as_python(metric):
     3.8e-6 against 8.5e-4 N·m, dynamic metric)."""
     python, compiled, exact, plant, _ = wam_circle_trio(metric)
     assert_as_accurate(*exact_agreement(python, compiled, exact, plant, 0.0, 1500))
-    assert compiled.handed_over == {}
+    assert compiled.fallbacks["safe"] == 0
     # ProxSuite only on the start's few steps with an active bound (16 or 17 of 1500)
     assert compiled.compiled.kernel.solver_calls < 50
 
@@ -346,7 +346,7 @@ def test_active_bounds_as_exact_as_python(active_set_steps):
         plant.apply_torques(a.tau)
         plant.step(1)
     assert_as_accurate(*worst)
-    assert compiled.handed_over == {}
+    assert compiled.fallbacks["safe"] == 0
     assert held > 1000
     if active_set_steps:
         assert kernel.solver_calls < 20
@@ -380,7 +380,7 @@ def test_biped_scenarios_torques_equal_python(name):
     compiled, exact = others
     sc.plant.reset(sc.q0)
     assert_as_accurate(*exact_agreement(python, compiled, exact, sc.plant, 0.0, 2500))
-    assert compiled.handed_over == {}
+    assert compiled.fallbacks["safe"] == 0
 
 
 @pytest.mark.parametrize("name, steps", [("wam_circle", 1500), ("biped_sway", 1500),
@@ -416,17 +416,18 @@ def test_hierarchy_as_exact_as_python(name, steps):
         sc.plant.apply_torques(a.tau)
         sc.plant.step(substeps)
     assert_as_accurate(*worst)
-    assert compiled.handed_over == {}
+    assert compiled.fallbacks["safe"] == 0
     if name == "wam_singularity":
         assert damped > 0
 
 
 @pytest.mark.parametrize("variant", [None, "payload_1kg"])
-def test_integral_action_as_exact_as_python(variant, monkeypatch):
-    """wam_circle_robustness' PID tool task (hierarchical), every step in the kernel but one:
-    the integral ν equals the Python task's on the same states, through a step handed to the
-    Python path (ν copied out and back) and a `reset_integral`; the torques are as close to
-    the exact (DAQP) ones as the Python path's."""
+def test_integral_action_as_exact_as_python(variant):
+    """wam_circle_robustness' PID tool task (hierarchical) in the kernel: the integral ν
+    equals the Python task's on the same states, through a step the kernel does not solve
+    (a non-finite posture term after ν advanced: the safe torque, ν kept) and a
+    `reset_integral`; the torques are as close to the exact (DAQP) ones as the Python
+    path's."""
     path = ROOT / "scenarios" / "wam_circle_robustness.yaml"
     controllers = []
     for solver, backend in (("proxsuite", "python"), ("proxsuite", "compiled"),
@@ -438,17 +439,12 @@ def test_integral_action_as_exact_as_python(variant, monkeypatch):
         controllers.append(c)
     python, compiled, _ = controllers
     sc.plant.reset(sc.q0)
-    kernel_step = compiled.compiled.step
     kernel = compiled.compiled.kernel
     posture = [t.name for t in compiled.tasks].index("posture")
     target = compiled.task("posture").reference.sample(0.0).value
     worst = np.zeros(2)
     for k in range(1500):
         t = k * python.dt
-        if k == 600:  # one step the kernel does not solve: the Python path runs it
-            monkeypatch.setattr(compiled.compiled, "step", lambda *_: 3)
-        if k == 601:
-            monkeypatch.setattr(compiled.compiled, "step", kernel_step)
         if k == 700:  # the kernel advances ν, then fails (a non-finite posture term)
             kernel.set_posture_sample(posture, np.full(7, np.nan), np.zeros(7), np.zeros(7))
         if k == 701:
@@ -458,8 +454,10 @@ def test_integral_action_as_exact_as_python(variant, monkeypatch):
                 c.task("tool").reset_integral()
         q, v = sc.plant.joint_state()
         a, b, e = (c.step(t, q, v) for c in controllers)
-        assert a.ok and b.ok and e.ok
-        worst = np.maximum(worst, [np.abs(a.tau - e.tau).max(), np.abs(b.tau - e.tau).max()])
+        assert a.ok and e.ok and b.ok == (k != 700), k
+        if k != 700:
+            worst = np.maximum(worst, [np.abs(a.tau - e.tau).max(),
+                                       np.abs(b.tau - e.tau).max()])
         if k in (599, 601, 699, 701, 899, 901, 1499):
             compiled.compiled.sync_tasks()
             expected = python.task("tool").integral_term
@@ -469,8 +467,7 @@ def test_integral_action_as_exact_as_python(variant, monkeypatch):
         sc.plant.apply_torques(a.tau)
         sc.plant.step(1)
     assert_as_accurate(*worst)
-    assert compiled.handed_over == {STATUS[3]: 1,
-                                             f"{STATUS[2]} (task 'posture')": 1}
+    assert compiled.fallbacks["safe"] == 1
 
 
 def test_singularity_damping_equals_python(wam):
@@ -490,8 +487,9 @@ def test_singularity_damping_equals_python(wam):
     assert damped > 0  # the sweep did reach the damped region
 
 
-def test_failed_steps_are_handed_to_python(wam):
-    """A NaN state, a NaN reference, an infeasible QP: the outputs of the Python path."""
+def test_failed_steps_send_the_python_paths_safe_torque(wam):
+    """A NaN state, a NaN reference: the outputs of the Python path (its status, its safe
+    torque), with nothing run a second time."""
     q0 = wam.keyframe("ready")
     python, compiled = pair(wam, q0)
     v = np.zeros(wam.nv)
@@ -500,12 +498,12 @@ def test_failed_steps_are_handed_to_python(wam):
     a, b = python.step(0.0, bad_q, v), compiled.step(0.0, bad_q, v)
     assert not b.ok and b.fallback == "safe" and b.status == a.status
     np.testing.assert_array_equal(a.tau, b.tau)
-    assert compiled.handed_over == {"non-finite state (q or v)": 1}
+    assert compiled.fallbacks["safe"] == 1
     for c in (python, compiled):  # a NaN gain target: the task is named
         c.task("posture").set_reference(SetPoint(np.full(wam.na, np.nan)))
     a, b = python.step(0.001, q0, v), compiled.step(0.001, q0, v)
-    assert not b.ok and b.status == a.status and "posture" in b.status
-    assert "non-finite task term (task 'posture')" in compiled.handed_over
+    assert not b.ok and b.fallback == "safe" and "non-finite task term (task 'posture')" in b.status
+    np.testing.assert_array_equal(a.tau, b.tau)
     for c in (python, compiled):
         c.task("posture").set_reference(SetPoint(q0[wam.actuated]))
     a, b = python.step(0.002, q0, v), compiled.step(0.002, q0, v)  # back in the kernel
@@ -513,8 +511,10 @@ def test_failed_steps_are_handed_to_python(wam):
     np.testing.assert_allclose(b.tau, a.tau, atol=1e-8)
 
 
-def test_infeasible_qp_is_handed_to_python(wam):
-    """Torques too small to hold the arm, accelerations too small to let it fall."""
+def test_infeasible_qp_is_diagnosed_as_on_the_python_path(wam):
+    """Torques too small to hold the arm, accelerations too small to let it fall: the kernel
+    tries DAQP too, then sends the safe torque, naming the conflicting hard rows of its own
+    step as the Python path does."""
     q0 = wam.keyframe("ready")
     out = []
     for backend in ("python", "compiled"):
@@ -525,9 +525,11 @@ def test_infeasible_qp_is_handed_to_python(wam):
         c.initialize(q0)
         out.append((c, c.step(0.0, q0, np.zeros(wam.nv))))
     (_, a), (compiled, b) = out
-    assert not a.ok and not b.ok and b.status == a.status and b.fallback == "safe"
+    assert not a.ok and not b.ok and b.fallback == "safe"
+    assert b.status.split("; ")[-1] == a.status.split("; ")[-1]  # the same conflicts
+    assert "conflicting hard constraints: limits" in b.status
     np.testing.assert_array_equal(a.tau, b.tau)
-    assert list(compiled.handed_over) == ["QP not solved by the compiled ProxSuite"]
+    assert compiled.fallbacks["solver_fallback"] == 1 and compiled.fallbacks["safe"] == 1
 
 
 def test_replaced_references_are_followed(wam):
@@ -553,7 +555,7 @@ def test_replaced_references_are_followed(wam):
         c.task("tool").set_reference(SetPoint(p_new))
     a, b = python.step(0.8, q0, v), compiled.step(0.8, q0, v)
     np.testing.assert_allclose(b.tau, a.tau, atol=1e-8)
-    assert compiled.handed_over == {}
+    assert compiled.fallbacks["safe"] == 0
 
 
 # ---------------------------------------------------------------------------- contacts
@@ -602,14 +604,14 @@ def test_links_to_later_tasks_and_refused_tasks():
         model.update(q, v)
         ctx = TaskContext(model=model, layout=c.layout, t=t, dt=1e-3, bias=model.h.copy())
         assert_terms_equal(c, ctx, t, q, v)
-    assert c.step(0.05, q0, np.zeros(model.nv)).ok and c.handed_over == {}
+    assert c.step(0.05, q0, np.zeros(model.nv)).ok and c.fallbacks["safe"] == 0
 
     pushed = biped_stack(model, q0)  # a force task in the torso's own axes compiles too
     pushed[6] = ForceTask("torso", "torso", force_axes=[True] + [False] * 5,
                           task_frame="local", level=1)
     c = Controller(model, [swing, *pushed], make_formulation("weighted"), backend="compiled")
     c.initialize(q0)
-    assert c.step(0.05, q0, np.zeros(model.nv)).ok and c.handed_over == {}
+    assert c.step(0.05, q0, np.zeros(model.nv)).ok and c.fallbacks["safe"] == 0
 
     class Shove(ForceTask):  # a Python-defined type that commands a wrench: refused
         def generalized_force(self, ctx):
@@ -653,7 +655,7 @@ def test_biped_contacts_equal_python():
     plant = Plant(ROOT / "robots/planar_biped/scene.xml", model)
     plant.reset(q0)
     assert_as_accurate(*exact_agreement(python, compiled, exact, plant, 0.0, 1000))
-    assert compiled.handed_over == {}
+    assert compiled.fallbacks["safe"] == 0
 
 
 def test_switching_contact_terms_equal_python():
@@ -683,7 +685,7 @@ def test_switching_contact_terms_equal_python():
         out = c.step(t, q0, np.zeros(model.nv))
         assert out.ok and out.fallback is None
         phases.append((toe.contact.active, toe.contact.fz_max, heel.contact.active))
-    assert c.handed_over == {}
+    assert c.fallbacks["safe"] == 0
     nominal = toe.fz_max_nominal
     assert phases[0][0] and 0 < phases[0][1] < nominal       # the toe's release ramp
     assert not phases[2][0] and phases[3][2]                  # the toe released, the heel not
@@ -725,7 +727,7 @@ def test_foot_lift_as_exact_as_python(variant):
         sc.plant.step(substeps)
     assert switches == [True, False, True]  # released, then made again
     assert_as_accurate(*worst)
-    assert compiled.handed_over == {}
+    assert compiled.fallbacks["safe"] == 0
 
 
 def test_free_flyer_model_equals_pinocchio(tmp_path):
@@ -873,7 +875,7 @@ def test_force_scenarios_as_exact_as_python(name, formulation, variant, friction
     steps = round(sc.duration / python.dt)
     assert_as_accurate(*exact_agreement(python, compiled, exact, sc.plant, 0.0, steps,
                                         lambda: assert_force_state_equal(py_task, c_task, 1e-9)))
-    assert compiled.handed_over == {}
+    assert compiled.fallbacks["safe"] == 0
     assert c_task.switch_log == py_task.switch_log == force_task(exact).switch_log
     # (with friction the model's b, τ_c are not the plant's, which has none: its estimate, and so
     # its switching, is off; what is checked then is that both paths compute the same)
@@ -913,26 +915,26 @@ def test_force_rows_change_with_the_mode(wam, formulation):
         rows.add(int(np.sum(task.mask | task.in_force)))
     assert_as_accurate(*worst)
     assert rows == {1, 2, 3}
-    assert compiled.handed_over == {}
+    assert compiled.fallbacks["safe"] == 0
     log = force_task(python).switch_log
     assert force_task(compiled).switch_log == log == force_task(exact).switch_log
     assert len(log) >= 2
 
 
 @pytest.mark.parametrize("variant", [None, "observer_feedback"])
-def test_force_state_continues_across_handed_over_steps(variant, monkeypatch):
+def test_a_failed_step_leaves_the_force_state_as_it_was(variant, monkeypatch):
     """Kernel steps that fail after the force law ran (a NaN in the kernel's posture target: a
-    non-finite term) are run by the Python path from the state before the step, and the
-    kernel continues from Python's: over [0.55, 0.7) s, which holds the contact switch, and at
-    2 s, mid-push. Integral, modes and switch log stay those of a Python controller on the
-    same plant (and so does the momentum observer's residual, with ``feedback: observer``);
-    `ForceTask.reset` resets the kernel's state too."""
+    non-finite term) send the safe torque and leave the force task's state as it was before
+    the step (modes, integral, switch times and forces, the wrench and, with ``feedback:
+    observer``, the momentum observer's residual): over [0.55, 0.6) s, which holds the contact
+    switch, and at 2 s, mid-push. Until then the state is a Python controller's on the same
+    plant; `ForceTask.reset` resets the kernel's state too."""
     (python, compiled), sc = scenario_controllers("wam_wall_push", *TRIO[:2], variant=variant)
     kernel, kernel_step = compiled.compiled.kernel, compiled.compiled.step
     (posture,) = [i for i, t in enumerate(compiled.tasks) if isinstance(t, PostureTask)]
     target = compiled.tasks[posture].reference.value
     zero = np.zeros_like(target)
-    failing = set(range(550, 700)) | {2000}
+    failing = set(range(550, 600)) | {2000}
 
     def step(t, q, v, dt, sensors=None):
         if round(t / dt) not in failing:
@@ -946,30 +948,42 @@ def test_force_state_continues_across_handed_over_steps(variant, monkeypatch):
     monkeypatch.setattr(compiled.compiled, "step", step)
     py_task, c_task = force_task(python), force_task(compiled)
     plant, names = sc.plant, python.sensor_names
+    names_of_state = ("in_force", "integral", "switch_time", "switch_force", "desired",
+                      "commanded", "measured")
 
-    def step_both(t: float) -> None:
+    def state() -> list[np.ndarray]:
+        out = [np.array(getattr(c_task, n)) for n in names_of_state]
+        if c_task._observer is not None:
+            out.append(np.array(c_task._observer.r))
+        return out
+
+    for k in range(2100):
+        t = k * python.dt
         q, v = plant.joint_state()
         sensors = {n: plant.sensor(n) for n in names}
-        a, b = python.step(t, q, v, sensors), compiled.step(t, q, v, sensors)
-        assert a.ok and b.ok
-        assert_force_state_equal(py_task, c_task, atol=1e-9)
-        if py_task._observer is not None:
-            np.testing.assert_allclose(c_task._observer.r, py_task._observer.r, atol=1e-9)
+        a = python.step(t, q, v, sensors)
+        before = state()
+        b = compiled.step(t, q, v, sensors)
+        assert a.ok and b.ok == (k not in failing), k
+        if k in failing:
+            assert b.fallback == "safe" and "posture" in b.status
+            for was, now in zip(before, state(), strict=True):
+                np.testing.assert_array_equal(now, was, err_msg=f"step {k}")
+        elif k < min(failing):
+            assert_force_state_equal(py_task, c_task, atol=1e-9)
+            if py_task._observer is not None:
+                np.testing.assert_allclose(c_task._observer.r, py_task._observer.r, atol=1e-9)
         plant.apply_torques(a.tau)
         plant.step()
-
-    for k in range(2500):
-        step_both(k * python.dt)
-    assert compiled.handed_over == {"non-finite task term (task 'posture')": 151}
-    switch_on, axis, mode = py_task.switch_log[0]
-    assert 0.55 <= switch_on < 0.7 and (axis, mode) == (0, "force")
-    assert py_task.in_force[0] and py_task.integral[0] != 0.0
+    assert compiled.fallbacks["safe"] == len(failing)
     for task in (py_task, c_task):  # back to the approach: the next step switches again
         task.reset()
-    step_both(2.5)
+    q, v = plant.joint_state()
+    sensors = {n: plant.sensor(n) for n in names}
+    assert python.step(2.1, q, v, sensors).ok and compiled.step(2.1, q, v, sensors).ok
     assert c_task.switch_log == py_task.switch_log
     if variant is None:  # the F/T reading switches at once; the observer restarts from r = 0
-        assert c_task.switch_log == [(2.5, 0, "force")]
+        assert c_task.switch_log == [(2.1, 0, "force")]
 
 
 def test_force_task_missing_reading_raises_as_python():

@@ -98,7 +98,7 @@ def test_compiled_osc_torques_equal_python(wam, kind):
         assert b.solution.x is None and a.solution.x is None
         assert b.solution.damped == a.solution.damped
         assert_torques_equal(a.tau, b.tau)
-    assert compiled.handed_over == {}
+    assert compiled.fallbacks["safe"] == 0
 
 
 @pytest.mark.parametrize("singular", ["stretched", "wrist"])
@@ -216,7 +216,7 @@ def test_compiled_osc_closed_loop_equals_python(name, seconds):
         assert_torques_equal(a.tau, b.tau)
         sc.plant.apply_torques(a.tau)
         sc.plant.step(substeps)
-    assert compiled.handed_over == {}
+    assert compiled.fallbacks["safe"] == 0
     if name == "wam_wall_push":  # the contact was made: the force law and its τ_F acted
         assert [m for _, _, m in force_task(compiled).switch_log] == ["force"]
         assert force_task(compiled).switch_log == force_task(python).switch_log

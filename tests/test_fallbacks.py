@@ -148,15 +148,52 @@ def test_a_refused_level_keeps_the_levels_above_and_is_counted(wam) -> None:
     assert out.fallbacks == ("partial",) and c.fallbacks["partial"] == 1
 
 
-def test_a_step_the_kernel_refuses_is_counted_as_handed_over(wam) -> None:
+def test_a_step_the_kernel_does_not_solve_sends_the_safe_torque_once(wam) -> None:
+    """No second implementation runs it: one fallback, the safe torque, the cause named."""
     pytest.importorskip("wbc.compiled._kernel")
     c = wbc.load_controller("tasks/wam_tool_posture.yaml", wam, "ready", backend="compiled")
     q, v = wam.keyframe("ready"), np.zeros(wam.nv)
     assert c.step(0.0, q, v).fallbacks == ()
     nan_posture(c)
     out = c.step(0.001, q, v)
-    assert out.fallbacks == ("handed_over", "safe")
-    assert c.fallbacks["handed_over"] == 1 == sum(c.handed_over.values())
+    assert out.fallbacks == ("safe",) and out.fallback == "safe" and not out.ok
+    assert "non-finite task term (task 'posture')" in out.status
+    assert c.fallbacks == {**dict.fromkeys(FALLBACKS, 0), "safe": 1}
+
+
+def test_the_kernel_hands_a_failed_qp_to_daqp_and_keeps_a_hierarchy(wam, monkeypatch) -> None:
+    """ProxSuite failing every QP (its tolerance made unreachable): each QP goes to the
+    fallback solver (DAQP) inside the kernel's step, counted as ``solver_fallback``, with
+    DAQP's solution; DAQP failing too below the first level, the levels above are kept
+    (``partial``); at the first level the safe torque, with the hard rows' diagnosis."""
+    pytest.importorskip("wbc.compiled._kernel")
+    tight = {"limits": {"max_acceleration": 2.0}}  # each level's minimiser out of bounds: QPs
+    exact = wbc.load_controller("tasks/wam_tool_posture.yaml", wam, "ready", solver="daqp",
+                                backend="python", overrides=tight)
+    c = wbc.load_controller("tasks/wam_tool_posture.yaml", wam, "ready", backend="compiled",
+                            overrides=tight)
+    kernel, damping = c.compiled.kernel, c.formulation.singularity
+    kernel.set_formulation(True, damping.threshold, damping.threshold if damping.max_damping
+                           is None else damping.max_damping, 0.0, 1, 1)  # ProxSuite never ends
+    kernel.set_active_set_steps(0)
+    q, v = wam.keyframe("ready"), 0.3 * np.ones(wam.nv)
+    out, reference = c.step(0.0, q, v), exact.step(0.0, q, v)
+    assert out.ok and out.fallbacks.count("solver_fallback") == c.compiled.levels == 2
+    np.testing.assert_allclose(out.tau, reference.tau, atol=1e-5)
+    calls = []
+
+    def daqp_fails_below_the_first(level, *qp):
+        calls.append(level)
+        return None if level >= 1 else daqp(level, *qp)
+
+    daqp = c.compiled.fallback_solver
+    kernel.set_fallback_solver(daqp_fails_below_the_first)
+    out = c.step(0.001, q, v)
+    assert not out.ok and out.fallback == "partial" and out.levels_solved == 1
+    assert "level 2" in out.status and np.all(np.isfinite(out.tau)) and calls == [0, 1]
+    kernel.set_fallback_solver(lambda *_: None)
+    out = c.step(0.002, q, v)
+    assert not out.ok and out.fallback == "safe" and "(level 1)" in out.status
 
 
 def test_the_kernels_own_proxsuite_retries_are_counted(wam, monkeypatch) -> None:
@@ -165,7 +202,7 @@ def test_the_kernels_own_proxsuite_retries_are_counted(wam, monkeypatch) -> None
     pytest.importorskip("wbc.compiled._kernel")
     c = wbc.load_controller("tasks/wam_tool_posture.yaml", wam, "ready", backend="compiled")
     q, v = wam.keyframe("ready"), np.zeros(wam.nv)
-    assert c.step(0.0, q, v).fallbacks == () and c.compiled.info.shape == (7,)
+    assert c.step(0.0, q, v).fallbacks == () and c.compiled.info.shape == (9,)
     assert c.compiled.info[6] == 0
     kernel_step = c.compiled.step
 
@@ -226,21 +263,19 @@ def test_fallbacks_reach_the_metrics_the_json_and_the_table(tmp_path) -> None:
     pytest.importorskip("wbc.compiled._kernel")
     scenario, result, record, table = run_with_nan_posture(tmp_path, "compiled")
     m = result.metrics
-    assert m["fallbacks.handed_over"] == 10 and m["fallbacks.safe"] == 10
-    assert m["fallbacks.total"] == 20
+    assert m["fallbacks.safe"] == 10 and m["fallbacks.total"] == 10
     assert {f"fallbacks.{k}": v for k, v in scenario.controller.fallbacks.items()} == {
         k: v for k, v in m.items() if k.startswith("fallbacks.") and k != "fallbacks.total"}
     # no faults: fallbacks.total <= 0 is checked, and fails
     check = next(c for c in result.checks if c.expectation.metric == "fallbacks.total")
     assert not check.passed and not result.passed
-    assert record["fallbacks"] == {**dict.fromkeys(FALLBACKS, 0), "handed_over": 10,
-                                   "safe": 10, "total": 20}
+    assert record["fallbacks"] == {**dict.fromkeys(FALLBACKS, 0), "safe": 10, "total": 10}
     path = record["solver_path"]
     assert path["backend"] == "compiled" and path["formulation"] == "hierarchical"
     assert path["solver"] == "proxsuite" and path["versions"]["wbc"] and path["versions"]["pin"]
     assert set(path["kernel"]) == {"instruction_set", "compiler"}
     rows = {line.split()[0] for line in table.splitlines()[2:]}
-    assert {"fallbacks.total", "fallbacks.handed_over", "fallbacks.safe"} <= rows
+    assert {"fallbacks.total", "fallbacks.safe"} <= rows
     assert "fallbacks.partial" not in rows  # zero: not shown
 
 

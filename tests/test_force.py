@@ -194,7 +194,7 @@ def test_force_task_without_motion_axes_has_no_rows_in_approach(formulation):
         np.testing.assert_allclose(b.tau, a.tau, atol=1e-3)
         plant.apply_torques(a.tau)
         plant.step(1)
-    assert controllers[1].handed_over == {}
+    assert controllers[1].fallbacks["safe"] == 0
 
 
 def test_force_task_yaml_errors_are_config_errors(tmp_path):

@@ -126,7 +126,7 @@ def test_joint_centring_in_the_null_space_of_the_tool_on_the_wam(tmp_path, formu
     assert abs(q[-1] - centre) < 0.02  # ... and reaches it
     assert result.metrics["tool.position_rms_mm"] < 0.5
     assert result.metrics["tool.orientation_rms_deg"] < 0.5
-    assert controller.handed_over == {}
+    assert controller.fallbacks["safe"] == 0
     assert result.passed, [c.describe() for c in result.checks if not c.passed]
 
 
@@ -222,7 +222,7 @@ def test_inequality_rows_that_change_in_number(wam):
         assert out.ok
         rows = k % 3
         assert np.all(np.abs(out.solution.x[:rows]) <= 1.0 + 1e-6)
-    assert controller.handed_over == {}
+    assert controller.fallbacks["safe"] == 0
 
 
 def test_a_non_finite_python_term_is_named_and_never_reaches_the_plant(wam):
@@ -241,8 +241,7 @@ def test_a_non_finite_python_term_is_named_and_never_reaches_the_plant(wam):
     assert not out.ok and out.fallback == "safe"
     assert np.all(np.isfinite(out.tau))
     assert "broken" in out.status
-    (cause,) = controller.handed_over
-    assert "non-finite task term" in cause and "broken" in cause
+    assert "non-finite task term" in out.status and controller.fallbacks["safe"] == 1
 
 
 def test_a_python_task_commanding_a_wrench_is_refused_by_name(wam):
@@ -288,7 +287,7 @@ def test_a_python_torso_task_balances_the_biped():
     scenario.controller = controller
     result = run(scenario)
     assert controller.path == "compiled", controller.not_compiled
-    assert controller.handed_over == {}
+    assert controller.fallbacks["safe"] == 0
     pitch = result.series["q"][:, 2]
     assert abs(pitch[0] - 0.03) < 1e-6 and abs(pitch[-1]) < 1e-3
     assert result.passed, [c.describe() for c in result.checks if not c.passed]

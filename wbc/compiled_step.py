@@ -19,10 +19,13 @@ parameter from the controller's own objects after `Controller.initialize` (the P
 joint by joint, each task's gains, mask, limits and reference), each C++ piece is the twin of
 one Python function (kernel.cpp names it), and tests/test_compiled.py checks that both give the
 same model terms, task terms and torques; tests/test_task_fd.py and tests/test_kernel_qp.py
-check both against independent references. A step the kernel does not
-solve (a non-finite state or term, a QP that ProxSuite does not solve, a non-finite solution)
-is run again by the Python path, with its retries, DAQP fallback, diagnosis and safe torque:
-the compiled backend changes the time a step takes, never what a failing step does.
+check both against independent references. A step's fallbacks are taken inside the kernel:
+ProxSuite's cold retry, then DAQP on the QP the kernel posed (`Kernel.set_fallback_solver`,
+``solver_fallback``), a hierarchy kept above a level no solver solved (``partial``, status 5);
+a step it does not solve (a non-finite state, term or solution, a first level or weighted QP
+no solver solved) leaves no torque, and the controller sends its safe torque, the cause naming
+the task or the conflicting hard rows of that step (`failure`, on the kernel's own terms):
+no step is run a second time by the Python path.
 
 What it covers (anything else is refused with the reason, `NotCompilableError`):
 
@@ -59,9 +62,9 @@ State that lives in Python objects stays there: a contact's state machine
 (`PointContactTask.update_state`, a few comparisons) runs in Python before each step and
 writes the kernel only when the state changes (the constant terms that depend on it are then
 written again). State that the kernel advances, a frame task's integral ν, is copied into the
-Python task before a step is handed to the Python path, and back after it; `sync_tasks`
-copies it on demand (`FrameTask.integral_term` is otherwise left behind, as `Controller.model`
-is).
+Python task by `sync_tasks`, on demand (`FrameTask.integral_term` is otherwise left behind,
+as `Controller.model` is), and back into the kernel when Python changes it
+(`reset_integral`).
 
 References: set points, circles, sinusoids, waypoints (positions, CoM) and fixed or
 waypoint orientations are evaluated in C++; any other trajectory (minimum jerk, …, a posture's
@@ -99,9 +102,11 @@ from wbc.tasks.base import LinearTerm, Task, TaskContext, VariableLayout
 if TYPE_CHECKING:
     from wbc.controller import Controller
 
-#: the kernel's step statuses (kernel.cpp, ``enum Status``)
+#: the kernel's step statuses (common.hpp, ``enum Status``)
 STATUS = {0: "solved", 1: "non-finite state (q or v)", 2: "non-finite task term",
-          3: "QP not solved by the compiled ProxSuite", 4: "non-finite solution"}
+          3: "QP not solved (ProxSuite, its retry and the fallback solver)",
+          4: "non-finite solution", 5: "hierarchy kept above a level not solved"}
+SOLVED, PARTIAL = 0, 5
 
 
 def _se3_matrix(placement) -> np.ndarray:
@@ -168,8 +173,8 @@ class StepCheck(NamedTuple):
     contact: Callable[[float], bool] | None = None
     #: ``contacts_changed()`` writes the task's term again after a contact's state changed
     contacts_changed: Callable[[], None] | None = None
-    #: ``pull()`` copies the state the kernel advances into the Python task (before a step is
-    #: handed to the Python path, and on `CompiledStep.sync_tasks`)
+    #: ``pull()`` copies the state the kernel advances into the Python task (on
+    #: `CompiledStep.sync_tasks`)
     pull: Callable[[], None] | None = None
     #: ``sense(sensors)`` writes the task's sensor readings (by name) into the kernel
     sense: Callable[[Mapping[str, np.ndarray]], None] | None = None
@@ -564,7 +569,7 @@ def _register_force_task() -> None:
 
         wrench = _trajectory_sync(task, push_wrench, attribute="wrench_reference").sync
         # the momentum observer's arrays are views of the kernel's too; its `started` flag is
-        # copied in before a step handed to the Python path (`pull`)
+        # copied into the Python task by `pull` (`sync_tasks`)
         observed = [] if observer is None else [
             (name, views[key]) for name, key in (("integral", "obs_integral"), ("r", "obs_r"),
                                                  ("p0", "obs_p0"),
@@ -572,8 +577,8 @@ def _register_force_task() -> None:
         started = views.get("obs_started")
 
         def sync(t: float) -> None:
-            # an attribute that is not the kernel's view was set by the Python path (a step
-            # handed over) or by `reset`: the kernel continues from its value
+            # an attribute that is not the kernel's view was set from Python (`reset`): the
+            # kernel continues from its value
             for name, view in state:
                 value = getattr(task, name)
                 if value is not view:
@@ -737,15 +742,25 @@ def _stacked(task: Task, terms: list[LinearTerm], n: int) -> LinearTerm:
     return LinearTerm(*stack_rows(terms, n), terms[0].equality)
 
 
+def _solver_call(solver: Any) -> Callable[..., np.ndarray | None]:
+    """A `wbc.qp.QPSolver` as the kernel calls it: (level, H, g, A, b, C, l, u) -> y, None on
+    failure."""
+
+    def solve(level: int, H, g, A, b, C, l, u) -> np.ndarray | None:
+        result = solver.solve(H, g, A, b, C, l, u)
+        return result.x if result.ok else None
+
+    return solve
+
+
 def _named_solver(formulation: Any, hierarchical: bool) -> Callable[..., np.ndarray | None]:
     """The kernel's external solver: each QP it poses, (level, H, g, A, b, C, l, u) with
     l ≤ C y ≤ u and A y = b, solved by the formulation's `wbc.qp.QPSolver` (one per level of
     the hierarchy, as on the Python path); None when that solver reports a failure."""
 
-    def solve(level: int, H, g, A, b, C, l, u) -> np.ndarray | None:
+    def solve(level: int, *qp) -> np.ndarray | None:
         solver = formulation._solver(level) if hierarchical else formulation.solver
-        result = solver.solve(H, g, A, b, C, l, u)
-        return result.x if result.ok else None
+        return _solver_call(solver)(level, *qp)
 
     return solve
 
@@ -843,6 +858,12 @@ class CompiledStep:
         kernel.finalize()
         if self.external_solver is not None:
             kernel.set_external_solver(_named_solver(formulation, hierarchical))
+        #: what a QP the kernel's own path does not solve goes to (DAQP), or None
+        self.fallback_solver = (None if self.external_solver is not None
+                                or own.exact_fallback is None
+                                else _solver_call(own.exact_fallback))
+        if self.fallback_solver is not None:
+            kernel.set_fallback_solver(self.fallback_solver)
         if osc:  # AnalyticOSC._note_ignored, once, for the tasks the kernel ignores
             from wbc.formulations.osc import ignored_note
 
@@ -857,6 +878,7 @@ class CompiledStep:
                 [tuple(o) for o in offsets.tolist()] != expected:
             raise NotCompilableError("the kernel's model does not match Pinocchio's joint layout")
         self.kernel = kernel
+        self.n = controller.layout.n  # entries of x
         self._pin_model = model.pin_model
         self._kernel_step = kernel.step
         self._q, self._v = kernel.inputs()  # the next step's state, written by `step`
@@ -896,7 +918,7 @@ class CompiledStep:
 
     def sync_tasks(self) -> None:
         """Copy the state the kernel advances (frame tasks' integrals) into the Python tasks.
-        Done before a step is handed to the Python path; call it to read that state."""
+        Call it to read that state."""
         for pull in self._pulls:
             pull()
 
@@ -915,10 +937,22 @@ class CompiledStep:
     def describe(self, status: int) -> str:
         """The cause of a step's status (with the task, for a non-finite term)."""
         cause = STATUS.get(status, f"status {status}")
-        if status == 3 and self.kernel.failed_level:
-            cause += f" at level {self.kernel.failed_level}"
+        if status in (3, PARTIAL) and self.kernel.failed_level:
+            cause += f" (level {self.kernel.failed_level})"
         culprit = self.kernel.culprit
         return f"{cause} (task {culprit!r})" if culprit else cause
+
+    def failure(self, status: int) -> str:
+        """`describe`, and for a QP not solved the conflicts among the step's hard rows
+        (`wbc.formulations.diagnosis`, on the kernel's own terms of that step)."""
+        cause = self.describe(status)
+        if status != 3:
+            return cause
+        from wbc.formulations.diagnosis import describe, diagnose
+
+        groups = [(name, LinearTerm(A, lower, lower if equality else upper, equality))
+                  for name, A, lower, upper, equality in self.kernel.hard_terms()]
+        return f"{cause}; {describe(diagnose(groups, self.n))}"
 
     def step(self, t: float, q: np.ndarray, v: np.ndarray, dt: float,
              sensors: Mapping[str, np.ndarray] | None = None) -> int:

@@ -26,10 +26,10 @@ readings unusable: the step is not solved (guard 1 above, the safe torque); miss
 ``safe_mode_after`` consecutive steps latch safe mode.
 
 **Fallbacks**, counted per run in `Controller.fallbacks` (reset by `initialize`) and listed per
-step in `ControlOutput.fallbacks`, by kind (`FALLBACKS`): ``handed_over`` (a compiled step run
-again by the Python path), ``pinned_retry`` (a hierarchy level solved again without its pinned
-rows), ``solver_retry`` (ProxSuite again, cold, with tightened infeasibility tests, the
-kernel's own retries included), ``solver_fallback`` (a QP handed to DAQP), ``partial`` (a
+step in `ControlOutput.fallbacks`, by kind (`FALLBACKS`): ``pinned_retry`` (a hierarchy level
+solved again without its pinned rows, Python path), ``solver_retry`` (ProxSuite again, cold,
+with tightened infeasibility tests, the kernel's own retries included), ``solver_fallback``
+(a QP handed to DAQP, by the kernel too), ``partial`` (a
 hierarchy's failed level: the levels above it kept), ``safe`` (the safe torque of a failed
 step), ``safe_mode_steps`` (the safe torque of latched safe mode). A fault-free run has none: a
 scenario checks ``fallbacks.total`` ≤ 0 unless it bounds it itself (`wbc.scenario`).
@@ -39,8 +39,12 @@ the same terms and torques in 15–30 µs instead of 250–500 µs on a 7-DOF ar
 defined in Python computing their terms inside it, for every stack the kernel covers; a stack
 it does not cover (`wbc.compiled_step`'s list) runs in Python, the reason kept in `not_compiled`
 and `path` saying which ran. ``"compiled"`` refuses such a stack at `initialize`;
-``"python"`` always runs the Python step. A step the compiled kernel does not solve is run again
-by the Python path (counted), so the guards above are the same.
+``"python"`` always runs the Python step. The compiled step takes its fallbacks inside the
+kernel (ProxSuite's cold retry, then DAQP on the QP it posed, a hierarchy kept above a failed
+level) and counts them as the Python path does; a step it does not solve (a non-finite term
+or solution, a first level or weighted QP no solver solved) sends the safe torque, its cause
+naming the task or, for a QP, the conflicting hard rows of that step (`wbc.formulations.
+diagnosis`): nothing is run a second time by another implementation.
 """
 
 from __future__ import annotations
@@ -51,6 +55,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from wbc.compiled_step import PARTIAL, SOLVED
 from wbc.constraints import base_dynamics
 from wbc.formulations.base import Formulation, Solution, StackTerms
 from wbc.model import RobotModel
@@ -66,7 +71,7 @@ log = logging.getLogger("wbc.controller")
 #: ``python`` always runs the Python path (the reference the kernel is tested against)
 BACKENDS = ("auto", "compiled", "python")
 #: the kinds of fallback a step can take (module docstring), the keys of `Controller.fallbacks`
-FALLBACKS = ("handed_over", "pinned_retry", "solver_retry", "solver_fallback", "partial", "safe",
+FALLBACKS = ("pinned_retry", "solver_retry", "solver_fallback", "partial", "safe",
              "safe_mode_steps")
 
 
@@ -127,11 +132,8 @@ class Controller:
         self.not_compiled: str | None = None
         #: steps at which each sensor-monitor event was raised, by name
         self.events: dict[str, int] = {}
-        #: fallbacks taken since `initialize`, by kind, but the hand-overs (`fallbacks`)
+        #: fallbacks taken since `initialize`, by kind (`fallbacks`)
         self._fallback_counts: dict[str, int] = dict.fromkeys(FALLBACKS, 0)
-        #: steps the compiled kernel handed to the Python path since `initialize`, by cause
-        #: (the one tally of them: ``fallbacks["handed_over"]`` is their sum)
-        self.handed_over: dict[str, int] = {}
         self._step_fallbacks: list[str] = []  # those of the step in progress
         self.monitor: SensorMonitor | None = None
         self._late_streak = 0
@@ -176,7 +178,6 @@ class Controller:
         self._last_finite = (np.asarray(q0, float).copy(), np.zeros(self.model.nv))
         self.events = {}
         self._fallback_counts = dict.fromkeys(FALLBACKS, 0)
-        self.handed_over = {}
         self._late_streak = 0
         if self.monitor is not None:
             self.monitor.reset(q0)
@@ -250,16 +251,12 @@ class Controller:
     @property
     def fallbacks(self) -> dict[str, int]:
         """The fallbacks taken since `initialize`, by kind (every key of `FALLBACKS`, in its
-        order); ``handed_over`` is the sum of `handed_over`'s causes."""
-        counts = dict(self._fallback_counts)
-        counts["handed_over"] = sum(self.handed_over.values())
-        return counts
+        order)."""
+        return dict(self._fallback_counts)
 
     def _fallback(self, kind: str) -> None:
-        """Count a fallback of the step in progress (a key of `FALLBACKS`; a hand-over is
-        counted by `_hand_over`, by its cause)."""
-        if kind != "handed_over":
-            self._fallback_counts[kind] += 1
+        """Count a fallback of the step in progress (a key of `FALLBACKS`)."""
+        self._fallback_counts[kind] += 1
         self._step_fallbacks.append(kind)
 
     def _with_fallbacks(self, out: ControlOutput) -> ControlOutput:
@@ -279,12 +276,10 @@ class Controller:
                                        "consecutive failures; call reset_safe_mode())")
         if self.payload_estimator is not None and all_finite(q) and all_finite(v):
             self._estimate_payload(q, v, sensors or {})
-        if self.compiled is not None:
-            out = self._step_compiled(t_start, t, q, v, sensors)
-            if out is not None:
-                return out
         if not (all_finite(q) and all_finite(v)):
             return self._safe(t_start, "non-finite state (q or v)")
+        if self.compiled is not None:
+            return self._step_compiled(t_start, t, q, v, sensors)
         model = self.model
         model.update(q, v)
         self._last_finite = (model.q.copy(), model.v.copy())
@@ -324,32 +319,42 @@ class Controller:
         )
 
     def _step_compiled(self, t_start: float, t: float, q: np.ndarray, v: np.ndarray,
-                       sensors: dict[str, np.ndarray] | None) -> ControlOutput | None:
-        """The step in C++; None hands it to the Python path (a step the kernel did not
-        solve)."""
+                       sensors: dict[str, np.ndarray] | None) -> ControlOutput:
+        """The step in C++, its fallbacks inside it (ProxSuite's retry, the fallback solver, a
+        hierarchy kept above a failed level); a step it does not solve sends the safe torque,
+        with the cause (and the diagnosis of the hard rows): nothing is run a second time."""
         compiled = self.compiled
         if compiled.syncs:
             compiled.follow_references(t)
         self.model.update(q, v)  # its terms are computed only if a Python-defined task reads them
         status = compiled.step(t, q, v, self.dt, sensors)
-        t_model, t_tasks, t_solve, damped, switched, clipped, retried = compiled.info.tolist()
+        (t_model, t_tasks, t_solve, damped, switched, clipped, retried, fell_back,
+         levels) = compiled.info.tolist()
         for _ in range(int(retried)):  # ProxSuite's cold retries inside the kernel
             self._fallback("solver_retry")
-        if status:
-            return self._hand_over(compiled.describe(status))
+        for _ in range(int(fell_back)):  # QPs the kernel handed to its fallback solver
+            self._fallback("solver_fallback")
+        if status not in (SOLVED, PARTIAL):
+            return self._safe(t_start, compiled.failure(status))
         # the kernel's copy of the solved state (read-only views, copied when used)
         self._last_finite = compiled.last_state
-        self.consecutive_failures = 0
+        fallback, text = None, "solved"
+        if status == PARTIAL:
+            fallback, text = "partial", compiled.describe(status)
+            self._fallback(fallback)
+            self._count_failure(f"{text} (kept {int(levels)} levels)")
+        else:
+            self.consecutive_failures = 0
         if switched:  # a force task switched an axis between motion and force control
             compiled.mode_switched()
         tau = compiled.tau.copy()
+        ok = status == SOLVED
         # positional (twice as fast as by keyword): Solution(tau, x, ok, status,
         # levels_solved, clipped, notes, conflicts, damped); ControlOutput(tau, ok, status,
         # fallback, levels_solved, solution, timing_us)
         x = None if compiled.x is None else compiled.x.copy()  # None: the analytic OSC's
-        solution = Solution(tau, x, True, "solved", compiled.levels, int(clipped), [], [],
-                            int(damped))
-        return ControlOutput(tau, True, "solved", None, compiled.levels, solution,
+        solution = Solution(tau, x, ok, text, int(levels), int(clipped), [], [], int(damped))
+        return ControlOutput(tau, ok, text, fallback, int(levels), solution,
                              {"model": t_model, "tasks": t_tasks, "solve": t_solve,
                               "total": (time.perf_counter() - t_start) * 1e6})
 
@@ -361,13 +366,6 @@ class Controller:
         joint = self.model.set_payload(estimator.frame, estimator.step(q, v, sensors), ESTIMATED)
         if self.compiled is not None:
             self.compiled.inertia_changed(joint)
-
-    def _hand_over(self, cause: str) -> None:
-        """Count a step the kernel gives to the Python path, by cause, and give the Python
-        tasks the state the kernel advanced."""
-        self.compiled.sync_tasks()
-        self._fallback("handed_over")
-        self.handed_over[cause] = self.handed_over.get(cause, 0) + 1
 
     def _evaluate(self, ctx: TaskContext) -> StackTerms:
         hard: list[tuple[Task, LinearTerm]] = []

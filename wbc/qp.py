@@ -89,6 +89,11 @@ class ProxSuiteSolver(QPSolver):
             except ImportError:  # daqp not installed
                 self._fallback = None
 
+    @property
+    def exact_fallback(self) -> QPSolver | None:
+        """The solver a QP goes to when ProxSuite and its retry fail (DAQP), or None."""
+        return self._fallback
+
     def _create(self, n: int, n_eq: int, n_in: int) -> None:
         proxqp = self._proxqp
         qp = proxqp.dense.QP(n, n_eq, n_in)

@@ -36,8 +36,8 @@ def versions() -> dict[str, str | None]:
 
 def solver_path(controller: Any, formulation: str, solver: str) -> dict[str, Any]:
     """How a run's steps were computed: the path its controller ran (``compiled``, else
-    ``python`` with the reason in ``not_compiled``; a compiled step the kernel did not solve is
-    counted in ``fallbacks.handed_over``), the formulation and QP solver (``qp``: the kernel's
+    ``python`` with the reason in ``not_compiled``; the compiled step's fallbacks are taken
+    inside it and counted as the Python path's), the formulation and QP solver (``qp``: the kernel's
     own exact path, or the solver named in Python solving the QPs it poses), the versions of the
     packages on that path, and for the compiled path the kernel's build (instruction set,
     compiler)."""

@@ -28,7 +28,7 @@ Metrics (names as used under ``expect:`` in a scenario file):
   (`wbc.monitor.EVENTS`), and steps with any; a run without faults is checked for
   ``events.total`` ≤ 0 unless its file bounds it itself (zero false positives);
 - ``fallbacks.<kind>``, ``fallbacks.total``: the fallbacks the controller took, by kind
-  (`wbc.controller.FALLBACKS`: ``handed_over``, ``pinned_retry``, ``solver_retry``,
+  (`wbc.controller.FALLBACKS`: ``pinned_retry``, ``solver_retry``,
   ``solver_fallback``, ``partial``, ``safe``, ``safe_mode_steps``), and their sum; a run without
   faults is checked for ``fallbacks.total`` ≤ 0 unless its file bounds it itself (nothing
   handed to a second attempt unseen);

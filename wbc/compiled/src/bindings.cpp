@@ -56,7 +56,7 @@ py::dict force_views(wbc::ForceTask& t, py::object self) {
 
 PYBIND11_MODULE(_kernel, m) {
   using wbc::Kernel;
-  m.doc() = "The compiled control step of wbc (see wbc/compiled/__init__.py).";
+  m.doc() = "The compiled control step of wbc (see wbc/compiled_step.py).";
   m.attr("source_sha256") = wbc::identity::source_sha256();  // of the sources it was built from
   m.attr("instruction_set") = wbc::identity::instruction_set();  // "baseline" or "native"
   m.attr("compiler") = wbc::identity::compiler();  // the toolchain family: gnu, clang or zig
@@ -154,6 +154,8 @@ PYBIND11_MODULE(_kernel, m) {
       .def("set_osc", &Kernel::set_osc)
       .def_property_readonly("solver_calls", &Kernel::solver_calls)
       .def("set_external_solver", &Kernel::set_external_solver)
+      .def("set_fallback_solver", &Kernel::set_fallback_solver)
+      .def("hard_terms", &Kernel::hard_terms)
       .def("set_record", &Kernel::set_record)
       .def("recorded", [](const Kernel& k) {
         py::list out;

@@ -30,6 +30,7 @@ enum Status : int {
   kNonFiniteTerm = 2,
   kQPFailed = 3,
   kNonFiniteSolution = 4,
+  kPartial = 5,  // a level of the hierarchy below the first not solved: the levels above kept
 };
 
 inline double micros(Clock::time_point a, Clock::time_point b) {

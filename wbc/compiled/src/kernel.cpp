@@ -540,10 +540,15 @@ void Kernel::finalize() {
     }
   }
   hard_.clear();
+  hard_names_.clear();
   levels_.clear();
+  const auto add_hard = [&](Term* term, const std::string& name) {
+    hard_.push_back(term);
+    hard_names_.push_back(name);
+  };
   if (!robot_.unactuated.empty()) {
     base_.setup(int(robot_.unactuated.size()), n);
-    hard_.push_back(&base_.term);
+    add_hard(&base_.term, "base_dynamics");
   }
   std::vector<int> level_ids;
   const Layout layout{nv, n, robot_.na(), robot_.model, contacts_};
@@ -552,13 +557,13 @@ void Kernel::finalize() {
     if (t->level == 0) {
       auto* contact = dynamic_cast<PointContactTask*>(t.get());
       if (contact == nullptr) {
-        hard_.push_back(&t->term);
+        add_hard(&t->term, t->name);
       } else {  // a group of several: its reduced rows, where its first member's would be
         ContactGroup& g = contacts_.groups[contacts_.group_of[contact->site]];
-        if (g.members.size() == 1) hard_.push_back(&t->term);
-        else if (g.members.front() == contact->site) hard_.push_back(&g.term);
+        if (g.members.size() == 1) add_hard(&t->term, t->name);
+        else if (g.members.front() == contact->site) add_hard(&g.term, t->name);
       }
-      if (Term* second = t->second_term()) hard_.push_back(second);
+      if (Term* second = t->second_term()) add_hard(second, t->name);
     } else if (std::find(level_ids.begin(), level_ids.end(), t->level) == level_ids.end()) {
       level_ids.push_back(t->level);
     }
@@ -579,7 +584,7 @@ void Kernel::finalize() {
   v_in_ = v_last_ = Vec::Zero(nv);
   tau_ = Vec::Zero(robot_.na());
   generalized_ = Vec::Zero(nv);
-  info_ = Vec::Zero(7);
+  info_ = Vec::Zero(9);
 }
 
 int Kernel::step(double t, double dt) {
@@ -591,7 +596,8 @@ int Kernel::step(double t, double dt) {
   culprit_.clear();
   int status = kSolved;
   info_.setZero();
-  const long retries = qp_.solver_retries;
+  const long retries = qp_.solver_retries, fallbacks = qp_.solver_fallbacks;
+  qp_.levels_solved = int(levels_.size());
   if (!(q.allFinite() && v.allFinite())) return kNonFiniteState;
   robot_.update(q, v);
   const auto t1 = Clock::now();
@@ -633,7 +639,8 @@ int Kernel::step(double t, double dt) {
       qp_.reset();
     }
   }
-  if (status == kSolved && !use_osc_) {
+  const bool solution = status == kSolved || status == kPartial;
+  if (solution && !use_osc_) {
     // base.torques_from_solution: τ = S (M v̇ + bias − Σ J_cᵀ f)
     generalized_.noalias() = robot_.M * x_.head(nv);
     generalized_ += robot_.bias;
@@ -643,7 +650,7 @@ int Kernel::step(double t, double dt) {
     for (int i = 0; i < robot_.na(); ++i) tau_[i] = generalized_[robot_.actuated[i]];
     if (!tau_.allFinite()) status = kNonFiniteSolution;
   }
-  if (status == kSolved) {
+  if (status == kSolved || status == kPartial) {
     q_last_ = q_in_;
     v_last_ = v_in_;
     force_state.keep = true;
@@ -652,7 +659,8 @@ int Kernel::step(double t, double dt) {
   for (const ForceTask* f : force_tasks_) switches += f->n_switches;
   const auto t3 = Clock::now();
   info_ << micros(t0, t1), micros(t1, t2), micros(t2, t3), double(damped), double(switches),
-      double(clipped), double(qp_.solver_retries - retries);
+      double(clipped), double(qp_.solver_retries - retries),
+      double(qp_.solver_fallbacks - fallbacks), double(qp_.levels_solved);
   return status;
 }
 
@@ -685,6 +693,14 @@ std::vector<std::tuple<Mat, Vec, Vec, bool>> Kernel::task_terms(int i, double t,
   if (const Term* c = task.second_term())
     terms.emplace_back(c->A, c->lower, c->upper, c->equality);
   return terms;
+}
+
+std::vector<std::tuple<std::string, Mat, Vec, Vec, bool>> Kernel::hard_terms() const {
+  std::vector<std::tuple<std::string, Mat, Vec, Vec, bool>> out;
+  for (std::size_t i = 0; i < hard_.size(); ++i)
+    out.emplace_back(hard_names_[i], hard_[i]->A, hard_[i]->lower, hard_[i]->upper,
+                     hard_[i]->equality);
+  return out;
 }
 
 std::tuple<Mat, Vec> Kernel::base_term(const Eigen::Ref<const Vec>& q,

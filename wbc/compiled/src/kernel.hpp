@@ -10,7 +10,7 @@
 // and y = 0 is feasible the primal active-set method (QPFormulation::primal_active_set), and
 // ProxSuite's C++ solver for what is left.
 //
-// Python builds a `Kernel` from the controller's objects (wbc/compiled/__init__.py): the
+// Python builds a `Kernel` from the controller's objects (wbc/compiled_step.py): the
 // Pinocchio model joint by joint, then one C++ task per Python task, with the same
 // parameters. Each piece is the C++ twin of one Python function and says which; the Python
 // code holds the derivations, the tests (tests/test_compiled.py) check that the two give the
@@ -35,9 +35,10 @@
 //   bindings.cpp           the pybind11 module (the only unit with pybind11's headers)
 //   identity.hpp/.cpp      what the kernel was built from (the only unit given the digest)
 //
-// Status of a step (`Kernel.step`): 0 solved; anything else (a non-finite state or term, a
-// QP that did not solve, a non-finite solution) is reported to Python, which runs that step
-// through the Python path, with its retries, diagnosis and safe torque.
+// Status of a step (`Kernel.step`): 0 solved; 5 a hierarchy kept above a level it did not
+// solve (τ from the levels above); anything else (a non-finite state or term, a QP that did
+// not solve after ProxSuite's retry and the fallback solver, a non-finite solution) leaves no
+// torque: Python sends its safe torque (wbc.controller), with the diagnosis of the hard rows.
 
 #include "osc.hpp"
 #include "qp.hpp"
@@ -221,6 +222,10 @@ class Kernel {
   void set_osc(bool osc, double damping);
   long solver_calls() const { return qp_.solver_calls; }
   void set_external_solver(QPFormulation::ExternalSolver solver) { qp_.external = solver; }
+  void set_fallback_solver(QPFormulation::ExternalSolver solver) { qp_.fallback = solver; }
+  // the hard rows of the last step, (task name, A, lower, upper, equality), the base rows
+  // named "base_dynamics": what a failed step's diagnosis reads (nothing is recomputed)
+  std::vector<std::tuple<std::string, Mat, Vec, Vec, bool>> hard_terms() const;
   void set_record(bool on) {
     qp_.record = on;
     qp_.recorded.clear();
@@ -236,7 +241,8 @@ class Kernel {
   // Returns the Status; the results are in the arrays of `outputs` (τ, x and, in `info`, the
   // model / tasks / solve times [µs], the number of damped directions, that of the force
   // tasks' mode switches, that of the torques clipped to the actuator limits by the analytic
-  // OSC (x = 0 there: it has no decision variables) and that of ProxSuite's cold retries),
+  // OSC (x = 0 there: it has no decision variables), that of ProxSuite's cold retries, that
+  // of the QPs handed to the fallback solver and the levels of the hierarchy solved),
   // overwritten by the next step. A solved step's state is copied to `last_state`; a step that does not solve leaves the force tasks' state as it was. The name
   // of a task whose term was not finite is in `culprit`.
   int step(double t, double dt);
@@ -283,6 +289,7 @@ class Kernel {
   Robot robot_;
   std::vector<std::unique_ptr<Task>> tasks_;
   std::vector<Term*> hard_;
+  std::vector<std::string> hard_names_;  // hard_'s, by position
   std::vector<ForceTask*> force_tasks_;
   Contacts contacts_;
   BaseDynamics base_;

@@ -65,6 +65,7 @@ int QPFormulation::solve_hierarchy(Robot& robot, const Eigen::Ref<const Vec>& q,
                       int& damped) {
   damped = 0;
   failed_level = 0;
+  levels_solved = int(levels.size());
   const int n_eq = stack_constraints(hard, levels, n), n_in = int(C_.rows());
   if (n_eq > 0) {  // x₀ = A⁺ b by the QR of Aᵀ P = Q R; Z = the last n − rank columns of Q
     qr_null_.compute(A_.transpose());
@@ -90,6 +91,12 @@ int QPFormulation::solve_hierarchy(Robot& robot, const Eigen::Ref<const Vec>& q,
   R_.resize(0, n);
   t_down_.resize(0);
   mu_down_.resize(0);
+  // a level not solved: below the first, the levels above it are kept (x is theirs)
+  const auto failed = [&](std::size_t k, int status) {
+    failed_level = int(k) + 1;
+    levels_solved = int(k);
+    return k == 0 ? status : int(kPartial);
+  };
   for (std::size_t k = 0; k < levels.size(); ++k) {
     const int r = int(Z_.cols());
     if (r == 0) break;  // fully determined: the lower levels cannot act
@@ -169,16 +176,13 @@ int QPFormulation::solve_hierarchy(Robot& robot, const Eigen::Ref<const Vec>& q,
     }
     if (!done) {
       const double scale = Hz_.diagonal().cwiseAbs().maxCoeff();
-      if (!(std::isfinite(scale) && scale > 0.0)) return kQPFailed;
+      if (!(std::isfinite(scale) && scale > 0.0)) return failed(k, kQPFailed);
       Hz_ /= scale;
       gz_ /= scale;
       A0_.resize(0, r);
       b0_.resize(0);
       const int status = solve_qp(level_solvers_[k], Hz_, gz_, A0_, b0_, Czm_, lz_, uz_, z_, k);
-      if (status != kSolved) {
-        failed_level = int(k) + 1;
-        return status;
-      }
+      if (status != kSolved) return failed(k, status);
     }
     x.noalias() += Z_ * z_;
     if (frozen_.rows() > 0) {  // Z ← Z null(frozen), by the QR of frozenᵀ
@@ -560,7 +564,15 @@ int QPFormulation::solve_own_or_external(SolverState& state, const Mat& H, const
   if (A.rows() == 0 && primal_active_set(state, H, g, C, l, u, y)) return kSolved;
   ++solver_calls;
   const int status = qp_solve(state, H, g, A, b, C, l, u, y);
-  if (status != kSolved) return status;
+  if (status != kSolved) {
+    if (!fallback) return status;
+    ++solver_fallbacks;
+    std::optional<Vec> solution = fallback(level, H, g, A, b, C, l, u);
+    if (!solution || solution->size() != H.rows() || !solution->allFinite()) return status;
+    y = *solution;
+    state.active.clear();  // the next warm start begins from no active bound
+    return kSolved;
+  }
   state.active.clear();
   const Vec& z = state.proxqp.inequality_duals();
   for (int r = 0; r < int(C.rows()) && r < z.size(); ++r)

@@ -148,7 +148,9 @@ class QPFormulation {
   int active_set_steps = 4;  // before ProxSuite (0: ProxSuite solves every QP)
   long solver_calls = 0;     // steps the active-set steps did not solve (ProxSuite did)
   long solver_retries = 0;   // ProxSuite's cold retries (ProxQP::retries), over every level
+  long solver_fallbacks = 0;  // QPs the own path did not solve, handed to `fallback`
   int failed_level = 0;      // the hierarchy's level (1, 2, …) whose QP was not solved, else 0
+  int levels_solved = 0;     // the hierarchy's levels solved at the last step (all: solved)
   int active_bounds() const { return int(main_.active.size()); }
 
  private:
@@ -227,6 +229,9 @@ class QPFormulation {
                                                           const Mat&, const Vec&, const Mat&,
                                                           const Vec&, const Vec&)>;
   ExternalSolver external;
+  // The exact solver (DAQP, from Python) a QP goes to when the own path (active-set steps,
+  // ProxSuite and its cold retry) did not solve it; empty: none. Counted in solver_fallbacks.
+  ExternalSolver fallback;
   // every QP of the last step and its solution, kept while `record` (the tests' KKT checks)
   struct PosedQP {
     int level;

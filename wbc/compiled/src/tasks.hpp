@@ -121,8 +121,8 @@ struct FrameTask : Task {
 // changes with the mode; term.A is re-sized only then).
 //
 // The state of ForceTask.reset lives in `state`: the Python task's attributes of the same names
-// are NumPy views of it (wbc/compiled/__init__.py). A step the kernel does not solve restores it
-// as it was before the step (Kernel::step), so that the Python path runs that step from there.
+// are NumPy views of it (wbc/compiled_step.py). A step the kernel does not solve restores it
+// as it was before the step (Kernel::step): the next step starts from there.
 struct ForceTask : FrameTask {
   using Vec6 = Eigen::Matrix<double, 6, 1>;
   using Mask6 = Eigen::Array<bool, 6, 1>;
