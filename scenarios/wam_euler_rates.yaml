@@ -38,8 +38,8 @@ variants:
   gimbal_lock:
     # through the representation's singularity: θ = π (the tool straight down), where only
     # ψ − φ is defined, and out in another direction. The issue's goal: no NaN, no torque step
-    # over 2000 N·m/s (the base's bound); inside sin θ < 0.05 ψ and φ are held by their
-    # feedforward and θ's feedback
+    # over 2000 N·m/s (the base's bound); inside sin θ < 0.05 the turn ψ − φ keeps its
+    # feedback, φ's own fades (wbc/tasks/frame.py)
     references:
       tool:
         type: setpoint

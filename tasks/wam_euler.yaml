@@ -7,7 +7,8 @@ tasks:
   # position in world axes; orientation R = R_z(ψ) R_x(θ) R_z(φ), its reference a trajectory of
   # the angles [rad] and its gains per angle [1/s², 1/s]. In `ready` the tool points 2.4°
   # from straight down (θ = 3.10 rad): inside the gimbal-lock band sin θ < 0.05
-  # (singular_sine), where the feedback of ψ and φ fades (wbc/tasks/frame.py)
+  # (singular_sine), where the turn ψ − φ keeps its feedback and φ's own fades
+  # (wbc/tasks/frame.py)
   - name: tool
     type: frame_pose
     frame: ee

@@ -158,7 +158,7 @@ def test_singularities_give_finite_terms_and_no_angle_feedback(wam):
     """On the cylinder's axis (ρ = 0) and at gimbal lock (sin θ = 0): finite terms on both
     paths; the feedback of the undefined angle is scaled by σ = d / d_ε to 0 (θ's row does
     not see K_p Δθ there), the other coordinates' feedback is whole; at ρ = 2ε the damping is
-    off (the rows are E J₀ exactly)."""
+    off (the rows are E J₀ exactly). At gimbal lock the defined turn ψ ± φ keeps its feedback."""
     q = wam.keyframe("ready")
     wam.update(q, np.zeros(wam.nv))
     p = wam.frame_position("ee").copy()
@@ -196,13 +196,24 @@ def test_singularities_give_finite_terms_and_no_angle_feedback(wam):
                 J = wam.frame_jacobian("ee")[:3]
                 np.testing.assert_allclose(rows[0][0][:, :wam.nv],
                                            representations.E_cylindrical(x) @ J, atol=1e-12)
-    # gimbal lock: the tool straight down, θ = π
+    # gimbal lock: the tool straight down, θ = π, where only ψ − φ is defined (c = −1): its
+    # error keeps its whole feedback on ψ's row, φ's own is gone; beyond ε nothing changes
     R_down = np.diag([1.0, -1.0, -1.0])
-    x, xdot, J, drift, e, sigma = _kernel().euler_zxz_terms(
-        0.05, R_down, np.array([0.3, -0.2, 0.5]), np.eye(3), np.zeros(3), np.zeros(3))
-    assert np.all(np.isfinite(np.concatenate([x, xdot, J.ravel(), drift, e])))
-    np.testing.assert_allclose(sigma, [0.0, 1.0, 0.0], atol=1e-12)
+    w = np.array([0.3, -0.2, 0.5])
+    x0 = _kernel().euler_zxz_terms(0.05, R_down, w, np.eye(3), np.zeros(3), np.zeros(3),
+                                   np.zeros(3))[0]
+    x, xdot, J, drift, e, de = _kernel().euler_zxz_terms(
+        0.05, R_down, w, np.eye(3), np.zeros(3), x0 + [0.1, 0.0, 0.2], np.zeros(3))
+    assert np.all(np.isfinite(np.concatenate([x, xdot, J.ravel(), drift, e, de])))
+    np.testing.assert_allclose(e, [0.1 - 0.2, 0.0, 0.0], atol=1e-12)
+    np.testing.assert_allclose(de, [-xdot[0] + xdot[2], -xdot[1], 0.0], atol=1e-12)
+    assert abs(xdot[0] - xdot[2] - w[2]) < 1e-12  # ψ̇ + cos θ φ̇ = ω_z, at θ = π ψ̇ − φ̇
     assert np.abs(J).max() <= 2.0 / 0.05 + 1.0  # E's 1/sin θ damped to at most 2/ε
+    R_tilted = representations.euler_zxz_to_rotation([0.3, 2.0, -0.5])
+    x, xdot, _, _, e, de = _kernel().euler_zxz_terms(
+        0.05, R_tilted, w, np.eye(3), np.zeros(3), [0.4, 2.1, -0.3], [0.1, 0.2, 0.3])
+    np.testing.assert_allclose(e, np.array([0.4, 2.1, -0.3]) - x, atol=1e-12)
+    np.testing.assert_allclose(de, np.array([0.1, 0.2, 0.3]) - xdot, atol=1e-12)
 
 
 def _kernel():

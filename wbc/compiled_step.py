@@ -73,10 +73,11 @@ before each step and the sample written into the kernel (a few µs).
 
 A task's reference may be replaced during a run (`Task.set_reference`): the kernel picks the
 new one up at the next step. Gains and weights are live (`live_gains`): assigning ``task.kp``,
-``task.kd``, ``task.weight`` (or a force task's force law) writes the kernel's copy at once, so
-the next step uses it; their arrays are read-only, so that a change in place fails instead of
-being lost. Masks, levels, limits and a torque limit's ``scale`` are copied when the kernel is
-built, at `Controller.initialize`: call it again after changing one.
+``task.kd``, ``task.weight`` (or a force task's force law, a torque limit's ``scale``) writes
+the kernel's copy at once, so the next step uses it; their arrays are read-only, so that a
+change in place fails instead of being lost. Masks, levels, limits and a representation's
+coordinate frame are copied when the kernel is built, at `Controller.initialize`: call it again
+after changing one.
 
 Task types without a kernel counterpart (a Python-defined `Task`) run inside the same step:
 `PythonTerms` writes their terms into the kernel before each step (not for a task that
@@ -411,6 +412,12 @@ def _register_joint_tasks() -> None:
         kernel = build.kernel
         kernel.add_torque_limits(task.name, task.level, task.scale)
 
+        def scale(value: float) -> None:  # checked and kept by the task, then the kernel's
+            TorqueLimitsTask.scale.fset(task, value)
+            kernel.set_torque_scale(index, task.scale)
+
+        make_live(task, {"scale": scale})
+
 
 def _register_contact_tasks() -> None:
     from wbc.references import Sinusoid
@@ -742,12 +749,12 @@ def _stacked(task: Task, terms: list[LinearTerm], n: int) -> LinearTerm:
     return LinearTerm(*stack_rows(terms, n), terms[0].equality)
 
 
-def _solver_call(solver: Any) -> Callable[..., np.ndarray | None]:
-    """A `wbc.qp.QPSolver` as the kernel calls it: (level, H, g, A, b, C, l, u) -> y, None on
-    failure."""
+def _solver_call(solver_of: Callable[[int], Any]) -> Callable[..., np.ndarray | None]:
+    """The `wbc.qp.QPSolver` of each level (``solver_of(level)``) as the kernel calls it:
+    (level, H, g, A, b, C, l, u) -> y, None on failure."""
 
     def solve(level: int, H, g, A, b, C, l, u) -> np.ndarray | None:
-        result = solver.solve(H, g, A, b, C, l, u)
+        result = solver_of(level).solve(H, g, A, b, C, l, u)
         return result.x if result.ok else None
 
     return solve
@@ -757,12 +764,8 @@ def _named_solver(formulation: Any, hierarchical: bool) -> Callable[..., np.ndar
     """The kernel's external solver: each QP it poses, (level, H, g, A, b, C, l, u) with
     l ≤ C y ≤ u and A y = b, solved by the formulation's `wbc.qp.QPSolver` (one per level of
     the hierarchy, as on the Python path); None when that solver reports a failure."""
-
-    def solve(level: int, *qp) -> np.ndarray | None:
-        solver = formulation._solver(level) if hierarchical else formulation.solver
-        return _solver_call(solver)(level, *qp)
-
-    return solve
+    return _solver_call(lambda level: formulation._solver(level) if hierarchical
+                        else formulation.solver)
 
 
 # --------------------------------------------------------------------------- the step
@@ -858,10 +861,14 @@ class CompiledStep:
         kernel.finalize()
         if self.external_solver is not None:
             kernel.set_external_solver(_named_solver(formulation, hierarchical))
-        #: what a QP the kernel's own path does not solve goes to (DAQP), or None
-        self.fallback_solver = (None if self.external_solver is not None
-                                or own.exact_fallback is None
-                                else _solver_call(own.exact_fallback))
+        #: what a QP the kernel's own path does not solve goes to (DAQP, one per level of the
+        #: hierarchy: its warm start is the level's), or None
+        self.fallback_solver = None
+        if self.external_solver is None and own.exact_fallback is not None:
+            exact: dict[int, Any] = {}
+            make = type(own.exact_fallback)
+            self.fallback_solver = _solver_call(
+                lambda level: exact.setdefault(level, make(own.tolerance)))
         if self.fallback_solver is not None:
             kernel.set_fallback_solver(self.fallback_solver)
         if osc:  # AnalyticOSC._note_ignored, once, for the tasks the kernel ignores
@@ -936,23 +943,28 @@ class CompiledStep:
 
     def describe(self, status: int) -> str:
         """The cause of a step's status (with the task, for a non-finite term)."""
+        kernel = self.kernel
+        if status == 3 and kernel.hard_inconsistent > 0.0:
+            return f"hard equalities inconsistent (residual {kernel.hard_inconsistent:.3g})"
         cause = STATUS.get(status, f"status {status}")
-        if status in (3, PARTIAL) and self.kernel.failed_level:
-            cause += f" (level {self.kernel.failed_level})"
-        culprit = self.kernel.culprit
+        if status in (3, PARTIAL) and kernel.failed_level:
+            cause += f" (level {kernel.failed_level})"
+        culprit = kernel.culprit
         return f"{cause} (task {culprit!r})" if culprit else cause
 
-    def failure(self, status: int) -> str:
-        """`describe`, and for a QP not solved the conflicts among the step's hard rows
-        (`wbc.formulations.diagnosis`, on the kernel's own terms of that step)."""
+    def failure(self, status: int) -> tuple[str, list]:
+        """(`describe`, the conflicts): for a QP not solved, the conflicts among the step's hard
+        rows (`wbc.formulations.diagnosis`, on the kernel's own terms of that step) join the
+        cause; else there are none."""
         cause = self.describe(status)
         if status != 3:
-            return cause
+            return cause, []
         from wbc.formulations.diagnosis import describe, diagnose
 
         groups = [(name, LinearTerm(A, lower, lower if equality else upper, equality))
                   for name, A, lower, upper, equality in self.kernel.hard_terms()]
-        return f"{cause}; {describe(diagnose(groups, self.n))}"
+        conflicts = diagnose(groups, self.n)
+        return f"{cause}; {describe(conflicts)}", conflicts
 
     def step(self, t: float, q: np.ndarray, v: np.ndarray, dt: float,
              sensors: Mapping[str, np.ndarray] | None = None) -> int:

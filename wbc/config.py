@@ -750,7 +750,34 @@ def build_pose_reference(node: Node, task: FrameTask, model: RobotModel,
     if position is None and orientation is None and angles is None:
         raise node.fail("a trajectory (with 'type') and/or an "
                         f"'{'angles' if euler else 'orientation'}'")
+    if position is not None and task.coordinates != "cartesian":
+        _check_coordinates(node, position, task.coordinates)
+    if angles is not None:
+        _check_coordinates(node.child("angles"), angles, "euler_zxz")
     return PoseReference(position=position, orientation=orientation, angles=angles)
+
+
+#: the coordinates whose values are bounded, by representation: (index, name, low, high)
+COORDINATE_RANGES = {
+    "cylindrical": [(0, "rho", 0.0, np.inf)],
+    "spherical": [(0, "rho", 0.0, np.inf), (2, "phi", 0.0, np.pi)],
+    "euler_zxz": [(1, "theta", 0.0, np.pi)],
+}
+
+
+def _check_coordinates(node: Node, trajectory: refs.Trajectory, representation: str) -> None:
+    """A reference's set points, waypoints or minimum-jerk ends inside the representation's
+    ranges (ρ ≥ 0; the polar angle φ and Euler θ in [0, π]): outside, the reference would
+    drive the frame into the representation's singularity and hold it there."""
+    values = [getattr(trajectory, key) for key in ("value", "start", "goal")
+              if hasattr(trajectory, key)] + list(getattr(trajectory, "points", []))
+    for value in values:
+        for i, label, low, high in COORDINATE_RANGES[representation]:
+            if not low - 1e-6 <= value[i] <= high + 1e-6:  # π written to 7 digits
+                raise node.error(
+                    f"{label} = {value[i]:g} in {[float(f'{v:.6g}') for v in value]}: "
+                    f"{representation} coordinates need {label} in [{low:g}, "
+                    f"{'inf' if high == np.inf else f'{high:.6g}'}]")
 
 
 def _pose_waypoints(node: Node, task: FrameTask, p0: np.ndarray, R0: np.ndarray

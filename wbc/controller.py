@@ -335,7 +335,11 @@ class Controller:
         for _ in range(int(fell_back)):  # QPs the kernel handed to its fallback solver
             self._fallback("solver_fallback")
         if status not in (SOLVED, PARTIAL):
-            return self._safe(t_start, compiled.failure(status))
+            # the safe torque at this step's state (finite: checked before the kernel ran)
+            self._last_finite = (np.array(q, dtype=float), np.array(v, dtype=float))
+            cause, conflicts = compiled.failure(status)
+            return self._safe(t_start, cause, solution=Solution(
+                None, None, False, cause, 0, 0, [], conflicts, 0))
         # the kernel's copy of the solved state (read-only views, copied when used)
         self._last_finite = compiled.last_state
         fallback, text = None, "solved"

@@ -116,3 +116,6 @@ cylinder_circle: ':9: references.tool.type: task ''tool'' is in cylindrical coor
 angles_without_euler: ':10: references.tool.angles: task ''tool'': ''angles'' needs representation: euler_zxz'
 euler_orientation_key: ':9: references.tool.orientation: task ''tool'' is in Euler angles (representation: euler_zxz): give ''angles'''
 origin_unknown_frame: ':7: overrides.tool.origin: no frame ''wam_link99''; the model has: '
+euler_theta_out_of_range: ':12: references.tool.angles: theta = 3.3 in [1.57, 3.3, -1.57]: euler_zxz coordinates need theta in [0, 3.14159]'
+cylinder_negative_radius: ':9: references.tool: rho = -0.1 in [-0.1, 0.0, 0.5]: cylindrical coordinates need rho in [0, inf]'
+stack_singular_sine_without_euler: ':3: tasks[0].singular_sine: tool.singular_sine: the damping of Euler angles'' gimbal lock needs representation: euler_zxz'

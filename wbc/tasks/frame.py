@@ -66,8 +66,8 @@ given in ``coordinates``
 - ``spherical``: x = (ρ, θ, φ) [m, rad, rad], ρ = |p_l|, θ the azimuth, φ = atan2(√(x² + y²), z)
   the angle from the axis;
 
-about a coordinate frame: ``origin`` o (a point [m], world, or the name of a frame: its
-position at `initialize`, then held), ``axis`` (its z, world, default up) and
+about a coordinate frame: ``origin`` o (a point [m], world, ``world`` (the default) or the
+name of a frame: its position at `initialize`, then held), ``axis`` (its z, world, default up) and
 ``zero_angle_direction`` (θ = 0: that direction projected normal to the axis; default world
 x, or y for an axis along x). The orientation may be given by its ``representation``:
 
@@ -76,7 +76,8 @@ x, or y for an axis along x). The orientation may be given by its ``representati
   an angle trajectory (`PoseReference.angles`); rows E_R J_ω;
 - ``quaternion``, ``direction_cosines``: the redundant ones (4 and 9 numbers); they enter by
   their left inverse, e = E⁺ (x_d − x) (2 vec(λ_d ⊗ λ*), ½ Σ r_i × r_d,i), on the rows J_ω
-  with the gains per world axis.
+  with the gains per world axis. Both errors are 2 sin(θ/2) u and sin θ u for a rotation θ
+  about u (not θ u): the direction-cosine error vanishes at θ = π, an unstable equilibrium.
 
 Then the rows are E J (E R_cᵀ J_v for the position), the drift E J̇ v + Ė J v, and e = x_d − x
 (angles wrapped to (−π, π]), ė = ẋ_d − E J v, ẍ_d, gains, mask and ``ki`` are per coordinate:
@@ -87,10 +88,12 @@ those coordinates (a circle about the axis is θ going linearly). Near a represe
 singularity (the axis, ρ = 0 or, spherical, sin φ = 0; Euler gimbal lock sin θ = 0) E's
 divisor d is damped, d_ε = (d² + ε²)/(2ε) below ε (``singular_distance`` ε [m], default 0.01;
 ``singular_sine`` ε of sin θ, default 0.05): E, ẋ and the drift stay bounded and are exact
-beyond ε, and the feedback K_p e + K_d ė of the angles d divides is scaled by σ = d/d_ε (0 on
-the singularity), so that an angle that is undefined there (θ on the axis, ψ and φ at gimbal
-lock) and flips as the frame passes does not step the torques; the coordinates are then held
-by the feedforward and the other coordinates' feedback alone. A representation needs
+beyond ε, and the feedback K_p e + K_d ė of the angle d divides is scaled by σ = d/d_ε (0 on
+the singularity), so that an angle that is undefined there (θ on the axis) and flips as the
+frame passes does not step the torques: it is held by its feedforward and the other
+coordinates' feedback. At gimbal lock ψ and φ apart are undefined but the turn about z,
+ψ + c φ (c = sign cos θ), is not: its error keeps its whole feedback on ψ's row and φ's own
+fades by σ (e_ψ ← σ e_ψ + (1 − σ) wrap(e_ψ + c e_φ), e_φ ← σ e_φ, ė alike). A representation needs
 ``task_frame: world`` (its coordinate frame gives the axes).
 
 **Characteristic length** (``characteristic_length`` L [m], default 0.1). When a limit or a
@@ -162,8 +165,8 @@ class FrameTask(Task):
                  coordinates: str = "cartesian", origin: str | list[float] | None = None,
                  axis: list[float] | None = None,
                  zero_angle_direction: list[float] | None = None,
-                 singular_distance: float = 0.01, representation: str = "log_map",
-                 singular_sine: float = 0.05) -> None:
+                 singular_distance: float | None = None, representation: str = "log_map",
+                 singular_sine: float | None = None) -> None:
         super().__init__(name, level, weight)
         if not (math.isfinite(characteristic_length) and characteristic_length >= 0.0):
             raise ValueError(f"{name}.characteristic_length: a length >= 0 [m], got "
@@ -197,8 +200,8 @@ class FrameTask(Task):
 
     def _set_representation(self, coordinates: str, origin: str | list[float] | None,
                             axis: list[float] | None, zero_angle_direction: list[float] | None,
-                            singular_distance: float, representation: str,
-                            singular_sine: float) -> None:
+                            singular_distance: float | None, representation: str,
+                            singular_sine: float | None) -> None:
         name = self.name
         if coordinates not in COORDINATES:
             raise ValueError(f"{name}.coordinates: one of {', '.join(COORDINATES)}, got "
@@ -212,22 +215,31 @@ class FrameTask(Task):
             raise ValueError(f"{name}.representation: the task controls no orientation")
         self.coordinates, self.representation = coordinates, representation
         frame_keys = {"origin": origin, "axis": axis,
-                      "zero_angle_direction": zero_angle_direction}
+                      "zero_angle_direction": zero_angle_direction,
+                      "singular_distance": singular_distance}
         if coordinates == "cartesian":
             given = [k for k, v in frame_keys.items() if v is not None]
             if given:
                 raise ValueError(f"{name}.{given[0]}: a coordinate frame needs coordinates: "
                                  "cylindrical or spherical")
+        if singular_sine is not None and representation != "euler_zxz":
+            raise ValueError(f"{name}.singular_sine: the damping of Euler angles' gimbal lock "
+                             "needs representation: euler_zxz")
+        singular_distance = 0.01 if singular_distance is None else singular_distance
+        singular_sine = 0.05 if singular_sine is None else singular_sine
         if self.represented and self.task_frame != "world":
             raise ValueError(f"{name}.task_frame: a representation's axes are its own "
                              f"(coordinates {coordinates}, representation {representation}); "
                              "give task_frame: world")
-        for key, value in (("singular_distance", singular_distance),
-                           ("singular_sine", singular_sine)):
-            if not (math.isfinite(value) and value > 0.0):
-                raise ValueError(f"{name}.{key}: a number > 0, got {value!r}")
+        for key, value, top in (("singular_distance", singular_distance, math.inf),
+                                ("singular_sine", singular_sine, 1.0)):
+            if not (math.isfinite(value) and 0.0 < value < top):
+                raise ValueError(f"{name}.{key}: a number > 0{' and < 1' if top == 1 else ''}, "
+                                 f"got {value!r}")
         self.singular_distance, self.singular_sine = float(singular_distance), float(
             singular_sine)
+        if origin == "world":  # the world's origin
+            origin = None
         self.origin = origin if isinstance(origin, str) else (
             np.zeros(3) if origin is None else _vector3(origin, f"{name}.origin"))
         self.axis = np.array([0.0, 0.0, 1.0]) if axis is None else _unit(axis, f"{name}.axis")
@@ -262,7 +274,8 @@ class FrameTask(Task):
 
     def angles(self, R: np.ndarray) -> np.ndarray:
         """(ψ, θ, φ) [rad] of R (euler_zxz)."""
-        return self._euler_terms(R, np.zeros(3), np.zeros((3, 1)), np.zeros(3), np.zeros(3))[0]
+        zero = np.zeros(3)
+        return self._euler_terms(R, zero, np.zeros((3, 1)), zero, zero, zero)[0]
 
     def _position_terms(self, p, v, J, drift, x_desired):
         """(x, ẋ, E R_cᵀ J, E R_cᵀ J̇v + D, x_d − x, σ), from the kernel's representation.hpp."""
@@ -270,9 +283,11 @@ class FrameTask(Task):
             COORDINATES.index(self.coordinates), self.coordinate_origin, self.coordinate_axes,
             self.singular_distance, p, v, J, drift, x_desired)
 
-    def _euler_terms(self, R, w, J, drift, x_desired):
-        """(x, ẋ, E J, E J̇v − E Ḃ ẋ, x_d − x, σ) of Z-X-Z Euler angles (representation.hpp)."""
-        return _kernel().euler_zxz_terms(self.singular_sine, R, w, J, drift, x_desired)
+    def _euler_terms(self, R, w, J, drift, x_desired, xdot_desired):
+        """(x, ẋ, E J, E J̇v − E Ḃ ẋ, e, ė) of Z-X-Z Euler angles (representation.hpp; e = x_d − x
+        and ė = ẋ_d − ẋ blended at gimbal lock)."""
+        return _kernel().euler_zxz_terms(self.singular_sine, R, w, J, drift, x_desired,
+                                         xdot_desired)
 
     def angular_rows(self) -> np.ndarray:
         """The selected rows that belong to the angular component (task-frame axes)."""
@@ -390,9 +405,10 @@ class FrameTask(Task):
                 R, J, a0 = model.frame_rotation(self.frame), J6[3:], drift6[3:]
                 if self.representation == "euler_zxz":
                     ref = self.reference.angles.sample(t)
-                    _, xdot, J, a0, e, scale = self._euler_terms(R, velocity[3:], J, a0,
-                                                                 ref.value)
-                    derr.append(ref.velocity - xdot)
+                    _, _, J, a0, e, de = self._euler_terms(R, velocity[3:], J, a0, ref.value,
+                                                           ref.velocity)
+                    scale = np.ones(3)  # blended in the errors themselves
+                    derr.append(de)
                     ff.append(ref.acceleration)
                 else:
                     scale = np.ones(3)
@@ -479,7 +495,8 @@ class FrameTask(Task):
             elif self.representation == "euler_zxz":
                 x_d = self.reference.angles.sample(t).value
                 R = model.frame_rotation(self.frame)
-                e = self._euler_terms(R, np.zeros(3), np.zeros((3, 1)), np.zeros(3), x_d)[4]
+                x = self.angles(R)
+                e = np.angle(np.exp(1j * (x_d - x)))  # Δ(ψ, θ, φ) wrapped to (−π, π]
                 out["angles"] = float(np.linalg.norm(e[sel]))
                 out["orientation"] = float(np.linalg.norm(
                     pin.log3(representations.euler_zxz_to_rotation(x_d) @ R.T)))
@@ -491,9 +508,16 @@ class FrameTask(Task):
 
 
 def _kernel():
-    from wbc.compiled import kernel_module
+    """The core's extension, checked once (`kernel_module` digests the sources)."""
+    global _KERNEL
+    if _KERNEL is None:
+        from wbc.compiled import kernel_module
 
-    return kernel_module()
+        _KERNEL = kernel_module()
+    return _KERNEL
+
+
+_KERNEL = None
 
 
 def _vector3(value: list[float], key: str) -> np.ndarray:

@@ -19,9 +19,20 @@ class TorqueLimitsTask(Task):
     def __init__(self, name: str, scale: float = 1.0, level: int = 0,
                  weight: float | None = None) -> None:
         super().__init__(name, level, weight)
-        if not 0.0 < scale <= 1.0:
-            raise ValueError(f"{name}.scale: expected a number in (0, 1], got {scale}")
-        self.scale = float(scale)
+        self.scale = scale
+
+    @property
+    def scale(self) -> float:
+        """s ∈ (0, 1]: the limits' share the QP may use (live: assigning it acts at the next
+        step, on the compiled path too)."""
+        return self._scale
+
+    @scale.setter
+    def scale(self, value: float) -> None:
+        value = float(value)
+        if not 0.0 < value <= 1.0:
+            raise ValueError(f"{self.name}.scale: expected a number in (0, 1], got {value}")
+        self._scale = value
 
     def compute(self, ctx: TaskContext) -> LinearTerm:
         model, layout = ctx.model, ctx.layout

@@ -67,9 +67,9 @@ PYBIND11_MODULE(_kernel, m) {
   m.attr("pinocchio_version") = "";  // header-only: Pinocchio's algorithms compiled in
 #endif
   // the representations (representation.hpp) for the Python path's frame tasks and the tests:
-  // (x, ẋ, E R_cᵀ J, E R_cᵀ J̇q̇ + D) and the error x_d − x of position coordinates, the same
-  // the same (x, ẋ, E J, E J̇q̇ − E Ḃ ẋ, x_d − x) of Z-X-Z Euler angles, the redundant
-  // representations' error
+  // (x, ẋ, E R_cᵀ J, E R_cᵀ J̇q̇ + D, x_d − x, σ) of position coordinates;
+  // (x, ẋ, E J, E J̇q̇ − E Ḃ ẋ, e, ė) of Z-X-Z Euler angles, e and ė blended at gimbal lock;
+  // the redundant representations' error
   m.def("position_coordinates",
         [](int kind, const wbc::Vec3& origin, const wbc::Mat3& axes, double eps,
            const wbc::Vec3& p, const wbc::Vec3& v, wbc::Mat J, wbc::Vec3 drift,
@@ -81,11 +81,13 @@ PYBIND11_MODULE(_kernel, m) {
         });
   m.def("euler_zxz_terms",
         [](double eps, const wbc::Mat3& R, const wbc::Vec3& w, wbc::Mat J, wbc::Vec3 drift,
-           const wbc::Vec3& x_desired) {
+           const wbc::Vec3& x_desired, const wbc::Vec3& xdot_desired) {
           const wbc::OrientationRepresentation r{wbc::Representation::euler_zxz, eps};
-          wbc::Vec3 x, xdot, sigma;
-          r.map(R, w, J, drift, x, xdot, sigma);
-          return py::make_tuple(x, xdot, J, drift, r.error(x_desired, x), sigma);
+          wbc::Vec3 x, xdot;
+          r.map(R, w, J, drift, x, xdot);
+          wbc::Vec3 e = r.error(x_desired, x), de = xdot_desired - xdot;
+          r.blend_at_lock(x, e, de);
+          return py::make_tuple(x, xdot, J, drift, e, de);
         });
   m.def("rotation_error", [](int kind, const wbc::Mat3& R_desired, const wbc::Mat3& R) {
     return wbc::OrientationRepresentation{wbc::Representation(kind), 0.05}.rotation_error(
@@ -155,6 +157,7 @@ PYBIND11_MODULE(_kernel, m) {
       .def_property_readonly("solver_calls", &Kernel::solver_calls)
       .def("set_external_solver", &Kernel::set_external_solver)
       .def("set_fallback_solver", &Kernel::set_fallback_solver)
+      .def("set_torque_scale", &Kernel::set_torque_scale)
       .def("hard_terms", &Kernel::hard_terms)
       .def("set_record", &Kernel::set_record)
       .def("recorded", [](const Kernel& k) {
@@ -175,6 +178,7 @@ PYBIND11_MODULE(_kernel, m) {
         return out;
       })
       .def_property_readonly("failed_level", &Kernel::failed_level)
+      .def_property_readonly("hard_inconsistent", &Kernel::hard_inconsistent)
       .def_property_readonly("active_bounds", &Kernel::active_bounds)
       .def("finalize", &Kernel::finalize)
       .def("step", &Kernel::step)

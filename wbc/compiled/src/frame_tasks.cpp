@@ -117,13 +117,13 @@ void FrameTask::reference_errors(StepContext& ctx) {
     J6.middleRows<3>(k) = f.J.bottomRows<3>();
     drift.segment<3>(k) = f.drift.tail<3>();
     if (representation.kind == Representation::euler_zxz) {
-      Vec3 a = angle_set, da = dangle_set, dda = ddangle_set, x, xdot, scale;
+      Vec3 a = angle_set, da = dangle_set, dda = ddangle_set, x, xdot;
       if (angle_kind == 3) angle_wp.sample(ctx.t, a, da, dda);
       representation.map(f.R, f.velocity.tail<3>(), J6.middleRows<3>(k), drift.segment<3>(k),
-                         x, xdot, scale);
-      sigma.segment<3>(k) = scale;
+                         x, xdot);
       err.segment<3>(k) = representation.error(a, x);
       derr.segment<3>(k) = da - xdot;
+      representation.blend_at_lock(x, err.segment<3>(k), derr.segment<3>(k));
       ff.segment<3>(k) = dda;
       return;
     }

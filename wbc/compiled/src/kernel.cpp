@@ -249,6 +249,14 @@ void Kernel::add_torque_limits(const std::string& name, int level, double scale)
   t->scale = scale;
 }
 
+void Kernel::set_torque_scale(int task, double scale) {
+  auto& t = task_as<TorqueLimitsTask>(task);
+  if (!(scale > 0.0 && scale <= 1.0))
+    throw std::invalid_argument("task " + t.name + ": scale in (0, 1], got " +
+                                std::to_string(scale));
+  t.scale = scale;
+}
+
 void Kernel::add_point_contact(const std::string& name, int slot, int parent_joint, double kc,
                          double mu, double fz_min, double fz_max) {
   ContactSite site;
@@ -361,7 +369,9 @@ void Kernel::set_frame_representation(int task, int kind, double eps) {
   t.representation = {Representation(kind), eps};
 }
 
-void Kernel::set_angles_setpoint(int task, const Vec3& x) { set_angles_sample(task, x, {}, {}); }
+void Kernel::set_angles_setpoint(int task, const Vec3& x) {
+  set_angles_sample(task, x, Vec3::Zero(), Vec3::Zero());
+}
 
 void Kernel::set_angles_sample(int task, const Vec3& x, const Vec3& dx, const Vec3& ddx) {
   auto& t = task_as<FrameTask>(task);
@@ -561,7 +571,11 @@ void Kernel::finalize() {
       } else {  // a group of several: its reduced rows, where its first member's would be
         ContactGroup& g = contacts_.groups[contacts_.group_of[contact->site]];
         if (g.members.size() == 1) add_hard(&t->term, t->name);
-        else if (g.members.front() == contact->site) add_hard(&g.term, t->name);
+        else if (g.members.front() == contact->site) {  // named by all its members
+          std::string names;
+          for (int m : g.members) names += (names.empty() ? "" : "+") + contacts_.sites[m].name;
+          add_hard(&g.term, names);
+        }
       }
       if (Term* second = t->second_term()) add_hard(second, t->name);
     } else if (std::find(level_ids.begin(), level_ids.end(), t->level) == level_ids.end()) {

@@ -133,6 +133,8 @@ class Kernel {
                         const Vec& dq_max, const Vec& ddq_max);
 
   void add_torque_limits(const std::string& name, int level, double scale);
+  // a torque limit's scale s (TorqueLimitsTask.scale), from the next step
+  void set_torque_scale(int task, double scale);
 
   // a floating or planar base: the unactuated velocity indices (constraints.base_dynamics)
   void set_base(const std::vector<int>& unactuated) { robot_.unactuated = unactuated; }
@@ -232,6 +234,7 @@ class Kernel {
   }
   const std::vector<QPFormulation::PosedQP>& recorded() const { return qp_.recorded; }
   int failed_level() const { return qp_.failed_level; }
+  double hard_inconsistent() const { return qp_.hard_inconsistent; }
   int active_bounds() const { return qp_.active_bounds(); }
 
   // ---- after the model and the tasks: sizes, buffers, the level structure
@@ -243,7 +246,8 @@ class Kernel {
   // tasks' mode switches, that of the torques clipped to the actuator limits by the analytic
   // OSC (x = 0 there: it has no decision variables), that of ProxSuite's cold retries, that
   // of the QPs handed to the fallback solver and the levels of the hierarchy solved),
-  // overwritten by the next step. A solved step's state is copied to `last_state`; a step that does not solve leaves the force tasks' state as it was. The name
+  // overwritten by the next step. A solved (or partial) step's state is copied to
+  // `last_state`; a step that does not solve leaves the force tasks' state as it was. The name
   // of a task whose term was not finite is in `culprit`.
   int step(double t, double dt);
 

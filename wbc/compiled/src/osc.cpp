@@ -23,7 +23,7 @@ int AnalyticOSC::solve(Robot& robot, const Eigen::Ref<const Vec>& q,
     b_.resize(m);
     m = 0;
     for (const Task* task : levels[k]) {
-      if (!task->term.equality) continue;  // ignored (reported by wbc.compiled)
+      if (!task->term.equality) continue;  // ignored (reported by wbc.compiled_step)
       if (lowest && task->joint_space()) {
         posture = task;  // the last one, as in Python
         continue;

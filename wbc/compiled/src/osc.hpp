@@ -13,7 +13,7 @@ namespace wbc {
 //   damping acts (Spectrum, dynamic metric);
 // a posture (Task::joint_space) at the lowest level enters last as τ += Nᵀ (M v̇* + h),
 // v̇* = Aᵀ b (else τ += Nᵀ h), then τ += bias − h (the force tasks' τ_F). Inequality tasks are
-// ignored (wbc.compiled reports them); the clipping to the actuator limits is Kernel::step's.
+// ignored (wbc.compiled_step reports them); the clipping to the actuator limits is Kernel::step's.
 class AnalyticOSC {
  public:
   double damping = 1e-4;  // the constant d [units of σ]

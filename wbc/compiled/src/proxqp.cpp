@@ -48,7 +48,7 @@ bool ProxQP::solve(const Settings& settings, const Eigen::MatrixXd& H, const Eig
     reset();  // the retry's settings are not for every step
   }
   if (solver_->qp.results.info.status != QPSolverOutput::PROXQP_SOLVED) {
-    reset();  // start cold next time (the Python path handles this step)
+    reset();  // start cold next time (the fallback solver, if any, takes this QP)
     return false;
   }
   x = solver_->qp.results.x;

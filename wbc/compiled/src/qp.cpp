@@ -50,7 +50,10 @@ int QPFormulation::solve(Robot& robot, const Eigen::Ref<const Vec>& q,
             &u = reduced ? e.ur : u_;
   Vec& y = reduced ? y_ : x;
   const int status = solve_qp(main_, H, g, A, b, C, l, u, y);
-  if (status != kSolved) return status;
+  if (status != kSolved) {
+    levels_solved = 0;
+    return status;
+  }
   if (reduced) e.recover(y_, x);
   if (!x.allFinite()) {
     reset();
@@ -65,6 +68,7 @@ int QPFormulation::solve_hierarchy(Robot& robot, const Eigen::Ref<const Vec>& q,
                       int& damped) {
   damped = 0;
   failed_level = 0;
+  hard_inconsistent = 0.0;
   levels_solved = int(levels.size());
   const int n_eq = stack_constraints(hard, levels, n), n_in = int(C_.rows());
   if (n_eq > 0) {  // x₀ = A⁺ b by the QR of Aᵀ P = Q R; Z = the last n − rank columns of Q
@@ -78,8 +82,12 @@ int QPFormulation::solve_hierarchy(Robot& robot, const Eigen::Ref<const Vec>& q,
     R.transpose().solveInPlace(w);
     x = Q_.leftCols(rank) * w;
     const double violation = (A_ * x - b_).cwiseAbs().maxCoeff();
-    if (!(violation <= kEqualityTolerance * std::max(1.0, b_.cwiseAbs().maxCoeff())))
-      return kQPFailed;  // inconsistent: the Python path's diagnosis names the rows
+    if (!(violation <= kEqualityTolerance * std::max(1.0, b_.cwiseAbs().maxCoeff()))) {
+      // inconsistent: the controller's diagnosis names the rows
+      levels_solved = 0;
+      hard_inconsistent = violation;
+      return kQPFailed;
+    }
     Z_ = Q_.rightCols(n - rank);
   } else {
     x.setZero(n);
@@ -108,7 +116,7 @@ int QPFormulation::solve_hierarchy(Robot& robot, const Eigen::Ref<const Vec>& q,
     double top_weight = 0.0;
     bool any_cost = false;
     for (Task* task : levels[k]) {
-      if (!task->term.equality) return kQPFailed;  // refused by wbc.compiled; be sure
+      if (!task->term.equality) return failed(k, kQPFailed);  // refused by wbc.compiled_step
       compute_cost(robot, q, *task, have_ref);
       top_weight = any_cost ? std::max(top_weight, task->weight) : task->weight;
       any_cost = true;

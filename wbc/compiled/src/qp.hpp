@@ -150,7 +150,8 @@ class QPFormulation {
   long solver_retries = 0;   // ProxSuite's cold retries (ProxQP::retries), over every level
   long solver_fallbacks = 0;  // QPs the own path did not solve, handed to `fallback`
   int failed_level = 0;      // the hierarchy's level (1, 2, …) whose QP was not solved, else 0
-  int levels_solved = 0;     // the hierarchy's levels solved at the last step (all: solved)
+  int levels_solved = 0;     // the levels solved at the last step (all: solved; 0: none)
+  double hard_inconsistent = 0.0;  // the residual of inconsistent hard equalities, else 0
   int active_bounds() const { return int(main_.active.size()); }
 
  private:

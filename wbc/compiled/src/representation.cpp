@@ -63,13 +63,11 @@ Vec3 euler_zxz(const Mat3& R) {
 }
 
 void OrientationRepresentation::map(const Mat3& R, const Vec3& w, Eigen::Ref<Mat> J,
-                                    Eigen::Ref<Vec3> drift, Vec3& x, Vec3& xdot,
-                                    Vec3& sigma) const {
+                                    Eigen::Ref<Vec3> drift, Vec3& x, Vec3& xdot) const {
   x = euler_zxz(R);
   const double cs = std::cos(x[0]), ss = std::sin(x[0]);
   const double ct = std::cos(x[1]), st = std::sin(x[1]);
   const double sd = damped_divisor(st, eps);
-  sigma << st / sd, 1.0, st / sd;
   // ω = B ẋ, B = [e_z, R_z(ψ) e_x, R_z(ψ) R_x(θ) e_z]; E = B⁻¹ with sin θ damped
   Mat3 E;
   E << -ss * ct / sd, cs * ct / sd, 1.0, cs, ss, 0.0, ss / sd, -cs / sd, 0.0;
@@ -87,6 +85,18 @@ Vec3 OrientationRepresentation::error(const Vec3& x_desired, const Vec3& x) cons
   Vec3 e = x_desired - x;
   for (int i = 0; i < 3; ++i) e[i] = wrap_angle(e[i]);
   return e;
+}
+
+void OrientationRepresentation::blend_at_lock(const Vec3& x, Eigen::Ref<Vec3> e,
+                                              Eigen::Ref<Vec3> de) const {
+  const double st = std::sin(x[1]);
+  const double sigma = st / damped_divisor(st, eps);
+  if (sigma >= 1.0) return;
+  const double c = std::cos(x[1]) >= 0.0 ? 1.0 : -1.0;
+  e[0] = sigma * e[0] + (1.0 - sigma) * wrap_angle(e[0] + c * e[2]);
+  e[2] *= sigma;
+  de[0] += (1.0 - sigma) * c * de[2];
+  de[2] *= sigma;
 }
 
 Vec3 OrientationRepresentation::rotation_error(const Mat3& R_desired, const Mat3& R) const {

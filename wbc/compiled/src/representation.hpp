@@ -24,10 +24,12 @@
 // (gimbal lock). There the divisor d (ρ, √(x² + y²), sin θ) is replaced by the damped
 //   d_ε = d for d ≥ ε,   (d² + ε²) / (2 ε) below   (C¹ at ε, ε/2 at d = 0),
 // so E, ẋ and the drift stay bounded (by 2/ε and 4|v|²/ε²) and are exact beyond ε; and the
-// feedback K_p e + K_d ė of the coordinates it divides (θ; spherical φ near ρ = 0; Euler ψ and
-// φ) is scaled by σ = d / d_ε (1 beyond ε, 0 on the singularity): the demand they make of the
-// frame is then ~ d K_p e (an arc length's), so an ill-defined angle that flips as the frame
-// passes the singularity does not step the torques.
+// feedback K_p e + K_d ė of the angle it divides (θ; spherical φ near ρ = 0) is scaled by
+// σ = d / d_ε (1 beyond ε, 0 on the singularity): the demand it makes of the frame is then
+// ~ d K_p e (an arc length's), so an angle undefined there that flips as the frame passes the
+// singularity does not step the torques. At Euler gimbal lock ψ and φ apart are undefined but
+// the turn about z, ψ + c φ (c = sign cos θ), is: its error keeps its whole feedback on ψ's
+// row (whose sum with c φ's row is ω_z's), and φ's own fades by σ (`blend_at_lock`).
 #include "common.hpp"
 
 namespace wbc {
@@ -68,11 +70,16 @@ struct OrientationRepresentation {
   Representation kind = Representation::log_map;
   double eps = 0.05;  // of sin θ (euler_zxz)
 
-  // euler_zxz: x, ẋ = E ω; J ← E J; a₀ ← E a₀ − E Ḃ ẋ (ω = B(x) ẋ, E = B⁻¹); σ (above)
+  // euler_zxz: x, ẋ = E ω; J ← E J; a₀ ← E a₀ − E Ḃ ẋ (ω = B(x) ẋ, E = B⁻¹)
   void map(const Mat3& R, const Vec3& w, Eigen::Ref<Mat> J, Eigen::Ref<Vec3> drift, Vec3& x,
-           Vec3& xdot, Vec3& sigma) const;
+           Vec3& xdot) const;
   // euler_zxz: x_d − x, every angle wrapped to (−π, π]
   Vec3 error(const Vec3& x_desired, const Vec3& x) const;
+  // euler_zxz near gimbal lock (σ = sin θ / (sin θ)_ε < 1), the errors e and ė of (ψ, θ, φ):
+  //   e_ψ ← σ e_ψ + (1 − σ) wrap(e_ψ + c e_φ),  e_φ ← σ e_φ   (ė alike, unwrapped)
+  // so that ψ + c φ keeps its error whole and φ's own feedback fades; nothing changes
+  // beyond ε
+  void blend_at_lock(const Vec3& x, Eigen::Ref<Vec3> e, Eigen::Ref<Vec3> de) const;
   // the error that the rows J_ω carry: quaternion, direction_cosines (above)
   Vec3 rotation_error(const Mat3& R_desired, const Mat3& R) const;
 };
