@@ -296,34 +296,19 @@ def _pose_sync(kernel: Any, index: int, task) -> Callable[[float], None]:
         ref = task.reference
         position, orientation, angles = ref.position, ref.orientation, ref.angles
         if angles is not None and (angles is not state["angles"] or state["angles_sampled"]):
-            state["angles"], state["angles_sampled"] = angles, False
-            if type(angles) is SetPoint:
-                kernel.set_angles_setpoint(index, angles.value)
-            elif type(angles) is Waypoints:
-                kernel.set_angles_waypoints(index, angles.times.tolist(),
-                                            np.column_stack(angles.points))
-            else:
-                sample = angles.sample(t)
-                kernel.set_angles_sample(index, sample.value, sample.velocity,
-                                         sample.acceleration)
-                state["angles_sampled"] = True
+            state["angles"] = angles
+            state["angles_sampled"] = _vector_reference(
+                angles, t, index, kernel.set_angles_setpoint, kernel.set_angles_waypoints,
+                kernel.set_angles_sample)
         if position is not state["p"] or state["p_sampled"]:
             state["p"], state["p_sampled"] = position, False
-            if type(position) is SetPoint:
-                kernel.set_position_setpoint(index, position.value)
-            elif type(position) is Circle:
-                e1, e2 = (int(np.flatnonzero(position.e1)[0]),
-                          int(np.flatnonzero(position.e2)[0]))
-                kernel.set_position_circle(index, position.center, position.radius, e1,
-                                           e2, position.frequency, position.phase)
-            elif type(position) is Waypoints and position.dim == 3:
-                kernel.set_position_waypoints(index, position.times.tolist(),
-                                              np.column_stack(position.points))
-            elif position is not None:  # any other trajectory: sampled here, each step
-                sample = position.sample(t)
-                kernel.set_position_sample(index, sample.value, sample.velocity,
-                                           sample.acceleration)
-                state["p_sampled"] = True
+            if position is not None:
+                state["p_sampled"] = _vector_reference(
+                    position, t, index, kernel.set_position_setpoint,
+                    kernel.set_position_waypoints, kernel.set_position_sample,
+                    lambda i, c: kernel.set_position_circle(
+                        i, c.center, c.radius, int(np.flatnonzero(c.e1)[0]),
+                        int(np.flatnonzero(c.e2)[0]), c.frequency, c.phase))
         if orientation is not state["R"] or state["R_sampled"]:
             state["R"], state["R_sampled"] = orientation, False
             if type(orientation) is FixedOrientation:
@@ -338,6 +323,25 @@ def _pose_sync(kernel: Any, index: int, task) -> Callable[[float], None]:
                 state["R_sampled"] = True
 
     return sync
+
+
+def _vector_reference(ref: Any, t: float, index: int, setpoint: Callable,
+                      waypoints: Callable, sample: Callable,
+                      circle: Callable | None = None) -> bool:
+    """A 3-vector reference into the kernel: a set point, waypoints (or, with ``circle``, a
+    circle) once, evaluated there; any other trajectory's sample at t. True when it was
+    sampled (to be written again at the next step)."""
+    if type(ref) is SetPoint:
+        setpoint(index, ref.value)
+    elif circle is not None and type(ref) is Circle:
+        circle(index, ref)
+    elif type(ref) is Waypoints and ref.dim == 3:
+        waypoints(index, ref.times.tolist(), np.column_stack(ref.points))
+    else:
+        s = ref.sample(t)
+        sample(index, s.value, s.velocity, s.acceleration)
+        return True
+    return False
 
 
 def _contact_tasks(build: Build, task, names: list[str]) -> list[str]:
