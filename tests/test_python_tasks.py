@@ -244,23 +244,48 @@ def test_a_non_finite_python_term_is_named_and_never_reaches_the_plant(wam):
     assert "non-finite task term" in out.status and controller.fallbacks["safe"] == 1
 
 
-def test_a_python_task_commanding_a_wrench_is_refused_by_name(wam):
-    class Pushes(Task):
-        def compute(self, ctx):
-            return LinearTerm.eq(np.zeros((0, ctx.layout.n)), np.zeros(0))
+class Pushes(Task):
+    """A Python-only task that commands a wrench: F [N] at the tool, world axes (τ_F = Jᵀ F),
+    and no rows of its own."""
 
-        def generalized_force(self, ctx):
-            return np.zeros(ctx.model.nv)
+    def __init__(self, name: str, force: list[float], level: int = 1) -> None:
+        super().__init__(name, level)
+        self.force = np.asarray(force, dtype=float)
 
-    controller = Controller(wam.copy(), [Pushes("pushes", level=1)], make_formulation("weighted"),
-                            backend="compiled")
-    from wbc.compiled import NotCompilableError
+    def compute(self, ctx):
+        return LinearTerm.eq(np.zeros((0, ctx.layout.n)), np.zeros(0))
 
-    with pytest.raises(NotCompilableError, match=r"pushes.*generalized_force"):
-        controller.initialize(wam.keyframe("ready"))
-    auto = Controller(wam.copy(), [Pushes("pushes", level=1)], make_formulation("weighted"))
-    auto.initialize(wam.keyframe("ready"))
-    assert auto.path == "python" and "generalized_force" in auto.not_compiled
+    def generalized_force(self, ctx):
+        return ctx.model.frame_jacobian("ee")[:3].T @ self.force
+
+
+@pytest.mark.parametrize("formulation", ["weighted", "hierarchical"])
+def test_a_python_task_commanding_a_wrench_runs_in_the_compiled_step(wam, formulation):
+    """Its τ_F joins the bias the kernel's torque rows and torques see: with the posture's
+    accelerations unchanged the torque grows by exactly Jᵀ F (Pinocchio's Jacobian, here), on
+    the compiled path as on the Python one; its force changed from Python acts at the next
+    step."""
+    q0 = wam.keyframe("ready")
+    wam.update(q0, np.zeros(wam.nv))
+    J = wam.frame_jacobian("ee")[:3].copy()
+    taus = {}
+    for backend in ("compiled", "python"):
+        for force in ([0.0, 0.0, 0.0], [3.0, -2.0, -5.0]):
+            tasks = [PostureTask("posture", level=1), Pushes("pushes", force, level=1)]
+            c = Controller(wam.copy(), tasks, make_formulation(formulation), backend=backend)
+            c.initialize(q0)
+            assert c.path == backend, c.not_compiled
+            out = c.step(0.0, q0, np.zeros(wam.nv))
+            assert out.ok and out.fallbacks == ()
+            taus[backend, force[2]] = out.tau
+        c.tasks[1].force = np.array([0.0, 0.0, 10.0])
+        later = c.step(0.001, q0, np.zeros(wam.nv)).tau
+        np.testing.assert_allclose(later - taus[backend, 0.0], J.T @ [0.0, 0.0, 10.0],
+                                   atol=1e-8)
+    for backend in ("compiled", "python"):
+        np.testing.assert_allclose(taus[backend, -5.0] - taus[backend, 0.0],
+                                   J.T @ [3.0, -2.0, -5.0], atol=1e-8)
+    np.testing.assert_allclose(taus["compiled", -5.0], taus["python", -5.0], atol=1e-7)
 
 
 BIPED = ROOT / "scenarios" / "biped_stand.yaml"

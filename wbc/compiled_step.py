@@ -80,10 +80,10 @@ coordinate frame are copied when the kernel is built, at `Controller.initialize`
 after changing one.
 
 Task types without a kernel counterpart (a Python-defined `Task`) run inside the same step:
-`PythonTerms` writes their terms into the kernel before each step (not for a task that
-commands a wrench or adds contact forces). A solver named in Python (``solver: daqp``, any of
-qpsolvers') solves the QPs the kernel poses (`Kernel.set_external_solver`); `Kernel.set_record`
-keeps them, for the tests' KKT checks.
+`PythonTerms` writes their terms, and the τ_F of a wrench one commands, into the kernel before
+each step (not for a task that adds contact forces). A solver named in Python (``solver:
+daqp``, any of qpsolvers') solves the QPs the kernel poses (`Kernel.set_external_solver`);
+`Kernel.set_record` keeps them, for the tests' KKT checks.
 """
 
 from __future__ import annotations
@@ -696,7 +696,9 @@ class PythonTerms:
     in Python only (a `Task` subclass without a kernel counterpart, e.g. a user's own file).
 
     Each is one kernel `ConstantTask` at the task's level and weight, its term written before
-    every kernel step: ``begin_step`` of every such task, then ``compute_terms`` (its terms,
+    every kernel step: ``begin_step`` of every such task, the τ_F = Jᵀ F of those that command
+    a wrench (`Task.generalized_force`: into the bias the kernel's torque rows and torques see,
+    as a force task's), then ``compute_terms`` (its terms,
     all equalities or all inequalities, stacked), on a `TaskContext` whose model is the
     controller's, at the step's (q, v) (its dynamic terms computed on first use: a task that
     reads only q and v pays for no Pinocchio pass), ``bias`` = h(q, v) (the commanded wrenches
@@ -707,17 +709,16 @@ class PythonTerms:
     def __init__(self, model: RobotModel, layout: VariableLayout, hierarchical: bool) -> None:
         self.model, self.layout, self.hierarchical = model, layout, hierarchical
         self.tasks: list[tuple[int, Task]] = []
+        #: those that command a wrench (`Task.generalized_force`), by kernel index
+        self.wrenches: list[tuple[int, Task]] = []
         self._zero = np.zeros((0, layout.n))
 
     def add(self, build: Build, index: int, task: Task) -> None:
-        problems = []
-        if type(task).generalized_force is not Task.generalized_force:
-            problems.append("it commands a wrench (generalized_force)")
         if getattr(task, "contact", None) is not None:
-            problems.append("it adds contact forces to x")
-        if problems:
-            raise NotCompilableError(f"task {task.name!r} ({type(task).__qualname__}): "
-                                     + ", ".join(problems))
+            raise NotCompilableError(f"task {task.name!r} ({type(task).__qualname__}): it adds "
+                                     "contact forces to x")
+        if type(task).generalized_force is not Task.generalized_force:
+            self.wrenches.append((index, task))
         empty = np.zeros(0)
         build.kernel.add_constant(task.name, task.level, task.weight, self._zero, empty, empty,
                                   True)
@@ -731,6 +732,9 @@ class PythonTerms:
                           dict(sensors) if sensors else {})
         for _, task in self.tasks:
             task.begin_step(ctx)
+        for index, task in self.wrenches:  # τ_F into the kernel's bias, before any term
+            tau = task.generalized_force(ctx)
+            kernel.set_constant_force(index, np.zeros(0) if tau is None else tau)
         set_term = kernel.set_constant
         for index, task in self.tasks:
             terms = task.compute_terms(ctx)

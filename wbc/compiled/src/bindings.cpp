@@ -158,6 +158,7 @@ PYBIND11_MODULE(_kernel, m) {
       .def("set_external_solver", &Kernel::set_external_solver)
       .def("set_fallback_solver", &Kernel::set_fallback_solver)
       .def("set_torque_scale", &Kernel::set_torque_scale)
+      .def("set_constant_force", &Kernel::set_constant_force)
       .def("hard_terms", &Kernel::hard_terms)
       .def("set_record", &Kernel::set_record)
       .def("recorded", [](const Kernel& k) {

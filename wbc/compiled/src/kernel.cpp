@@ -308,6 +308,15 @@ void Kernel::set_contact_state(int task, bool active, double fz_min, double fz_m
   task_as<PointContactTask>(task).set_state(contacts_, active, fz_min, fz_max);
 }
 
+void Kernel::set_constant_force(int task, const Vec& tau) {
+  auto& t = task_as<ConstantTask>(task);
+  if (tau.size() != 0 && tau.size() != robot_.model.nv)
+    throw std::invalid_argument("task " + t.name + ": its generalized force has " +
+                                std::to_string(tau.size()) + " entries, the model " +
+                                std::to_string(robot_.model.nv));
+  t.generalized = tau;
+}
+
 void Kernel::set_constant(int task, const Mat& A, const Vec& lower, const Vec& upper,
                           bool equality) {
   Term& term = task_as<ConstantTask>(task).term;

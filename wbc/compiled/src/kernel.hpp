@@ -161,6 +161,8 @@ class Kernel {
   // a constant task's term again: its Python task's, after the contacts' state changed, or a
   // Python-defined task's at every step (whose number of rows may change)
   void set_constant(int task, const Mat& A, const Vec& lower, const Vec& upper, bool equality);
+  // a Python-defined task's commanded τ_F [N·m, nv] for the next step (empty: none)
+  void set_constant_force(int task, const Vec& tau);
   // a task's gains or weight, set from Python (effective at the next step)
   void set_gains(int task, const Vec& kp, const Vec& kd);
   void set_weight(int task, double weight);

@@ -152,8 +152,11 @@ struct PointContactTask : Task {
 
 // a term computed in Python: one that depends on the contacts' state only (contact_force_share,
 // regularization: written again when a contact's state changes), or a Python-defined task's
-// (written before every step)
+// (written before every step), with the τ_F = Jᵀ F of a wrench it commands (Task.
+// generalized_force; empty: none) added to the bias as a force task's is
 struct ConstantTask : Task {
+  Vec generalized;
+
   void setup(const Layout& layout) override {
     if (term.A.cols() != layout.n)
       throw std::invalid_argument("task " + name + ": its term has " +
@@ -161,6 +164,9 @@ struct ConstantTask : Task {
                                   std::to_string(layout.n));
   }
   void compute(StepContext&) override {}
+  void add_generalized_force(StepContext& ctx) override {
+    if (generalized.size()) ctx.robot.bias += generalized;
+  }
 };
 
 // constraints.base_dynamics: [M_u  −J_{c,u}ᵀ] x = −bias_u on the unactuated rows u
