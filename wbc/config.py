@@ -728,11 +728,6 @@ def build_pose_reference(node: Node, task: FrameTask, model: RobotModel,
             raise node.child("type").error(
                 f"task {task.name!r} controls orientation only; give "
                 f"'{'angles' if euler else 'orientation'}' instead")
-        if kind == "circle" and task.coordinates != "cartesian":
-            raise node.child("type").error(
-                f"task {task.name!r} is in {task.coordinates} coordinates, where a circle about "
-                "the axis is one coordinate moving: give waypoints, min_jerk or a sinusoid of "
-                "θ")
         position = build_trajectory(node, p0, extra={"orientation", "angles"})
     if node.has("orientation"):
         if "angular" not in task.components:
@@ -819,7 +814,12 @@ def apply_reference(task: Task, node: Node, model: RobotModel, q0: np.ndarray) -
             return
         node = Node(pose, node.file, node.line, node.path)
     if isinstance(task, FrameTask):
-        task.set_reference(build_pose_reference(node, task, model, q0))
+        reference = build_pose_reference(node, task, model, q0)
+        try:
+            task.set_reference(reference)  # the task's own checks (a circle in coordinates, …)
+        except ValueError as exc:
+            raise node.child("type").error(str(exc)) if node.has("type") else node.error(
+                str(exc)) from None
         return
     if isinstance(task, CoMTask):  # a CoM trajectory [m] (com, capture_point)
         model.update(q0, np.zeros(model.nv))

@@ -112,7 +112,7 @@ stack_representation_without_orientation: ':3: tasks[0].representation: tool.rep
 stack_coordinates_task_frame: ':4: tasks[0].task_frame: tool.task_frame: a representation''s axes are its own'
 stack_origin_without_coordinates: ':3: tasks[0].origin: tool.origin: a coordinate frame needs coordinates: cylindrical or spherical'
 stack_axis_zero: ':3: tasks[0].axis: tool.axis: a non-zero direction'
-cylinder_circle: ':9: references.tool.type: task ''tool'' is in cylindrical coordinates, where a circle about the axis is one coordinate moving'
+cylinder_circle: ':9: references.tool.type: task ''tool'': a circle is a Cartesian reference; in cylindrical coordinates a circle about the axis is θ moving alone'
 angles_without_euler: ':10: references.tool.angles: task ''tool'': ''angles'' needs representation: euler_zxz'
 euler_orientation_key: ':9: references.tool.orientation: task ''tool'' is in Euler angles (representation: euler_zxz): give ''angles'''
 origin_unknown_frame: ':7: overrides.tool.origin: no frame ''wam_link99''; the model has: '

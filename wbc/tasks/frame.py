@@ -347,7 +347,7 @@ class FrameTask(Task):
             if self.coordinates != "cartesian" and isinstance(reference.position, Circle):
                 raise ValueError(f"task {self.name!r}: a circle is a Cartesian reference; in "
                                  f"{self.coordinates} coordinates a circle about the axis is "
-                                 "θ moving alone")
+                                 "θ moving alone: give waypoints, min_jerk or a sinusoid of θ")
             self.reference.position = reference.position
         euler = self.representation == "euler_zxz"
         if reference.orientation is not None:
