@@ -33,6 +33,11 @@ variants:
     controller: {formulation: osc}
     expect:
       osc.clipped_steps: {max: 0}
+  # measured signals and model error, at the base's thresholds (the issue's goals): encoder
+  # noise as wam_force_estimation's (1e-5 rad, 1e-3 rad/s), then links 10 % heavier than the
+  # model too (PD only: the height sags 0.37 mm under the extra weight, 2026-12-22)
+  noisy_encoders: {plant: {noise: {q: 1.0e-5, v: 1.0e-3}}}
+  links_1.1_noisy: {plant: {mass_scale: 1.1, noise: {q: 1.0e-5, v: 1.0e-3}}}
   radial_push: &radial_push
     # a compliant angle (kp 100 1/s², kd 20 1/s on θ) under a 3.5 N push on the flange (link 7)
     # at 45° between the inward radial and the tangential direction, held 1.5 s once the tool is
