@@ -287,3 +287,21 @@ def test_origin_frame_and_reference_pose(wam, coordinates):
     angles = np.array([0.4, 2.5, -1.0])
     wrist.set_reference(PoseReference(angles=SetPoint(angles)))
     np.testing.assert_allclose(wrist.angles(wrist.reference_pose(0.0)[1]), angles, atol=1e-12)
+
+
+@pytest.mark.slow
+def test_spherical_coordinates_in_closed_loop():
+    """The tool on a sphere of its initial radius about a centre below and behind it (spherical
+    coordinates, the cylinder's stack): the azimuth swept ±30° and the polar angle by 5°, the
+    radius held, against MuJoCo: every coordinate within the cylinder's goals."""
+    path = data_root() / "scenarios" / "wam_cylinder.yaml"
+    settings = ["overrides.tool.coordinates=spherical",
+                "overrides.tool.origin=[0.41582, 0.0, 0.35]",
+                "references.tool={type: waypoints, points: [{t: 0.3, value: initial}, "
+                "{t: 1.3, value: [0.21232, 0.5236, 0.87]}, {t: 2.3, value: [0.21232, -0.5236, "
+                "0.70]}, {t: 3.0, value: initial}], orientation: initial}", "duration=3.5"]
+    m = run(load_scenario(Path(path), settings=settings)).metrics
+    assert m["tool.radius_rms_mm"] <= 0.3 and m["tool.azimuth_arc_rms_mm"] <= 0.5
+    assert m["tool.polar_arc_rms_mm"] <= 0.5 and m["tool.orientation_rms_deg"] <= 0.5
+    assert m["torques.limit_ratio_max"] < 1.0 and m["fallbacks.total"] == 0
+    assert m["tool.azimuth_arc_max_mm"] > 0.0 and m["tool.polar_arc_max_mm"] > 0.0
