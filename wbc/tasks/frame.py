@@ -242,17 +242,17 @@ class FrameTask(Task):
             origin = None
         self.origin = origin if isinstance(origin, str) else (
             np.zeros(3) if origin is None else _vector3(origin, f"{name}.origin"))
-        self.axis = np.array([0.0, 0.0, 1.0]) if axis is None else _unit(axis, f"{name}.axis")
+        z = np.array([0.0, 0.0, 1.0]) if axis is None else _unit(axis, f"{name}.axis")
         if zero_angle_direction is None:
-            zero_angle_direction = [0.0, 1.0, 0.0] if abs(self.axis[0]) > 0.9 else [1.0, 0, 0]
+            zero_angle_direction = [0.0, 1.0, 0.0] if abs(z[0]) > 0.9 else [1.0, 0, 0]
         zero = _vector3(zero_angle_direction, f"{name}.zero_angle_direction")
-        zero = zero - self.axis * (zero @ self.axis)
+        zero = zero - z * (zero @ z)
         if np.linalg.norm(zero) < 1e-6:
             raise ValueError(f"{name}.zero_angle_direction: along the axis; give a direction "
                              "normal to it")
         x = zero / np.linalg.norm(zero)
         #: R_c (world ← coordinate frame): columns θ = 0, θ = 90°, the axis
-        self.coordinate_axes = np.column_stack([x, np.cross(self.axis, x), self.axis])
+        self.coordinate_axes = np.column_stack([x, np.cross(z, x), z])
         #: o [m, world], resolved at `initialize` (a frame's position then)
         self.coordinate_origin = None if isinstance(origin, str) else self.origin
 
