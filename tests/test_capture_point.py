@@ -117,6 +117,22 @@ def test_integral_action_removes_a_constant_unknown_acceleration() -> None:
     assert abs(finals[1]) < 1e-4
 
 
+def test_integral_reset_at_a_given_time_once() -> None:
+    """``reset_integral_at`` (what `capture_step` sets to the end of its settling move): ν
+    integrates until then, is cleared at the first step at or after it, then integrates
+    again from 0; the time is then cleared (no second reset)."""
+    task = make_task(kp=[0.0, 0.0, 30.0], ki=[5.0, 0.0, 0.0], integral_limit=3.0)
+    model, dt = LipModel(np.array([0.0475, 0.0, Z]), np.zeros(3)), 1e-3  # 1 cm behind c_d
+    task.reset_integral_at = 0.0105
+    for k in range(10):
+        task.desired_acceleration(model, k * dt, dt)
+    assert task.integral[0] == pytest.approx(10 * 5.0 * 0.01 * dt)
+    for k in range(10, 20):
+        task.desired_acceleration(model, k * dt, dt)
+    assert task.integral[0] == pytest.approx(9 * 5.0 * 0.01 * dt)  # from 0 at t = 11 ms
+    assert task.reset_integral_at == math.inf
+
+
 def test_velocity_filter_is_a_first_order_low_pass() -> None:
     # a step of the measured CoM velocity at t = 0 (the filter starts at the first sample):
     # after n steps ċ_f = v (1 − (1 − α)^n), α = Δt / (τ + Δt), advanced once per time t

@@ -45,7 +45,7 @@ Vertical axis: c̈_z* = c̈_d + K_d (ċ_d − ċ) + K_p (c_d − c) + ν_z. Inte
 selected axis, ν_k = clip(ν_{k−1} + K_i e_k Δt, ±integral_limit) with e = c_d − c, removes the
 CoM's steady error under model mismatch (wrong link masses: a weight the model does not know,
 or a CoM the model puts elsewhere); horizontally it shifts the CoP by −ν/ω², and it is held
-(not integrated) while the CoP is clipped (anti-windup).
+(not integrated) while the CoP is clipped (anti-windup); ``reset_integral_at`` clears it once.
 
 The term is the CoM task's: Σ (J_c v̇ + J̇_c v) = Σ c̈* over the selected world axes, so that it
 runs wherever the `com` task would (either QP formulation, on the compiled path as a
@@ -159,6 +159,10 @@ class CapturePointTask(CoMTask):
         #: ν [m/s²], the integral term per axis (world x, y, z)
         self.integral = np.zeros(3)
         self._last_t = -math.inf
+        #: ν is reset to 0 once, at the first step at or after this time [s]: at the end of a
+        #: planned move whose start was far from the CoM (`capture_step`'s settling), what ν
+        #: integrated was that move's transient, not a steady error
+        self.reset_integral_at = math.inf
         #: the last step's quantities (for logs and tests): ξ, the CoP law's p* and the CoP
         #: kept, the range, a_hip (horizontal components x, y; z unused) and ω
         self.xi = np.zeros(3)
@@ -179,6 +183,7 @@ class CapturePointTask(CoMTask):
         super().initialize(model, q0)
         self.integral = np.zeros(3)
         self._last_t = -math.inf
+        self.reset_integral_at = math.inf
         self.com_velocity = None
         self._filter_t = -math.inf
 
@@ -260,6 +265,9 @@ class CapturePointTask(CoMTask):
             self.cop_min[k], self.cop_max[k] = lo, hi
             self.hip_acceleration[k] = a_hip
         self.xi, self.omega = xi, omega
+        if t >= self.reset_integral_at:
+            self.integral[:] = 0.0
+            self.reset_integral_at = math.inf
         if integrate and t > self._last_t:
             self._last_t = t
             grow = self.mask & ~clipped

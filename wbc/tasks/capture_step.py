@@ -43,7 +43,11 @@ realisable p. This task then takes one step with the foot ``frame``:
    capture point at touchdown (c_d = ξ, at rest) to the middle of the new support, the points
    between the rearmost and the foremost support frame: (x_min + x_max) / 2 (y, z of the
    reference kept; z becomes ``com_height`` when given). Its integral term is reset there
-   (the error it integrated belonged to the old support).
+   (the error it integrated belonged to the old support), and again when the move ends: the
+   move starts at ξ, up to 15 cm from the CoM, and what the integral wound up over that
+   planned transient left a 5 mm offset after it that took seconds to unwind (2026-12-22:
+   4.9 mm at 3.6 s, 3.9 mm at 6 s, on the exact plant). Held through the move instead, the
+   integral changed the braking and the forward slip grew from 4.99 to 5.04 mm.
 
 ``com_height`` [m] (optional): from the trigger the balance reference's z moves by minimum jerk
 to this CoM height over the release ramp and the swing (a longer step needs a lower hip: the
@@ -358,4 +362,5 @@ class CaptureStepTask(SwingFootTask):
         self._set_balance = MinJerk(start, goal, t, self.settle_time)
         balance.set_reference(self._set_balance)
         balance.integral[:] = 0.0
+        balance.reset_integral_at = t + self.settle_time  # what the move's transient wound up
         self.phase, self.t_touchdown, self.xi_touchdown = "done", t, float(xi[0])
