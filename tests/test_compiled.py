@@ -21,7 +21,7 @@ from wbc.mjcf import load_robot_model
 from wbc.model import RobotModel
 from wbc.references import Circle, FixedOrientation, MinJerk, SetPoint
 from wbc.resources import data_root
-from wbc.tasks.base import TaskContext
+from wbc.tasks.base import Contact, LinearTerm, Task, TaskContext
 from wbc.tasks.force import ForceTask
 from wbc.tasks.frame import PoseReference
 from wbc.tasks.frame_orientation import FrameOrientationTask
@@ -583,8 +583,9 @@ def biped_stack(model: RobotModel, q0: np.ndarray):
 
 def test_links_to_later_tasks_and_refused_tasks():
     """A contact wrench and a swing foot listed before the contacts they name compile (their
-    links are made once every task is in), with the Python task's terms; a refused task
-    earlier in the stack is reported as such, not as a lookup error of the tasks after it."""
+    links are made once every task is in), with the Python task's terms; a refused task (a
+    Python-defined one that adds contact forces) earlier in the stack is reported as such, not
+    as a lookup error of the tasks after it."""
     from tests.conftest import ROBOTS
     from wbc.tasks.swing_foot import SwingFootTask
 
@@ -613,14 +614,18 @@ def test_links_to_later_tasks_and_refused_tasks():
     c.initialize(q0)
     assert c.step(0.05, q0, np.zeros(model.nv)).ok and c.fallbacks["safe"] == 0
 
-    class Shove(ForceTask):  # a Python-defined type that commands a wrench: refused
-        def generalized_force(self, ctx):
-            return None
+    class Grips(Task):  # a Python-defined type that adds contact forces to x: refused
+        def __init__(self) -> None:
+            super().__init__("torso", level=1)
+            self.contact = Contact(name="torso", frame="torso")
+
+        def compute(self, ctx):
+            return LinearTerm.eq(np.zeros((0, ctx.layout.n)), np.zeros(0))
 
     refused = biped_stack(model, q0)
-    refused[6] = Shove("torso", "torso", force_axes=[True] + [False] * 5, level=1)
+    refused[6] = Grips()
     c = Controller(model, [swing, *refused], make_formulation("weighted"), backend="compiled")
-    with pytest.raises(NotCompilableError, match=r"'torso' .*commands a wrench"):
+    with pytest.raises(NotCompilableError, match=r"'torso' .*adds contact forces"):
         c.initialize(q0)
 
 
