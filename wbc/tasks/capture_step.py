@@ -287,15 +287,19 @@ class CaptureStepTask(SwingFootTask):
         height = max(float(model.com[2] - pts[:, 2].mean()), 1e-3)
         return pts[:, 0], np.array([s[1] for s in support]), math.sqrt(GRAVITY / height)
 
+    def _capture_state(self, ctx: TaskContext) -> tuple[float, float, float, float]:
+        """(ξ, p_min, p_max, ω) along x of the balance task's support now."""
+        model = ctx.model
+        xs, f_min, omega = self._support(ctx)
+        lo, hi = cop_range(xs, f_min, model.mass * GRAVITY)
+        return float(capture_point(model.com, model.com_velocity, omega)[0]), lo, hi, omega
+
     def touchdown_point(self, ctx: TaskContext, duration: float
                         ) -> tuple[float, float, float, float, float]:
         """(ξ₀, p, ω, ξ(T), x_td) at the model's state for a touchdown ``duration`` [s] ahead:
         the stance support's CoP range, p = clip(ξ₀, p_min, p_max), `touchdown_xi`, and the
         frame's touchdown x, ξ(T) − m_f + σ b within ``max_step`` of the lift-off x."""
-        model = ctx.model
-        xs, f_min, omega = self._support(ctx)
-        lo, hi = cop_range(xs, f_min, model.mass * GRAVITY)
-        xi = float(capture_point(model.com, model.com_velocity, omega)[0])
+        xi, lo, hi, omega = self._capture_state(ctx)
         p = min(max(xi, lo), hi)
         predicted = touchdown_xi(xi, p, omega, duration)
         sigma = 1.0 if predicted >= self._lift_x else -1.0
@@ -309,9 +313,7 @@ class CaptureStepTask(SwingFootTask):
             return
         model, t = ctx.model, ctx.t
         if self.phase == "stand":
-            xs, f_min, omega = self._support(ctx)
-            lo, hi = cop_range(xs, f_min, model.mass * GRAVITY)
-            xi = float(capture_point(model.com, model.com_velocity, omega)[0])
+            xi, lo, hi, _ = self._capture_state(ctx)
             if lo - self.trigger_margin <= xi <= hi + self.trigger_margin:
                 return
             self.phase, self.t_trigger = "release", t
